@@ -1,1 +1,118 @@
+//! vipgran's configuration: the TOML schema shared by every stage (simulation, camera,
+//! analysis), its validation with errors that name the key and line, the embedded default,
+//! and the piston geometry that the simulation, the renderer and the analysis all need.
 
+mod geometry;
+mod schema;
+mod validate;
+
+pub use geometry::{frames_per_period, phase_bin, Geometry};
+pub use schema::*;
+
+use std::fmt;
+use std::path::Path;
+
+/// The embedded default: a small case of the paper's setup that runs end to end in minutes.
+pub const DEFAULT_TOML: &str = include_str!("default.toml");
+
+/// What is wrong with a configuration, and where.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConfigError {
+    /// The file (or "<config>" for text).
+    pub source_name: String,
+    /// 1-based line of the offending key, when known.
+    pub line: Option<usize>,
+    /// Dotted key path, e.g. `particles.restitution`.
+    pub key: String,
+    pub message: String,
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.source_name)?;
+        if let Some(l) = self.line {
+            write!(f, ":{l}")?;
+        }
+        if self.key.is_empty() {
+            write!(f, ": {}", self.message)
+        } else {
+            write!(f, ": `{}`: {}", self.key, self.message)
+        }
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+impl Config {
+    /// Parses and validates TOML text; `source_name` names it in errors.
+    pub fn from_toml(text: &str, source_name: &str) -> Result<Config, ConfigError> {
+        let cfg: Config = toml::from_str(text).map_err(|e| {
+            let line = e.span().map(|s| line_of(text, s.start));
+            let message = e.message().trim().to_string();
+            let key = unknown_key(&message).unwrap_or_default();
+            ConfigError { source_name: source_name.to_string(), line, key, message }
+        })?;
+        if let Some((key, message)) = validate::first_error(&cfg) {
+            let line = validate::line_of_key(text, &key);
+            return Err(ConfigError { source_name: source_name.to_string(), line, key, message });
+        }
+        Ok(cfg)
+    }
+
+    /// Reads and validates a configuration file.
+    pub fn from_file(path: &Path) -> Result<Config, ConfigError> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError {
+            source_name: name.clone(),
+            line: None,
+            key: String::new(),
+            message: format!("cannot read: {e}"),
+        })?;
+        Config::from_toml(&text, &name)
+    }
+
+    /// A path to a TOML file, or TOML text itself (as Python's `simulate(config)` accepts).
+    pub fn from_path_or_text(arg: &str) -> Result<Config, ConfigError> {
+        let looks_like_text = arg.contains('\n') || arg.contains('=') || arg.contains('[');
+        if !looks_like_text && Path::new(arg).exists() {
+            Config::from_file(Path::new(arg))
+        } else if looks_like_text {
+            Config::from_toml(arg, "<config>")
+        } else {
+            Err(ConfigError {
+                source_name: arg.to_string(),
+                line: None,
+                key: String::new(),
+                message: "no such file (and not TOML text)".into(),
+            })
+        }
+    }
+
+    /// The embedded default configuration.
+    pub fn embedded_default() -> Config {
+        Config::from_toml(DEFAULT_TOML, "<embedded default>").expect("embedded default is valid")
+    }
+
+    /// The resolved configuration as TOML (every key, defaults filled in).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("config serialises")
+    }
+
+    /// The geometry (in metres and seconds) that every stage shares.
+    pub fn geometry(&self) -> Geometry {
+        Geometry::from_config(self)
+    }
+}
+
+fn line_of(text: &str, byte: usize) -> usize {
+    text[..byte.min(text.len())].matches('\n').count() + 1
+}
+
+/// serde's "unknown field `x`, expected ..." names the key.
+fn unknown_key(message: &str) -> Option<String> {
+    let rest = message.strip_prefix("unknown field `")?;
+    Some(rest[..rest.find('`')?].to_string())
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,69 @@
+//! Piston motion and phase bins (DESIGN.md, "Coordinates, units, phase"), in SI units.
+
+use crate::{Config, PistonMode};
+use std::f64::consts::PI;
+
+/// The box and its drive, in metres, seconds and radians.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Geometry {
+    /// Mean gap L between the piston faces.
+    pub gap_m: f64,
+    /// Half-extents of the fixed walls in y and z.
+    pub half_y_m: f64,
+    pub half_z_m: f64,
+    pub amplitude_m: f64,
+    pub frequency_hz: f64,
+    pub phase_rad: f64,
+    pub mode: PistonMode,
+}
+
+impl Geometry {
+    pub fn from_config(c: &Config) -> Geometry {
+        Geometry {
+            gap_m: c.container.gap_mm * 1e-3,
+            half_y_m: c.container.width_mm * 0.5e-3,
+            half_z_m: c.container.height_mm * 0.5e-3,
+            amplitude_m: c.pistons.amplitude_mm * 1e-3,
+            frequency_hz: c.pistons.frequency_hz,
+            phase_rad: c.pistons.phase_deg.to_radians(),
+            mode: c.pistons.mode,
+        }
+    }
+
+    /// Inner faces (left, right) in m and their velocities in m/s at time t.
+    pub fn pistons(&self, t: f64) -> ([f64; 2], [f64; 2]) {
+        let w = 2.0 * PI * self.frequency_hz;
+        let arg = w * t + self.phase_rad;
+        let (s, c) = (self.amplitude_m * arg.cos(), -self.amplitude_m * w * arg.sin());
+        let h = self.gap_m / 2.0;
+        match self.mode {
+            PistonMode::Mirror => ([-(h + s), h + s], [-c, c]),
+            PistonMode::Parallel => ([-h + s, h + s], [c, c]),
+            PistonMode::Fixed => ([-h, h], [0.0, 0.0]),
+        }
+    }
+
+    /// The region the pistons never enter: (-L/2 + A, L/2 - A) in mirror and parallel mode.
+    pub fn inner_region_m(&self) -> (f64, f64) {
+        let a = if self.mode == PistonMode::Fixed { 0.0 } else { self.amplitude_m };
+        (-self.gap_m / 2.0 + a, self.gap_m / 2.0 - a)
+    }
+
+    /// The widest extent the pistons reach: (-L/2 - A, L/2 + A).
+    pub fn outer_region_m(&self) -> (f64, f64) {
+        let a = if self.mode == PistonMode::Fixed { 0.0 } else { self.amplitude_m };
+        (-self.gap_m / 2.0 - a, self.gap_m / 2.0 + a)
+    }
+}
+
+/// Frames per excitation period, when fps/f is (close to) a whole number.
+pub fn frames_per_period(fps: f64, frequency_hz: f64) -> Option<usize> {
+    let p = fps / frequency_hz;
+    let r = p.round();
+    (r >= 1.0 && (p - r).abs() < 1e-6 * p).then_some(r as usize)
+}
+
+/// Phase bin of frame `k`: k modulo the frames per period (frame 0 is at the config's phase).
+pub fn phase_bin(frame: usize, frames_per_period: usize) -> usize {
+    frame % frames_per_period
+}

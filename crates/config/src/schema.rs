@@ -1,0 +1,491 @@
+//! The configuration schema: every key of `config.toml`, with its unit in its name.
+//!
+//! Defaults reproduce the paper's PFC71 case (367 rods of 3 mm, Puzyrev et al. 2021);
+//! `deny_unknown_fields` turns a misspelt key into an error that names it.
+
+use serde::{Deserialize, Serialize};
+
+/// A whole configuration file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Config {
+    /// Seed of the random placement, velocities and camera noise.
+    pub seed: u64,
+    pub container: Container,
+    pub pistons: Pistons,
+    pub particles: Particles,
+    pub walls: Walls,
+    pub gravity: Gravity,
+    pub run: Run,
+    pub initial: Initial,
+    pub camera: Cameras,
+    pub density: DensityAnalysis,
+    pub velocity: VelocityAnalysis,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            seed: 1,
+            container: Container::default(),
+            pistons: Pistons::default(),
+            particles: Particles::default(),
+            walls: Walls::default(),
+            gravity: Gravity::default(),
+            run: Run::default(),
+            initial: Initial::default(),
+            camera: Cameras::default(),
+            density: DensityAnalysis::default(),
+            velocity: VelocityAnalysis::default(),
+        }
+    }
+}
+
+/// The box: cross-section `width_mm` (y) x `height_mm` (z), mean piston gap `gap_mm` (x).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Container {
+    pub width_mm: f64,
+    pub height_mm: f64,
+    pub gap_mm: f64,
+}
+
+impl Default for Container {
+    fn default() -> Self {
+        Container { width_mm: 30.0, height_mm: 30.0, gap_mm: 40.0 }
+    }
+}
+
+/// How the two pistons (the x walls) move.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PistonMode {
+    /// Both faces move out together: x = ∓(L/2 + A cos(2πft + φ0)) (Vip-Gran).
+    Mirror,
+    /// Both faces move by +A cos(2πft + φ0): the volume is conserved.
+    Parallel,
+    /// Faces stay at x = ∓L/2.
+    Fixed,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Pistons {
+    pub amplitude_mm: f64,
+    pub frequency_hz: f64,
+    pub mode: PistonMode,
+    /// φ0; 0 means the widest separation at t = 0.
+    pub phase_deg: f64,
+}
+
+impl Default for Pistons {
+    fn default() -> Self {
+        Pistons { amplitude_mm: 4.0, frequency_hz: 15.0, mode: PistonMode::Mirror, phase_deg: 0.0 }
+    }
+}
+
+/// The rods: monodisperse spherocylinders; `length_mm` is tip to tip.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Particles {
+    pub count: usize,
+    pub length_mm: f64,
+    pub diameter_mm: f64,
+    pub density_kg_m3: f64,
+    pub youngs_modulus_gpa: f64,
+    pub poisson_ratio: f64,
+    pub restitution: f64,
+    /// Speed of every rod at random placement (random directions).
+    pub initial_speed_m_s: f64,
+    /// Angular speed of every rod at random placement (random axes perpendicular to the rod).
+    pub initial_angular_speed_rad_s: f64,
+}
+
+impl Default for Particles {
+    fn default() -> Self {
+        Particles {
+            count: 367,
+            length_mm: 3.0,
+            diameter_mm: 1.0,
+            density_kg_m3: 7850.0,
+            youngs_modulus_gpa: 1.0,
+            poisson_ratio: 0.3,
+            restitution: 0.8,
+            initial_speed_m_s: 0.3,
+            initial_angular_speed_rad_s: 0.0,
+        }
+    }
+}
+
+/// A wall's material; the six walls share `[walls]` unless overridden per wall.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    pub youngs_modulus_gpa: f64,
+    pub poisson_ratio: f64,
+    pub restitution: f64,
+}
+
+/// Per-wall overrides of the wall material (any key left out keeps `[walls]`'s value).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialOverride {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub youngs_modulus_gpa: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub poisson_ratio: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub restitution: Option<f64>,
+}
+
+/// The six walls, in the order `left` (piston at -x), `right` (piston at +x), `y_min`,
+/// `y_max`, `z_min`, `z_max`.
+pub const WALL_NAMES: [&str; 6] = ["left", "right", "y_min", "y_max", "z_min", "z_max"];
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Walls {
+    pub youngs_modulus_gpa: f64,
+    pub poisson_ratio: f64,
+    pub restitution: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub left: Option<MaterialOverride>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub right: Option<MaterialOverride>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub y_min: Option<MaterialOverride>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub y_max: Option<MaterialOverride>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub z_min: Option<MaterialOverride>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub z_max: Option<MaterialOverride>,
+}
+
+impl Default for Walls {
+    fn default() -> Self {
+        Walls {
+            youngs_modulus_gpa: 6.0,
+            poisson_ratio: 0.3,
+            restitution: 0.8,
+            left: None,
+            right: None,
+            y_min: None,
+            y_max: None,
+            z_min: None,
+            z_max: None,
+        }
+    }
+}
+
+impl Walls {
+    /// The material of wall `i` (index into [`WALL_NAMES`]), overrides applied.
+    pub fn material(&self, i: usize) -> Material {
+        let o = [&self.left, &self.right, &self.y_min, &self.y_max, &self.z_min, &self.z_max][i];
+        let o = o.clone().unwrap_or_default();
+        Material {
+            youngs_modulus_gpa: o.youngs_modulus_gpa.unwrap_or(self.youngs_modulus_gpa),
+            poisson_ratio: o.poisson_ratio.unwrap_or(self.poisson_ratio),
+            restitution: o.restitution.unwrap_or(self.restitution),
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Gravity {
+    /// A constant body acceleration, e.g. residual g-jitter along x.
+    pub acceleration_m_s2: [f64; 3],
+}
+
+impl Default for Gravity {
+    fn default() -> Self {
+        Gravity { acceleration_m_s2: [0.0; 3] }
+    }
+}
+
+/// A value that is either computed ("auto") or given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Auto<T> {
+    Auto,
+    Value(T),
+}
+
+impl<T: Serialize> Serialize for Auto<T> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Auto::Auto => s.serialize_str("auto"),
+            Auto::Value(v) => v.serialize(s),
+        }
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for Auto<T> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw<T> {
+            Text(String),
+            Value(T),
+        }
+        match Raw::<T>::deserialize(d)? {
+            Raw::Text(s) if s == "auto" => Ok(Auto::Auto),
+            Raw::Text(s) => Err(serde::de::Error::custom(format!(
+                "expected \"auto\" or a number, found \"{s}\""
+            ))),
+            Raw::Value(v) => Ok(Auto::Value(v)),
+        }
+    }
+}
+
+/// Which mass damps a contact (DESIGN.md, "Off-centre contacts").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DampingMass {
+    /// The paper's model: m* = mi·mj/(mi+mj) (a wall: m).
+    Translational,
+    /// The true normal effective mass, rotation included; restitutes e off-centre too.
+    Effective,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Run {
+    /// Integration step in µs, or "auto": t_c / `dt_divisor` (see dem-core's `timestep`).
+    pub dt_us: Auto<f64>,
+    /// With `dt_us = "auto"`: how many steps resolve one Hertz contact.
+    pub dt_divisor: f64,
+    /// Whole periods simulated before frame 0 (not recorded).
+    pub warmup_periods: u32,
+    pub frames: usize,
+    pub fps: f64,
+    pub damping_mass: DampingMass,
+    /// Clamp F_n ≥ 0 (no attractive tail); the default lets e restitute exactly.
+    pub clamp_attraction: bool,
+    /// Wall-clock seconds between flushes (and checkpoints) of trajectory.h5.
+    pub flush_interval_s: f64,
+}
+
+impl Default for Run {
+    fn default() -> Self {
+        Run {
+            dt_us: Auto::Auto,
+            dt_divisor: 50.0,
+            warmup_periods: 30,
+            frames: 10_000,
+            fps: 900.0,
+            damping_mass: DampingMass::Translational,
+            clamp_attraction: false,
+            flush_interval_s: 5.0,
+        }
+    }
+}
+
+/// `[[initial.particles]]`: explicit initial rods; replaces random placement when present.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Initial {
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub particles: Vec<InitialParticle>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialParticle {
+    pub position_mm: [f64; 3],
+    pub axis: [f64; 3],
+    #[serde(default)]
+    pub velocity_m_s: [f64; 3],
+    #[serde(default)]
+    pub angular_velocity_rad_s: [f64; 3],
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Cameras {
+    pub bottom: Camera,
+    pub front: Camera,
+}
+
+/// A back-lit orthographic camera (DESIGN.md, "Coordinates"): container centre at
+/// `center_px` (default ((W-1)/2, (H-1)/2)), `px_per_mm` pixels per millimetre.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Camera {
+    pub width_px: usize,
+    pub height_px: usize,
+    pub px_per_mm: f64,
+    /// Pixel (col, row) of the container centre; "auto" is the image centre.
+    pub center_px: Auto<[f64; 2]>,
+    /// Grey level of the back-light at the image centre.
+    pub background: f64,
+    /// Grey level inside a rod's shadow.
+    pub shadow: f64,
+    /// Grey level of the pistons.
+    pub piston: f64,
+    /// Relative drop of the back-light from the centre to the image corners.
+    pub falloff: f64,
+    pub blur_sigma_px: f64,
+    /// Read noise, grey levels (Gaussian).
+    pub noise_sigma: f64,
+    /// Shot noise: variance per grey level of signal (0 = none).
+    pub shot_noise: f64,
+    pub gamma: f64,
+    /// Exposure time for motion blur; 0 = instantaneous.
+    pub exposure_us: f64,
+    /// Draw the container's edges (the fixed walls' outline).
+    pub container_edges: bool,
+    /// 8 or 16.
+    pub bit_depth: u32,
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Camera {
+            width_px: 1024,
+            height_px: 900,
+            px_per_mm: 20.0,
+            center_px: Auto::Auto,
+            background: 220.0,
+            shadow: 30.0,
+            piston: 90.0,
+            falloff: 0.1,
+            blur_sigma_px: 1.0,
+            noise_sigma: 3.0,
+            shot_noise: 0.0,
+            gamma: 1.0,
+            exposure_us: 0.0,
+            container_edges: false,
+            bit_depth: 8,
+        }
+    }
+}
+
+impl Camera {
+    /// The pixel (col, row) of the container centre.
+    pub fn center(&self) -> [f64; 2] {
+        match self.center_px {
+            Auto::Auto => [(self.width_px as f64 - 1.0) / 2.0, (self.height_px as f64 - 1.0) / 2.0],
+            Auto::Value(c) => c,
+        }
+    }
+}
+
+/// Threshold of the shadow mask: Otsu's, or a fixed grey level (dark below it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Threshold {
+    Otsu,
+    Level(f64),
+}
+
+impl Serialize for Threshold {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Threshold::Otsu => s.serialize_str("otsu"),
+            Threshold::Level(v) => s.serialize_f64(*v),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Threshold {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Text(String),
+            Value(f64),
+        }
+        match Raw::deserialize(d)? {
+            Raw::Text(s) if s == "otsu" => Ok(Threshold::Otsu),
+            Raw::Text(s) => Err(serde::de::Error::custom(format!(
+                "expected \"otsu\" or a grey level, found \"{s}\""
+            ))),
+            Raw::Value(v) => Ok(Threshold::Level(v)),
+        }
+    }
+}
+
+/// How shadowed area becomes a particle count (DESIGN.md, "Shadow density").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Estimator {
+    /// The paper's: n = shadowed area / single-rod area.
+    Linear,
+    /// Random overlap: n = -(A_slice / a1)·ln(1 - s).
+    Overlap,
+}
+
+/// `[density]`: the shadow-density analysis.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DensityAnalysis {
+    pub threshold: Threshold,
+    /// Slice width d' along x, px (paper: 34 px = 1.7 mm).
+    pub slice_px: f64,
+    /// Shadow area of one rod, px²; "auto" estimates it from isolated blobs.
+    pub single_area_px: Auto<f64>,
+    pub estimator: Estimator,
+    /// Significance level of the KS gas/cluster test.
+    pub ks_alpha: f64,
+}
+
+impl Default for DensityAnalysis {
+    fn default() -> Self {
+        DensityAnalysis {
+            threshold: Threshold::Otsu,
+            slice_px: 34.0,
+            single_area_px: Auto::Auto,
+            estimator: Estimator::Overlap,
+            ks_alpha: 0.05,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TrackMode {
+    /// Shi-Tomasi corners + pyramidal Lucas-Kanade, forward-backward (PyTrx calcSparseVelocity).
+    Sparse,
+    /// Grid window cross-correlation (PyTrx calcDenseVelocity, corrected).
+    Dense,
+}
+
+/// `[velocity]`: the feature-tracking analysis (paper's best settings by default).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct VelocityAnalysis {
+    pub mode: TrackMode,
+    pub window_px: usize,
+    pub backtrack_px: f64,
+    pub max_level: usize,
+    pub iterations: usize,
+    pub eps: f64,
+    pub min_eig: f64,
+    pub max_corners: usize,
+    pub quality: f64,
+    pub min_distance_px: f64,
+    pub block_size: usize,
+    pub equalize: bool,
+    /// Periods of the recording used for velocity profiles (0 = all).
+    pub periods: usize,
+}
+
+impl Default for VelocityAnalysis {
+    fn default() -> Self {
+        VelocityAnalysis {
+            mode: TrackMode::Sparse,
+            window_px: 30,
+            backtrack_px: 10.0,
+            max_level: 2,
+            iterations: 10,
+            eps: 0.03,
+            min_eig: 1e-4,
+            max_corners: 50_000,
+            quality: 0.1,
+            min_distance_px: 5.0,
+            block_size: 3,
+            equalize: false,
+            periods: 0,
+        }
+    }
+}

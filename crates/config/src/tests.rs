@@ -1,0 +1,103 @@
+use super::*;
+
+fn err(text: &str) -> ConfigError {
+    Config::from_toml(text, "case.toml").expect_err("config should be rejected")
+}
+
+#[test]
+fn embedded_default_is_valid_and_round_trips() {
+    let c = Config::embedded_default();
+    assert_eq!(c.particles.count, 367);
+    assert_eq!(c.run.frames, 1200);
+    let again = Config::from_toml(&c.to_toml(), "resolved").unwrap();
+    assert_eq!(c, again);
+}
+
+#[test]
+fn empty_text_gives_the_papers_values() {
+    let c = Config::from_toml("", "empty").unwrap();
+    assert_eq!(c.container.gap_mm, 40.0);
+    assert_eq!(c.pistons.frequency_hz, 15.0);
+    assert_eq!(c.run.frames, 10_000);
+    assert_eq!(c.velocity.window_px, 30);
+    assert_eq!(c.density.slice_px, 34.0);
+}
+
+#[test]
+fn unknown_key_is_named_with_its_line() {
+    let e = err("seed = 2\n[particles]\ncount = 10\nlenght_mm = 3.0\n");
+    assert_eq!(e.key, "lenght_mm");
+    assert_eq!(e.line, Some(4));
+    assert!(e.to_string().starts_with("case.toml:4:"), "{e}");
+}
+
+#[test]
+fn out_of_range_value_is_named_with_its_line() {
+    let e = err("[particles]\ncount = 10\n\nrestitution = 1.5\n");
+    assert_eq!(e.key, "particles.restitution");
+    assert_eq!(e.line, Some(4));
+    let e = err("[camera.front]\nwidth_px = 100\nshadow = 250\n");
+    assert_eq!(e.key, "camera.front.shadow");
+    assert_eq!(e.line, Some(3));
+    let e = err("[pistons]\namplitude_mm = 25.0\n");
+    assert_eq!(e.key, "pistons.amplitude_mm");
+    let e = err("[particles]\nlength_mm = 0.5\n");
+    assert_eq!(e.key, "particles.length_mm");
+    let e = err("[walls.left]\nrestitution = 0.0\n");
+    assert_eq!(e.key, "walls.left.restitution");
+    assert_eq!(e.line, Some(2));
+}
+
+#[test]
+fn wrong_type_is_located() {
+    let e = err("[run]\nframes = \"many\"\n");
+    assert_eq!(e.line, Some(2));
+    let e = err("[run]\ndt_us = \"fast\"\n");
+    assert!(e.message.contains("auto"), "{e}");
+}
+
+#[test]
+fn initial_particles_must_match_count() {
+    let text = "[particles]\ncount = 2\n[[initial.particles]]\nposition_mm = [0.0, 0.0, 0.0]\naxis = [1.0, 0.0, 0.0]\n";
+    let e = err(text);
+    assert_eq!(e.key, "particles.count");
+    assert_eq!(e.line, Some(2));
+    let text = "[particles]\ncount = 2\n[[initial.particles]]\nposition_mm = [0.0, 0.0, 0.0]\naxis = [1.0, 0.0, 0.0]\n[[initial.particles]]\nposition_mm = [5.0, 0.0, 0.0]\naxis = [0.0, 0.0, 0.0]\n";
+    let e = err(text);
+    assert_eq!(e.key, "initial.particles.1.axis");
+    assert_eq!(e.line, Some(8));
+}
+
+#[test]
+fn per_wall_override_applies_to_that_wall_only() {
+    let c = Config::from_toml("[walls]\nrestitution = 0.8\n[walls.right]\nrestitution = 0.7\n", "w").unwrap();
+    assert_eq!(c.walls.material(0).restitution, 0.8);
+    assert_eq!(c.walls.material(1).restitution, 0.7);
+    assert_eq!(c.walls.material(1).youngs_modulus_gpa, 6.0);
+}
+
+#[test]
+fn pistons_follow_the_contract() {
+    let mut c = Config::default();
+    let g = c.geometry();
+    let (x, v) = g.pistons(0.0);
+    assert!((x[0] + 0.024).abs() < 1e-15 && (x[1] - 0.024).abs() < 1e-15);
+    assert!(v[0].abs() < 1e-15);
+    // frame 45 of 60: L = 40 mm, moving outward
+    let (x, v) = g.pistons(45.0 / 900.0);
+    assert!((x[1] - 0.020).abs() < 1e-12, "{x:?}");
+    assert!(v[1] > 0.0 && v[0] < 0.0);
+    c.pistons.mode = PistonMode::Parallel;
+    let (x, v) = c.geometry().pistons(0.0);
+    assert!((x[1] - x[0] - 0.040).abs() < 1e-15 && v[0] == v[1]);
+    assert_eq!(frames_per_period(900.0, 15.0), Some(60));
+    assert_eq!(frames_per_period(1000.0, 15.0), None);
+    assert_eq!(c.geometry().inner_region_m(), (-0.016, 0.016));
+}
+
+#[test]
+fn path_or_text() {
+    assert!(Config::from_path_or_text("[particles]\ncount = 5\n").is_ok());
+    let e = Config::from_path_or_text("/no/such/config.toml").unwrap_err();
+    assert!(e.to_string().contains("/no/such/config.toml"));
+}
