@@ -1,13 +1,16 @@
 //! vipgran's configuration: the TOML schema shared by every stage (simulation, camera,
 //! analysis), its validation with errors that name the key and line, the embedded default,
-//! and the piston geometry that the simulation, the renderer and the analysis all need.
+//! the piston geometry that the simulation, the renderer and the analysis all need, and the
+//! per-frame [`Snapshot`] of the ensemble that flows between them.
 
 mod geometry;
 mod schema;
+mod snapshot;
 mod validate;
 
 pub use geometry::{frames_per_period, phase_bin, Geometry};
 pub use schema::*;
+pub use snapshot::Snapshot;
 
 use std::fmt;
 use std::path::Path;
