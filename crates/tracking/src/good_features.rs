@@ -1,0 +1,112 @@
+//! Shi-Tomasi "good features to track", as cv2.goodFeaturesToTrack without the Harris
+//! detector: the strongest local maxima of the min-eigenvalue response, at least
+//! `min_distance` apart.
+
+use crate::image::GrayImage;
+use crate::min_eigen_val::min_eigen_val;
+use crate::TrackingError;
+
+/// Parameters of [`good_features`]; the defaults are PyTrx calcSparseVelocity's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CornerParams {
+    /// At most this many corners, strongest first; 0 means no limit.
+    pub max_corners: usize,
+    /// Keep responses strictly above `quality * max response` (OpenCV's qualityLevel).
+    pub quality: f64,
+    /// Minimum Euclidean distance between returned corners, in pixels.
+    pub min_distance: f64,
+    /// Side of the block the gradient covariance is summed over.
+    pub block_size: usize,
+}
+
+impl Default for CornerParams {
+    fn default() -> Self {
+        CornerParams { max_corners: 50_000, quality: 0.1, min_distance: 5.0, block_size: 3 }
+    }
+}
+
+/// cv2.goodFeaturesToTrack(img, max_corners, quality, min_distance, mask, block_size,
+/// useHarrisDetector=False): [`min_eigen_val`], threshold at `quality` times its maximum
+/// (over the mask), 3x3 dilation non-maximum suppression on the interior pixels, sort by
+/// response descending (ties: later raster position first, OpenCV's deterministic order),
+/// then greedy acceptance on a grid of cell `round(min_distance)`. Returns `(x, y)` pixel
+/// positions. `mask`: pixels where it is 0 are never corners (and do not set the maximum).
+pub fn good_features(
+    img: GrayImage,
+    params: &CornerParams,
+    mask: Option<GrayImage>,
+) -> Result<Vec<[f32; 2]>, TrackingError> {
+    if !(params.quality > 0.0) || !(params.min_distance >= 0.0) || params.block_size == 0 {
+        return Err(TrackingError::BadParameter(format!(
+            "good_features needs quality > 0, min_distance >= 0 and block_size >= 1, got {params:?}"
+        )));
+    }
+    if let Some(m) = &mask {
+        img.check_same_size(m, "mask")?;
+    }
+    let (w, h) = (img.width(), img.height());
+    let mut eig = min_eigen_val(img, params.block_size);
+    let in_mask = |i: usize| mask.map_or(true, |m| m.data()[i] != 0);
+
+    let max_val = (0..w * h).filter(|&i| in_mask(i)).map(|i| eig[i]).fold(0f32, f32::max);
+    let thresh = (max_val as f64 * params.quality) as f32;
+    for v in eig.iter_mut() {
+        if !(*v > thresh) {
+            *v = 0.0;
+        }
+    }
+
+    // Candidates: non-zero interior pixels equal to the maximum of their 3x3 neighbourhood.
+    let mut cand: Vec<(f32, u32)> = Vec::new();
+    for y in 1..h.saturating_sub(1) {
+        for x in 1..w - 1 {
+            let i = y * w + x;
+            let v = eig[i];
+            if v == 0.0 || !in_mask(i) {
+                continue;
+            }
+            let is_max = (y - 1..=y + 1).all(|yy| (x - 1..=x + 1).all(|xx| eig[yy * w + xx] <= v));
+            if is_max {
+                cand.push((v, i as u32));
+            }
+        }
+    }
+    cand.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(b.1.cmp(&a.1)));
+
+    let mut corners = Vec::new();
+    let full = |n: usize| params.max_corners > 0 && n == params.max_corners;
+    if params.min_distance >= 1.0 {
+        let cell = params.min_distance.round_ties_even() as usize;
+        let (gw, gh) = ((w + cell - 1) / cell, (h + cell - 1) / cell);
+        let mut grid: Vec<Vec<[f32; 2]>> = vec![Vec::new(); gw * gh];
+        let min_d2 = params.min_distance * params.min_distance;
+        for &(_, i) in &cand {
+            let (x, y) = (i as usize % w, i as usize / w);
+            let (cx, cy) = (x / cell, y / cell);
+            let (fx, fy) = (x as f32, y as f32);
+            let near = (cy.saturating_sub(1)..=(cy + 1).min(gh - 1)).any(|gy| {
+                (cx.saturating_sub(1)..=(cx + 1).min(gw - 1)).any(|gx| {
+                    grid[gy * gw + gx].iter().any(|p| {
+                        let (ddx, ddy) = (fx - p[0], fy - p[1]);
+                        ((ddx * ddx + ddy * ddy) as f64) < min_d2
+                    })
+                })
+            });
+            if !near {
+                grid[cy * gw + cx].push([fx, fy]);
+                corners.push([fx, fy]);
+                if full(corners.len()) {
+                    break;
+                }
+            }
+        }
+    } else {
+        for &(_, i) in &cand {
+            corners.push([(i as usize % w) as f32, (i as usize / w) as f32]);
+            if full(corners.len()) {
+                break;
+            }
+        }
+    }
+    Ok(corners)
+}

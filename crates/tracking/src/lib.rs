@@ -1,0 +1,33 @@
+//! vipgran's feature tracking: the sparse velocity method of the paper (PyTrx
+//! calcSparseVelocity on OpenCV) re-implemented natively on 8-bit grey buffers.
+//!
+//! Shi-Tomasi corners ([`good_features`], cv2.goodFeaturesToTrack) are tracked with
+//! pyramidal Lucas-Kanade ([`lk`], cv2.calcOpticalFlowPyrLK) from one frame to the next and
+//! back; only the points that come back close to where they started are kept
+//! ([`track_sparse`]). Both building blocks follow OpenCV's arithmetic (fixed-point
+//! interpolation, rounding, stopping rules) so their output matches cv2 to a small fraction
+//! of a pixel. Images are [`GrayImage`] views: row-major `u8`, pixel `(col, row)` centred
+//! at `(col, row)` as in OpenCV.
+
+mod good_features;
+mod image;
+mod min_eigen_val;
+mod pyr_down;
+mod scharr;
+
+pub use good_features::{good_features, CornerParams};
+pub use image::GrayImage;
+pub use min_eigen_val::min_eigen_val;
+pub use pyr_down::pyr_down;
+pub use scharr::scharr_deriv;
+
+/// What went wrong, with the sizes or values involved.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TrackingError {
+    #[error("image buffer of {len} bytes does not hold {width} x {height} pixels (width and height must be non-zero)")]
+    BadImage { len: usize, width: usize, height: usize },
+    #[error("{what} is {found:?} (width, height) but the image is {expected:?}")]
+    SizeMismatch { what: &'static str, expected: (usize, usize), found: (usize, usize) },
+    #[error("{0}")]
+    BadParameter(String),
+}
