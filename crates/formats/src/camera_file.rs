@@ -1,0 +1,161 @@
+//! camera.toml: what the analysis needs to know about footage, real or synthetic: the drive
+//! (fps, frequency, phase at frame 0, gap, amplitude) and, per view, the pixel scale and the
+//! pixel position of the container centre.
+
+use crate::error::Context;
+use crate::{FormatError, Result};
+use config::{Camera, Config, Geometry, PistonMode};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// One camera's pixel geometry.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViewCamera {
+    pub px_per_mm: f64,
+    /// Pixel (col, row) of the container centre.
+    pub center_px: [f64; 2],
+    pub width_px: usize,
+    pub height_px: usize,
+}
+
+fn mirror() -> PistonMode {
+    PistonMode::Mirror
+}
+
+fn thirty() -> f64 {
+    30.0
+}
+
+/// The contents of camera.toml.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraFile {
+    pub fps: f64,
+    pub frequency_hz: f64,
+    /// Piston phase at frame 0 (0 = widest separation).
+    #[serde(default)]
+    pub phase_deg: f64,
+    pub gap_mm: f64,
+    pub amplitude_mm: f64,
+    #[serde(default = "mirror")]
+    pub mode: PistonMode,
+    /// Container cross-section (y, z extents), mm.
+    #[serde(default = "thirty")]
+    pub width_mm: f64,
+    #[serde(default = "thirty")]
+    pub height_mm: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bottom: Option<ViewCamera>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub front: Option<ViewCamera>,
+}
+
+impl ViewCamera {
+    pub fn from_camera(c: &Camera) -> ViewCamera {
+        ViewCamera { px_per_mm: c.px_per_mm, center_px: c.center(), width_px: c.width_px, height_px: c.height_px }
+    }
+
+    /// A [`Camera`] with this pixel geometry (optics at their defaults).
+    pub fn to_camera(&self) -> Camera {
+        Camera {
+            width_px: self.width_px,
+            height_px: self.height_px,
+            px_per_mm: self.px_per_mm,
+            center_px: config::Auto::Value(self.center_px),
+            ..Camera::default()
+        }
+    }
+}
+
+impl CameraFile {
+    /// The cameras of a simulation config, for the named views.
+    pub fn from_config(c: &Config, views: &[&str]) -> CameraFile {
+        let has = |v: &str| views.contains(&v);
+        CameraFile {
+            fps: c.run.fps,
+            frequency_hz: c.pistons.frequency_hz,
+            phase_deg: c.pistons.phase_deg,
+            gap_mm: c.container.gap_mm,
+            amplitude_mm: c.pistons.amplitude_mm,
+            mode: c.pistons.mode,
+            width_mm: c.container.width_mm,
+            height_mm: c.container.height_mm,
+            bottom: has("bottom").then(|| ViewCamera::from_camera(&c.camera.bottom)),
+            front: has("front").then(|| ViewCamera::from_camera(&c.camera.front)),
+        }
+    }
+
+    pub fn load(path: &Path) -> Result<CameraFile> {
+        let text = std::fs::read_to_string(path).at(path, "cannot read camera file")?;
+        let c: CameraFile = toml::from_str(&text).map_err(|e| {
+            let line = e.span().map(|s| text[..s.start].matches('\n').count() + 1);
+            let at = line.map(|l| format!(":{l}")).unwrap_or_default();
+            FormatError::new(format!("{}{at}", path.display()), e.message().trim().to_string())
+        })?;
+        c.check().map_err(|m| FormatError::new(path, m))?;
+        Ok(c)
+    }
+
+    /// Writes camera.toml (to a temporary file, then renamed into place).
+    pub fn save(&self, path: &Path) -> Result<()> {
+        let text = toml::to_string(self).at(path, "cannot serialise camera")?;
+        crate::write_then_rename(path, text.as_bytes())
+    }
+
+    fn check(&self) -> std::result::Result<(), String> {
+        for (k, v) in [("fps", self.fps), ("frequency_hz", self.frequency_hz), ("gap_mm", self.gap_mm)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("`{k}` must be positive, got {v}"));
+            }
+        }
+        if self.bottom.is_none() && self.front.is_none() {
+            return Err("names no view: add a [bottom] or [front] table".into());
+        }
+        for (name, v) in self.views() {
+            if !(v.px_per_mm > 0.0) || v.width_px == 0 || v.height_px == 0 {
+                return Err(format!("[{name}]: px_per_mm, width_px and height_px must be positive"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The views present, in the order bottom, front.
+    pub fn views(&self) -> Vec<(&'static str, &ViewCamera)> {
+        [("bottom", &self.bottom), ("front", &self.front)]
+            .into_iter()
+            .filter_map(|(n, v)| v.as_ref().map(|v| (n, v)))
+            .collect()
+    }
+
+    pub fn view(&self, name: &str) -> Option<&ViewCamera> {
+        match name {
+            "bottom" => self.bottom.as_ref(),
+            "front" => self.front.as_ref(),
+            _ => None,
+        }
+    }
+
+    /// The drive and box, in SI units.
+    pub fn geometry(&self) -> Geometry {
+        Geometry {
+            gap_m: self.gap_mm * 1e-3,
+            half_y_m: self.width_mm * 0.5e-3,
+            half_z_m: self.height_mm * 0.5e-3,
+            amplitude_m: self.amplitude_mm * 1e-3,
+            frequency_hz: self.frequency_hz,
+            phase_rad: self.phase_deg.to_radians(),
+            mode: self.mode,
+        }
+    }
+
+    /// Frames per excitation period, or an error when fps / f is not whole.
+    pub fn frames_per_period(&self) -> std::result::Result<usize, String> {
+        config::frames_per_period(self.fps, self.frequency_hz).ok_or_else(|| {
+            format!(
+                "fps / frequency_hz = {} is not a whole number of frames per period",
+                self.fps / self.frequency_hz
+            )
+        })
+    }
+}

@@ -1,0 +1,41 @@
+//! One way to read footage, whether it is frames.h5 or a folder of images with camera.toml.
+
+use crate::{CameraFile, FramesH5, ImageFolder, Result};
+use std::path::Path;
+
+/// An 8-bit grey frame, row-major.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GrayFrame {
+    pub width: usize,
+    pub height: usize,
+    pub data: Vec<u8>,
+}
+
+/// Footage: numbered frames of one or two views with their camera.
+pub trait FrameSource: Send + Sync {
+    /// Where the frames come from (for messages).
+    fn name(&self) -> String;
+    fn camera(&self) -> &CameraFile;
+    /// Frames per view.
+    fn len(&self) -> usize;
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Frame `k` of `view` ("bottom" or "front").
+    fn read(&self, view: &str, k: usize) -> Result<GrayFrame>;
+    /// The views present.
+    fn views(&self) -> Vec<String> {
+        self.camera().views().into_iter().map(|(n, _)| n.to_string()).collect()
+    }
+}
+
+/// Opens frames.h5 or an image folder; `camera` overrides the camera stored with the frames
+/// (a folder's default is `camera.toml` inside it).
+pub fn open_frames(path: &Path, camera: Option<&Path>) -> Result<Box<dyn FrameSource>> {
+    let camera = camera.map(CameraFile::load).transpose()?;
+    if path.is_dir() {
+        Ok(Box::new(ImageFolder::open(path, camera)?))
+    } else {
+        Ok(Box::new(FramesH5::open(path, camera)?))
+    }
+}

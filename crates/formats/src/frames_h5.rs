@@ -1,0 +1,192 @@
+//! frames.h5 (DESIGN.md, "Contract: files"): `/bottom`, `/front` [F, H, W] uint8, one chunk
+//! per frame, with the camera as attributes, and `/time`, `/piston_x`.
+
+use crate::error::Context;
+use crate::h5util::*;
+use crate::{CameraFile, FormatError, FrameSource, GrayFrame, Result, ViewCamera, SOFTWARE};
+use hdf5::{Dataset, File};
+use std::path::{Path, PathBuf};
+
+fn write_camera_attrs(ds: &Dataset, c: &CameraFile, v: &ViewCamera) -> hdf5::Result<()> {
+    set_attr_f64(ds, "px_per_mm", v.px_per_mm)?;
+    set_attr_f64s(ds, "center_px", &v.center_px)?;
+    set_attr_f64(ds, "fps", c.fps)?;
+    set_attr_f64(ds, "frequency_hz", c.frequency_hz)?;
+    set_attr_f64(ds, "phase_deg", c.phase_deg)?;
+    set_attr_f64(ds, "gap_mm", c.gap_mm)?;
+    set_attr_f64(ds, "amplitude_mm", c.amplitude_mm)?;
+    set_attr_f64(ds, "width_mm", c.width_mm)?;
+    set_attr_f64(ds, "height_mm", c.height_mm)?;
+    let mode = toml::Value::try_from(c.mode).map(|v| v.as_str().unwrap_or("mirror").to_string());
+    set_attr_str(ds, "mode", &mode.unwrap_or_else(|_| "mirror".into()))
+}
+
+fn read_camera_attrs(file: &File, views: &[&str]) -> hdf5::Result<CameraFile> {
+    let first = file.dataset(views[0])?;
+    let view = |name: &str| -> hdf5::Result<Option<ViewCamera>> {
+        if !views.contains(&name) {
+            return Ok(None);
+        }
+        let ds = file.dataset(name)?;
+        let c = attr_f64s(&ds, "center_px")?;
+        let shape = ds.shape();
+        Ok(Some(ViewCamera {
+            px_per_mm: attr_f64(&ds, "px_per_mm")?,
+            center_px: [c[0], c[1]],
+            width_px: shape[2],
+            height_px: shape[1],
+        }))
+    };
+    let mode: config::PistonMode = toml::Value::String(attr_str(&first, "mode")?)
+        .try_into()
+        .map_err(|e| hdf5::Error::from(format!("mode: {e}")))?;
+    Ok(CameraFile {
+        fps: attr_f64(&first, "fps")?,
+        frequency_hz: attr_f64(&first, "frequency_hz")?,
+        phase_deg: attr_f64(&first, "phase_deg")?,
+        gap_mm: attr_f64(&first, "gap_mm")?,
+        amplitude_mm: attr_f64(&first, "amplitude_mm")?,
+        mode,
+        width_mm: attr_f64(&first, "width_mm")?,
+        height_mm: attr_f64(&first, "height_mm")?,
+        bottom: view("bottom")?,
+        front: view("front")?,
+    })
+}
+
+/// Writes frames.h5 under `NAME.partial`, renamed into place by [`FramesWriter::finish`].
+pub struct FramesWriter {
+    path: PathBuf,
+    tmp: PathBuf,
+    file: File,
+    views: Vec<(String, Dataset, usize)>,
+    time: Dataset,
+    piston_x: Dataset,
+}
+
+impl FramesWriter {
+    pub fn create(path: &Path, camera: &CameraFile) -> Result<FramesWriter> {
+        let tmp = crate::partial_path(path);
+        let file = File::create(&tmp).at(&tmp, "cannot create")?;
+        let build = || -> hdf5::Result<FramesWriter> {
+            set_attr_str(&file, "format", "vipgran.frames")?;
+            set_attr_str(&file, "software", SOFTWARE)?;
+            let mut views = Vec::new();
+            for (name, v) in camera.views() {
+                let ds = extendable::<u8>(&file, name, &[v.height_px, v.width_px])?;
+                write_camera_attrs(&ds, camera, v)?;
+                views.push((name.to_string(), ds, v.width_px * v.height_px));
+            }
+            Ok(FramesWriter {
+                path: path.to_path_buf(),
+                tmp: tmp.clone(),
+                time: extendable::<f64>(&file, "time", &[])?,
+                piston_x: extendable::<f64>(&file, "piston_x", &[2])?,
+                file: file.clone(),
+                views,
+            })
+        };
+        build().at(&tmp, "cannot lay out frames")
+    }
+
+    /// Writes frame `k` of `view`.
+    pub fn write(&mut self, view: &str, k: usize, data: &[u8]) -> Result<()> {
+        let (_, ds, size) = self
+            .views
+            .iter()
+            .find(|(n, _, _)| n == view)
+            .ok_or_else(|| FormatError::new(&self.tmp, format!("no view {view:?} in this file")))?;
+        if data.len() != *size {
+            return Err(FormatError::new(&self.tmp, format!("frame {k} of {view} has {} pixels, expected {size}", data.len())));
+        }
+        write_row(ds, k, data).at(&self.tmp, &format!("cannot write frame {k} of {view}"))
+    }
+
+    /// Records the time and piston faces of frame `k`.
+    pub fn write_time(&mut self, k: usize, time: f64, piston_x: [f64; 2]) -> Result<()> {
+        let w = || -> hdf5::Result<()> {
+            write_row(&self.time, k, &[time])?;
+            write_row(&self.piston_x, k, &piston_x)
+        };
+        w().at(&self.tmp, &format!("cannot write time of frame {k}"))
+    }
+
+    pub fn flush(&self) -> Result<()> {
+        self.file.flush().at(&self.tmp, "cannot flush")
+    }
+
+    /// Closes the file and renames it into place.
+    pub fn finish(self) -> Result<()> {
+        self.file.flush().at(&self.tmp, "cannot flush")?;
+        drop(self.views);
+        drop(self.time);
+        drop(self.piston_x);
+        self.file.close().at(&self.tmp, "cannot close")?;
+        std::fs::rename(&self.tmp, &self.path).at(&self.path, "cannot rename into place")
+    }
+}
+
+/// Reads frames.h5.
+pub struct FramesH5 {
+    path: PathBuf,
+    camera: CameraFile,
+    views: Vec<(String, Dataset)>,
+    frames: usize,
+}
+
+impl FramesH5 {
+    pub fn open(path: &Path, camera: Option<CameraFile>) -> Result<FramesH5> {
+        let file = File::open(path).at(path, "cannot open as HDF5")?;
+        let present: Vec<&str> = ["bottom", "front"].into_iter().filter(|v| file.link_exists(v)).collect();
+        if present.is_empty() {
+            return Err(FormatError::new(path, "holds neither /bottom nor /front"));
+        }
+        let camera = match camera {
+            Some(c) => c,
+            None => read_camera_attrs(&file, &present).at(path, "camera attributes")?,
+        };
+        let mut views = Vec::new();
+        let mut frames = usize::MAX;
+        for (name, v) in camera.views() {
+            let ds = file.dataset(name).at(path, &format!("camera names view {name}"))?;
+            let s = ds.shape();
+            if s.len() != 3 || s[1] != v.height_px || s[2] != v.width_px {
+                return Err(FormatError::new(
+                    path,
+                    format!("/{name} is {s:?}, the camera says [F, {}, {}]", v.height_px, v.width_px),
+                ));
+            }
+            frames = frames.min(s[0]);
+            views.push((name.to_string(), ds));
+        }
+        Ok(FramesH5 { path: path.to_path_buf(), camera, views, frames })
+    }
+}
+
+impl FrameSource for FramesH5 {
+    fn name(&self) -> String {
+        self.path.display().to_string()
+    }
+
+    fn camera(&self) -> &CameraFile {
+        &self.camera
+    }
+
+    fn len(&self) -> usize {
+        self.frames
+    }
+
+    fn read(&self, view: &str, k: usize) -> Result<GrayFrame> {
+        let (_, ds) = self
+            .views
+            .iter()
+            .find(|(n, _)| n == view)
+            .ok_or_else(|| FormatError::new(&self.path, format!("no view {view:?}")))?;
+        if k >= self.frames {
+            return Err(FormatError::new(&self.path, format!("frame {k} of {view} out of range (0..{})", self.frames)));
+        }
+        let s = ds.shape();
+        let data = read_row::<u8>(ds, k).at(&self.path, &format!("cannot read frame {k} of {view}"))?;
+        Ok(GrayFrame { width: s[2], height: s[1], data })
+    }
+}

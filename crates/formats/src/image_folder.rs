@@ -1,0 +1,111 @@
+//! Real footage: a folder of PNG/TIFF/BMP/JPEG frames sorted by name (8 or 16 bit, colour
+//! converted to grey), with camera.toml; two views as sub-folders `bottom/` and `front/`.
+
+use crate::error::Context;
+use crate::{CameraFile, FormatError, FrameSource, GrayFrame, Result};
+use std::path::{Path, PathBuf};
+
+const EXTENSIONS: [&str; 6] = ["png", "tif", "tiff", "bmp", "jpg", "jpeg"];
+
+fn list_images(dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .at(dir, "cannot list")?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.extension()
+                .and_then(|e| e.to_str())
+                .is_some_and(|e| EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
+        })
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
+/// A folder of frames.
+pub struct ImageFolder {
+    dir: PathBuf,
+    camera: CameraFile,
+    views: Vec<(String, Vec<PathBuf>)>,
+    frames: usize,
+}
+
+impl ImageFolder {
+    /// `camera` defaults to `dir/camera.toml`.
+    pub fn open(dir: &Path, camera: Option<CameraFile>) -> Result<ImageFolder> {
+        let camera = match camera {
+            Some(c) => c,
+            None => {
+                let p = dir.join("camera.toml");
+                if !p.exists() {
+                    return Err(FormatError::new(dir, "has no camera.toml (give one with --camera)"));
+                }
+                CameraFile::load(&p)?
+            }
+        };
+        let names: Vec<&str> = camera.views().into_iter().map(|(n, _)| n).collect();
+        let mut views = Vec::new();
+        for name in &names {
+            let sub = dir.join(name);
+            let files = if sub.is_dir() {
+                list_images(&sub)?
+            } else if names.len() == 1 {
+                list_images(dir)?
+            } else {
+                return Err(FormatError::new(dir, format!("camera has two views but there is no {name}/ folder")));
+            };
+            if files.is_empty() {
+                let d = if sub.is_dir() { sub } else { dir.to_path_buf() };
+                return Err(FormatError::new(d, "holds no PNG/TIFF/BMP/JPEG frames"));
+            }
+            views.push((name.to_string(), files));
+        }
+        let frames = views.iter().map(|(_, f)| f.len()).min().unwrap_or(0);
+        Ok(ImageFolder { dir: dir.to_path_buf(), camera, views, frames })
+    }
+}
+
+/// Decodes an image file to 8-bit grey (16-bit scaled by 1/257, colour by luma).
+pub fn read_gray(path: &Path) -> Result<GrayFrame> {
+    let img = image::ImageReader::open(path)
+        .at(path, "cannot open")?
+        .with_guessed_format()
+        .at(path, "cannot read")?
+        .decode()
+        .at(path, "corrupt or unsupported image")?;
+    let g = img.to_luma8();
+    Ok(GrayFrame { width: g.width() as usize, height: g.height() as usize, data: g.into_raw() })
+}
+
+impl FrameSource for ImageFolder {
+    fn name(&self) -> String {
+        self.dir.display().to_string()
+    }
+
+    fn camera(&self) -> &CameraFile {
+        &self.camera
+    }
+
+    fn len(&self) -> usize {
+        self.frames
+    }
+
+    fn read(&self, view: &str, k: usize) -> Result<GrayFrame> {
+        let (_, files) = self
+            .views
+            .iter()
+            .find(|(n, _)| n == view)
+            .ok_or_else(|| FormatError::new(&self.dir, format!("no view {view:?}")))?;
+        let path = files
+            .get(k)
+            .ok_or_else(|| FormatError::new(&self.dir, format!("frame {k} of {view} out of range")))?;
+        let f = read_gray(path)?;
+        let v = self.camera.view(view).expect("view listed by camera");
+        if f.width != v.width_px || f.height != v.height_px {
+            return Err(FormatError::new(
+                path,
+                format!("is {}x{} px, camera.toml says {}x{} (frame {k})", f.width, f.height, v.width_px, v.height_px),
+            ));
+        }
+        Ok(f)
+    }
+}

@@ -1,0 +1,43 @@
+//! vipgran's files, read and written the same way by every stage: trajectory.h5 (the
+//! simulation, written incrementally with a resumable checkpoint), frames.h5 and folders of
+//! images with a camera.toml (synthetic and real footage alike), and profiles.h5.
+
+mod camera_file;
+mod error;
+mod frame_source;
+mod frames_h5;
+mod h5util;
+mod image_folder;
+mod profiles_h5;
+mod trajectory;
+
+pub use camera_file::{CameraFile, ViewCamera};
+pub use error::FormatError;
+pub use frame_source::{open_frames, FrameSource, GrayFrame};
+pub use frames_h5::{FramesH5, FramesWriter};
+pub use image_folder::ImageFolder;
+pub use profiles_h5::{read_profiles, Attr, Profiles, ProfilesWriter};
+pub use trajectory::{Checkpoint, TrajectoryInfo, TrajectoryReader, TrajectoryWriter};
+
+/// This software's name and version, recorded in every file it writes.
+pub const SOFTWARE: &str = concat!("vipgran ", env!("CARGO_PKG_VERSION"));
+
+pub type Result<T> = std::result::Result<T, FormatError>;
+
+/// Writes a whole file under a temporary name, then renames it into place, so that a reader
+/// never sees it half written.
+pub fn write_then_rename(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
+    use error::Context;
+    use std::io::Write;
+    let tmp = partial_path(path);
+    let mut f = std::fs::File::create(&tmp).at(&tmp, "cannot create")?;
+    f.write_all(bytes).and_then(|_| f.sync_all()).at(&tmp, "cannot write")?;
+    std::fs::rename(&tmp, path).at(path, "cannot rename into place")
+}
+
+/// `name.ext` → `name.ext.partial`: where a file is written before it is complete.
+pub fn partial_path(path: &std::path::Path) -> std::path::PathBuf {
+    let mut s = path.as_os_str().to_owned();
+    s.push(".partial");
+    s.into()
+}

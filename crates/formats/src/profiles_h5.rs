@@ -1,0 +1,118 @@
+//! profiles.h5 / density.h5 / velocity.h5 (DESIGN.md, "Contract: files"): named [P, S]
+//! matrices and vectors with every analysis parameter as an attribute, written under a
+//! temporary name and renamed into place.
+
+use crate::error::Context;
+use crate::h5util::*;
+use crate::{FormatError, Result, SOFTWARE};
+use hdf5::File;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// An attribute value.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Attr {
+    Number(f64),
+    Text(String),
+}
+
+/// A profiles file in memory: arrays by path (`bottom/density`) with their shapes.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Profiles {
+    pub arrays: BTreeMap<String, (Vec<usize>, Vec<f64>)>,
+    pub attrs: BTreeMap<String, Attr>,
+}
+
+/// Writes a profiles file.
+pub struct ProfilesWriter {
+    path: PathBuf,
+    tmp: PathBuf,
+    file: File,
+}
+
+impl ProfilesWriter {
+    pub fn create(path: &Path, format: &str) -> Result<ProfilesWriter> {
+        let tmp = crate::partial_path(path);
+        let file = File::create(&tmp).at(&tmp, "cannot create")?;
+        set_attr_str(&file, "format", format).at(&tmp, "attribute")?;
+        set_attr_str(&file, "software", SOFTWARE).at(&tmp, "attribute")?;
+        Ok(ProfilesWriter { path: path.to_path_buf(), tmp, file })
+    }
+
+    fn group_of(&self, name: &str) -> hdf5::Result<(hdf5::Group, String)> {
+        let mut g = self.file.as_group()?;
+        let parts: Vec<&str> = name.split('/').filter(|p| !p.is_empty()).collect();
+        for p in &parts[..parts.len() - 1] {
+            g = if g.link_exists(p) { g.group(p)? } else { g.create_group(p)? };
+        }
+        Ok((g, parts[parts.len() - 1].to_string()))
+    }
+
+    /// A [rows, cols] matrix (all rows equally long).
+    pub fn matrix(&mut self, name: &str, rows: &[Vec<f64>]) -> Result<()> {
+        let cols = rows.first().map_or(0, |r| r.len());
+        if rows.iter().any(|r| r.len() != cols) {
+            return Err(FormatError::new(&self.tmp, format!("{name}: ragged rows")));
+        }
+        let flat: Vec<f64> = rows.concat();
+        let a = ndarray::Array2::from_shape_vec((rows.len(), cols), flat).expect("shape checked");
+        let w = || -> hdf5::Result<()> {
+            let (g, leaf) = self.group_of(name)?;
+            g.new_dataset_builder().with_data(&a).create(leaf.as_str())?;
+            Ok(())
+        };
+        w().at(&self.tmp, &format!("cannot write {name}"))
+    }
+
+    pub fn vector(&mut self, name: &str, v: &[f64]) -> Result<()> {
+        let w = || -> hdf5::Result<()> {
+            let (g, leaf) = self.group_of(name)?;
+            g.new_dataset_builder().with_data(v).create(leaf.as_str())?;
+            Ok(())
+        };
+        w().at(&self.tmp, &format!("cannot write {name}"))
+    }
+
+    pub fn attr(&mut self, name: &str, value: Attr) -> Result<()> {
+        match value {
+            Attr::Number(v) => set_attr_f64(&self.file, name, v),
+            Attr::Text(s) => set_attr_str(&self.file, name, &s),
+        }
+        .at(&self.tmp, &format!("cannot write attribute {name}"))
+    }
+
+    /// Closes the file and renames it into place.
+    pub fn finish(self) -> Result<()> {
+        self.file.close().at(&self.tmp, "cannot close")?;
+        std::fs::rename(&self.tmp, &self.path).at(&self.path, "cannot rename into place")
+    }
+}
+
+/// Reads every numeric dataset and root attribute of a profiles file.
+pub fn read_profiles(path: &Path) -> Result<Profiles> {
+    let file = File::open(path).at(path, "cannot open as HDF5")?;
+    let mut out = Profiles::default();
+    fn walk(g: &hdf5::Group, out: &mut Profiles) -> hdf5::Result<()> {
+        for ds in g.datasets()? {
+            if let Ok(v) = ds.read_raw::<f64>() {
+                out.arrays.insert(ds.name().trim_start_matches('/').to_string(), (ds.shape(), v));
+            }
+        }
+        for sub in g.groups()? {
+            walk(&sub, out)?;
+        }
+        Ok(())
+    }
+    walk(&file.as_group().at(path, "root")?, &mut out).at(path, "cannot read")?;
+    for name in file.attr_names().at(path, "attributes")? {
+        let value = match attr_f64(&file, &name) {
+            Ok(v) => Attr::Number(v),
+            Err(_) => match attr_str(&file, &name) {
+                Ok(s) => Attr::Text(s),
+                Err(_) => continue,
+            },
+        };
+        out.attrs.insert(name, value);
+    }
+    Ok(out)
+}

@@ -1,0 +1,289 @@
+//! trajectory.h5 (DESIGN.md, "Contract: files"): written one frame at a time into
+//! extendable chunked datasets, flushed with a full-precision checkpoint so that a killed run
+//! leaves a readable file and `--resume` continues it.
+
+use crate::error::Context;
+use crate::h5util::*;
+use crate::{FormatError, Result, SOFTWARE};
+use config::{Config, Snapshot};
+use hdf5::{Dataset, File};
+use std::path::{Path, PathBuf};
+
+pub const FORMAT: &str = "vipgran.trajectory";
+pub const FORMAT_VERSION: u64 = 1;
+
+/// The root attributes of a trajectory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrajectoryInfo {
+    /// The resolved configuration, TOML.
+    pub config_toml: String,
+    pub dt_s: f64,
+    pub fps: f64,
+    pub frequency_hz: f64,
+    pub n_particles: usize,
+}
+
+/// The simulation's full state after `frames_done` frames, enough to continue bit for bit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Checkpoint {
+    pub time: f64,
+    pub steps: u64,
+    pub frames_done: u64,
+    pub state: Vec<f64>,
+}
+
+struct Datasets {
+    time: Dataset,
+    piston_x: Dataset,
+    position: Dataset,
+    axis: Dataset,
+    velocity: Dataset,
+    angular_velocity: Dataset,
+}
+
+impl Datasets {
+    fn open(file: &File) -> hdf5::Result<Datasets> {
+        Ok(Datasets {
+            time: file.dataset("time")?,
+            piston_x: file.dataset("piston_x")?,
+            position: file.dataset("particles/position")?,
+            axis: file.dataset("particles/axis")?,
+            velocity: file.dataset("particles/velocity")?,
+            angular_velocity: file.dataset("particles/angular_velocity")?,
+        })
+    }
+
+    fn all(&self) -> [&Dataset; 6] {
+        [&self.time, &self.piston_x, &self.position, &self.axis, &self.velocity, &self.angular_velocity]
+    }
+
+    /// Frames present in every dataset.
+    fn complete_rows(&self) -> usize {
+        self.all().iter().map(|d| d.shape()[0]).min().unwrap_or(0)
+    }
+}
+
+fn flat(v: &[[f64; 3]]) -> &[f64] {
+    v.as_flattened()
+}
+
+fn triples(v: Vec<f64>) -> Vec<[f64; 3]> {
+    v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
+}
+
+/// Appends frames to trajectory.h5.
+pub struct TrajectoryWriter {
+    path: PathBuf,
+    file: File,
+    ds: Datasets,
+    n: usize,
+    frames: usize,
+}
+
+impl TrajectoryWriter {
+    /// Creates a new file (replacing any file at `path`).
+    pub fn create(path: &Path, info: &TrajectoryInfo) -> Result<TrajectoryWriter> {
+        let file = File::create(path).at(path, "cannot create")?;
+        let n = info.n_particles;
+        let build = || -> hdf5::Result<Datasets> {
+            set_attr_str(&file, "format", FORMAT)?;
+            set_attr_u64(&file, "format_version", FORMAT_VERSION)?;
+            set_attr_str(&file, "software", SOFTWARE)?;
+            set_attr_str(&file, "config_toml", &info.config_toml)?;
+            set_attr_f64(&file, "dt_s", info.dt_s)?;
+            set_attr_f64(&file, "fps", info.fps)?;
+            set_attr_f64(&file, "frequency_hz", info.frequency_hz)?;
+            set_attr_u64(&file, "complete", 0)?;
+            let p = file.create_group("particles")?;
+            Ok(Datasets {
+                time: extendable::<f64>(&file, "time", &[])?,
+                piston_x: extendable::<f64>(&file, "piston_x", &[2])?,
+                position: extendable::<f64>(&p, "position", &[n, 3])?,
+                axis: extendable::<f64>(&p, "axis", &[n, 3])?,
+                velocity: extendable::<f64>(&p, "velocity", &[n, 3])?,
+                angular_velocity: extendable::<f64>(&p, "angular_velocity", &[n, 3])?,
+            })
+        };
+        let ds = build().at(path, "cannot lay out the trajectory")?;
+        Ok(TrajectoryWriter { path: path.to_path_buf(), file, ds, n, frames: 0 })
+    }
+
+    /// Opens an interrupted file to continue it: frames after its last checkpoint are dropped.
+    pub fn resume(path: &Path) -> Result<(TrajectoryWriter, TrajectoryInfo, Checkpoint)> {
+        let file = File::open_rw(path).at(path, "cannot open to resume")?;
+        let info = read_info(&file, path)?;
+        let ds = Datasets::open(&file).at(path, "not a vipgran trajectory")?;
+        let cp = read_checkpoint(&file).map_err(|_| {
+            FormatError::new(path, "has no checkpoint to resume from (was it written by `vipgran simulate`?)")
+        })?;
+        let frames = cp.frames_done as usize;
+        if ds.complete_rows() < frames {
+            return Err(FormatError::new(
+                path,
+                format!("checkpoint says {frames} frames but only {} are stored", ds.complete_rows()),
+            ));
+        }
+        for d in ds.all() {
+            set_rows(d, frames).at(path, "cannot truncate to the checkpoint")?;
+        }
+        let n = info.n_particles;
+        Ok((TrajectoryWriter { path: path.to_path_buf(), file, ds, n, frames }, info, cp))
+    }
+
+    /// Frames written so far.
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+
+    /// Appends one frame.
+    pub fn append(&mut self, s: &Snapshot) -> Result<()> {
+        if s.len() != self.n {
+            return Err(FormatError::new(
+                &self.path,
+                format!("frame {} has {} particles, the file {}", self.frames, s.len(), self.n),
+            ));
+        }
+        let k = self.frames;
+        let write = || -> hdf5::Result<()> {
+            write_row(&self.ds.position, k, flat(&s.position))?;
+            write_row(&self.ds.axis, k, flat(&s.axis))?;
+            write_row(&self.ds.velocity, k, flat(&s.velocity))?;
+            write_row(&self.ds.angular_velocity, k, flat(&s.angular_velocity))?;
+            write_row(&self.ds.piston_x, k, &s.piston_x)?;
+            write_row(&self.ds.time, k, &[s.time])
+        };
+        write().at(&self.path, &format!("cannot write frame {k}"))?;
+        self.frames += 1;
+        Ok(())
+    }
+
+    /// Stores the checkpoint and flushes the file to disk.
+    pub fn checkpoint(&mut self, c: &Checkpoint) -> Result<()> {
+        let write = || -> hdf5::Result<()> {
+            let g = match self.file.group("checkpoint") {
+                Ok(g) => g,
+                Err(_) => self.file.create_group("checkpoint")?,
+            };
+            if g.link_exists("state") {
+                g.unlink("state")?;
+            }
+            g.new_dataset_builder().with_data(&c.state[..]).create("state")?;
+            set_attr_f64(&g, "time_s", c.time)?;
+            set_attr_u64(&g, "steps", c.steps)?;
+            set_attr_u64(&g, "frames_done", c.frames_done)?;
+            self.file.flush()
+        };
+        write().at(&self.path, "cannot write the checkpoint")
+    }
+
+    /// Marks the file complete and closes it.
+    pub fn finish(self) -> Result<()> {
+        set_attr_u64(&self.file, "complete", 1).at(&self.path, "cannot finish")?;
+        self.file.flush().at(&self.path, "cannot flush")
+    }
+}
+
+fn read_info(file: &File, path: &Path) -> Result<TrajectoryInfo> {
+    let format = attr_str(file, "format").unwrap_or_default();
+    if format != FORMAT {
+        return Err(FormatError::new(path, format!("not a vipgran trajectory (format = {format:?})")));
+    }
+    let read = || -> hdf5::Result<TrajectoryInfo> {
+        Ok(TrajectoryInfo {
+            config_toml: attr_str(file, "config_toml")?,
+            dt_s: attr_f64(file, "dt_s")?,
+            fps: attr_f64(file, "fps")?,
+            frequency_hz: attr_f64(file, "frequency_hz")?,
+            n_particles: file.dataset("particles/position")?.shape()[1],
+        })
+    };
+    read().at(path, "incomplete trajectory header")
+}
+
+fn read_checkpoint(file: &File) -> hdf5::Result<Checkpoint> {
+    let g = file.group("checkpoint")?;
+    Ok(Checkpoint {
+        time: attr_f64(&g, "time_s")?,
+        steps: attr_u64(&g, "steps")?,
+        frames_done: attr_u64(&g, "frames_done")?,
+        state: g.dataset("state")?.read_raw()?,
+    })
+}
+
+/// Reads trajectory.h5 frame by frame.
+pub struct TrajectoryReader {
+    path: PathBuf,
+    file: File,
+    ds: Datasets,
+    info: TrajectoryInfo,
+    frames: usize,
+}
+
+impl TrajectoryReader {
+    pub fn open(path: &Path) -> Result<TrajectoryReader> {
+        let file = File::open(path).at(path, "cannot open as HDF5")?;
+        let info = read_info(&file, path)?;
+        let ds = Datasets::open(&file).at(path, "not a vipgran trajectory")?;
+        let frames = ds.complete_rows();
+        Ok(TrajectoryReader { path: path.to_path_buf(), file, ds, info, frames })
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    pub fn info(&self) -> &TrajectoryInfo {
+        &self.info
+    }
+
+    /// The configuration the trajectory was simulated with.
+    pub fn config(&self) -> Result<Config> {
+        Config::from_toml(&self.info.config_toml, &format!("{} (config_toml)", self.path.display()))
+            .map_err(|e| FormatError::new(&self.path, e.to_string()))
+    }
+
+    /// Frames stored (all datasets agree up to here).
+    pub fn len(&self) -> usize {
+        self.frames
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.frames == 0
+    }
+
+    /// Whether the simulation finished writing the file.
+    pub fn is_complete(&self) -> bool {
+        attr_u64(&self.file, "complete").unwrap_or(0) == 1
+    }
+
+    /// The checkpoint stored in the file, if any.
+    pub fn checkpoint(&self) -> Option<Checkpoint> {
+        read_checkpoint(&self.file).ok()
+    }
+
+    /// All frame times, s.
+    pub fn times(&self) -> Result<Vec<f64>> {
+        let mut t: Vec<f64> = self.ds.time.read_raw().at(&self.path, "cannot read /time")?;
+        t.truncate(self.frames);
+        Ok(t)
+    }
+
+    /// Frame `k`.
+    pub fn snapshot(&self, k: usize) -> Result<Snapshot> {
+        if k >= self.frames {
+            return Err(FormatError::new(&self.path, format!("frame {k} out of range (0..{})", self.frames)));
+        }
+        let read = || -> hdf5::Result<Snapshot> {
+            let p: Vec<f64> = read_row(&self.ds.piston_x, k)?;
+            Ok(Snapshot {
+                time: read_row::<f64>(&self.ds.time, k)?[0],
+                piston_x: [p[0], p[1]],
+                position: triples(read_row(&self.ds.position, k)?),
+                axis: triples(read_row(&self.ds.axis, k)?),
+                velocity: triples(read_row(&self.ds.velocity, k)?),
+                angular_velocity: triples(read_row(&self.ds.angular_velocity, k)?),
+            })
+        };
+        read().at(&self.path, &format!("cannot read frame {k}"))
+    }
+}

@@ -1,0 +1,181 @@
+use config::{Config, Snapshot};
+use formats::*;
+use std::path::Path;
+
+fn snap(k: usize, n: usize) -> Snapshot {
+    let f = k as f64;
+    Snapshot {
+        time: 0.1 + f / 900.0,
+        piston_x: [-0.02 - f * 1e-6, 0.02 + f * 1e-6],
+        position: (0..n).map(|i| [i as f64 * 1e-3, f * 1e-4, -1e-3]).collect(),
+        axis: (0..n).map(|_| [0.0, 0.6, 0.8]).collect(),
+        velocity: (0..n).map(|i| [f, i as f64, 1.0 / 3.0]).collect(),
+        angular_velocity: (0..n).map(|i| [0.0, 0.0, i as f64 * f]).collect(),
+    }
+}
+
+fn info(n: usize) -> TrajectoryInfo {
+    TrajectoryInfo {
+        config_toml: Config::embedded_default().to_toml(),
+        dt_s: 1e-6,
+        fps: 900.0,
+        frequency_hz: 15.0,
+        n_particles: n,
+    }
+}
+
+#[test]
+fn trajectory_round_trips_every_frame_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("t.h5");
+    let mut w = TrajectoryWriter::create(&path, &info(5)).unwrap();
+    for k in 0..4 {
+        w.append(&snap(k, 5)).unwrap();
+    }
+    w.finish().unwrap();
+    let r = TrajectoryReader::open(&path).unwrap();
+    assert_eq!(r.len(), 4);
+    assert!(r.is_complete());
+    assert_eq!(r.info(), &info(5));
+    for k in 0..4 {
+        assert_eq!(r.snapshot(k).unwrap(), snap(k, 5));
+    }
+    assert_eq!(r.config().unwrap(), Config::embedded_default());
+    assert!(r.snapshot(4).unwrap_err().to_string().contains("frame 4 out of range"));
+}
+
+#[test]
+fn resume_drops_frames_after_the_checkpoint() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("t.h5");
+    let mut w = TrajectoryWriter::create(&path, &info(3)).unwrap();
+    for k in 0..3 {
+        w.append(&snap(k, 3)).unwrap();
+    }
+    let cp = Checkpoint { time: 0.5, steps: 1234, frames_done: 3, state: vec![1.0, 2.0, 1.0 / 3.0] };
+    w.checkpoint(&cp).unwrap();
+    w.append(&snap(3, 3)).unwrap();
+    drop(w); // killed before the next checkpoint
+    let r = TrajectoryReader::open(&path).unwrap();
+    assert!(!r.is_complete());
+    assert_eq!(r.len(), 4);
+    drop(r);
+    let (mut w, i, got) = TrajectoryWriter::resume(&path).unwrap();
+    assert_eq!(got, cp);
+    assert_eq!(i, info(3));
+    assert_eq!(w.frames(), 3);
+    w.append(&snap(3, 3)).unwrap();
+    w.finish().unwrap();
+    let r = TrajectoryReader::open(&path).unwrap();
+    assert_eq!(r.len(), 4);
+    assert_eq!(r.snapshot(3).unwrap(), snap(3, 3));
+}
+
+#[test]
+fn wrong_particle_count_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut w = TrajectoryWriter::create(&dir.path().join("t.h5"), &info(3)).unwrap();
+    let e = w.append(&snap(0, 4)).unwrap_err();
+    assert!(e.to_string().contains("frame 0 has 4 particles"), "{e}");
+}
+
+#[test]
+fn non_trajectory_file_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("junk.h5");
+    std::fs::write(&path, b"not hdf5 at all").unwrap();
+    let e = TrajectoryReader::open(&path).err().unwrap();
+    assert!(e.to_string().contains("junk.h5"), "{e}");
+}
+
+fn camera() -> CameraFile {
+    let mut c = Config::default();
+    c.camera.bottom.width_px = 16;
+    c.camera.bottom.height_px = 10;
+    c.camera.front.width_px = 12;
+    c.camera.front.height_px = 8;
+    CameraFile::from_config(&c, &["bottom", "front"])
+}
+
+#[test]
+fn frames_h5_round_trips_with_camera() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("frames.h5");
+    let cam = camera();
+    let mut w = FramesWriter::create(&path, &cam).unwrap();
+    for k in 0..3 {
+        w.write("bottom", k, &vec![k as u8; 160]).unwrap();
+        w.write("front", k, &vec![(10 + k) as u8; 96]).unwrap();
+        w.write_time(k, k as f64, [-0.02, 0.02]).unwrap();
+    }
+    assert!(!path.exists(), "frames.h5 appears only when complete");
+    assert!(w.write("bottom", 3, &[0; 10]).unwrap_err().to_string().contains("10 pixels"));
+    w.finish().unwrap();
+    let r = open_frames(&path, None).unwrap();
+    assert_eq!(r.len(), 3);
+    assert_eq!(r.camera(), &cam);
+    assert_eq!(r.views(), vec!["bottom", "front"]);
+    let f = r.read("front", 2).unwrap();
+    assert_eq!((f.width, f.height), (12, 8));
+    assert!(f.data.iter().all(|&v| v == 12));
+}
+
+#[test]
+fn camera_toml_round_trips_and_errors_name_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("camera.toml");
+    camera().save(&p).unwrap();
+    assert_eq!(CameraFile::load(&p).unwrap(), camera());
+    std::fs::write(&p, "fps = 900.0\nfrequency_hz = 15.0\ngap_mm = 40.0\namplitude_mm = 4.0\nzoom = 2\n").unwrap();
+    let e = CameraFile::load(&p).unwrap_err().to_string();
+    assert!(e.contains("camera.toml:5") && e.contains("zoom"), "{e}");
+    std::fs::write(&p, "fps = 900.0\nfrequency_hz = 15.0\ngap_mm = 40.0\namplitude_mm = 4.0\n").unwrap();
+    assert!(CameraFile::load(&p).unwrap_err().to_string().contains("no view"));
+}
+
+fn write_png(path: &Path, w: u32, h: u32, v: u8) {
+    image::GrayImage::from_pixel(w, h, image::Luma([v])).save(path).unwrap();
+}
+
+#[test]
+fn image_folder_reads_sorted_frames_and_names_bad_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cam = camera();
+    cam.front = None;
+    cam.save(&dir.path().join("camera.toml")).unwrap();
+    write_png(&dir.path().join("f002.png"), 16, 10, 2);
+    write_png(&dir.path().join("f001.png"), 16, 10, 1);
+    image::RgbImage::from_pixel(16, 10, image::Rgb([30, 30, 30])).save(dir.path().join("f003.bmp")).unwrap();
+    write_png(&dir.path().join("f004.png"), 15, 10, 4);
+    std::fs::write(dir.path().join("f005.png"), b"\x89PNG broken").unwrap();
+    let src = open_frames(dir.path(), None).unwrap();
+    assert_eq!(src.len(), 5);
+    assert_eq!(src.read("bottom", 0).unwrap().data[0], 1);
+    assert_eq!(src.read("bottom", 2).unwrap().data[0], 30);
+    let e = src.read("bottom", 3).unwrap_err().to_string();
+    assert!(e.contains("f004.png") && e.contains("15x10"), "{e}");
+    let e = src.read("bottom", 4).unwrap_err().to_string();
+    assert!(e.contains("f005.png"), "{e}");
+    let empty = tempfile::tempdir().unwrap();
+    let e = open_frames(empty.path(), None).err().unwrap().to_string();
+    assert!(e.contains("camera.toml"), "{e}");
+}
+
+#[test]
+fn profiles_round_trip() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("profiles.h5");
+    let mut w = ProfilesWriter::create(&p, "vipgran.profiles").unwrap();
+    w.vector("x_mm", &[1.0, 2.0]).unwrap();
+    w.matrix("bottom/density", &[vec![0.1, 0.2], vec![0.3, 0.4], vec![0.5, 0.6]]).unwrap();
+    w.attr("slice_px", Attr::Number(34.0)).unwrap();
+    w.attr("threshold", Attr::Text("otsu".into())).unwrap();
+    assert!(w.matrix("bad", &[vec![1.0], vec![1.0, 2.0]]).is_err());
+    w.finish().unwrap();
+    let r = read_profiles(&p).unwrap();
+    assert_eq!(r.arrays["x_mm"], (vec![2], vec![1.0, 2.0]));
+    assert_eq!(r.arrays["bottom/density"].0, vec![3, 2]);
+    assert_eq!(r.arrays["bottom/density"].1[5], 0.6);
+    assert_eq!(r.attrs["slice_px"], Attr::Number(34.0));
+    assert_eq!(r.attrs["threshold"], Attr::Text("otsu".into()));
+}
