@@ -11,14 +11,18 @@
 
 mod good_features;
 mod image;
+mod lk;
 mod min_eigen_val;
 mod pyr_down;
+mod pyramid;
 mod scharr;
 
 pub use good_features::{good_features, CornerParams};
 pub use image::GrayImage;
+pub use lk::{lk, lk_pyramids, LkParams, LkResult};
 pub use min_eigen_val::min_eigen_val;
 pub use pyr_down::pyr_down;
+pub use pyramid::Pyramid;
 pub use scharr::scharr_deriv;
 
 /// What went wrong, with the sizes or values involved.
