@@ -1,0 +1,114 @@
+//! Verlet neighbour list with a skin, built by binning centres into cells (Verlet 1967;
+//! LAMMPS `neighbor ... bin`). Pairs (i, j), i < j, are stored in ascending (i, j) order, so
+//! the force summation order depends only on the positions at the last rebuild.
+
+use crate::inertia::Vec3;
+
+#[derive(Debug, Clone, Default)]
+pub struct NeighbourList {
+    /// Centre distance below which a pair is listed: tip-to-tip length + skin.
+    cutoff: f64,
+    /// Half the skin: any point of a rod may move this far before the list is stale.
+    half_skin: f64,
+    /// Pairs of particle i are `partners[start[i]..start[i + 1]]`, all > i, ascending.
+    start: Vec<usize>,
+    partners: Vec<u32>,
+    /// Centres and axes at the last rebuild.
+    x0: Vec<Vec3>,
+    u0: Vec<Vec3>,
+    /// Scratch of the binning, kept to avoid allocating at each rebuild.
+    cell_of: Vec<usize>,
+    cell_start: Vec<usize>,
+    order: Vec<u32>,
+}
+
+impl NeighbourList {
+    /// A list for rods of tip-to-tip `length` with `skin` (m).
+    pub fn new(length: f64, skin: f64) -> NeighbourList {
+        NeighbourList { cutoff: length + skin, half_skin: skin / 2.0, ..Default::default() }
+    }
+
+    /// The partners j > i of particle i.
+    #[inline]
+    pub fn partners(&self, i: usize) -> &[u32] {
+        &self.partners[self.start[i]..self.start[i + 1]]
+    }
+
+    /// Whether a rod point may have moved more than half the skin since the last rebuild:
+    /// |Δx| + h·|Δu| bounds the displacement of every point of a rod of half-length h.
+    pub fn is_stale(&self, x: &[Vec3], u: &[Vec3], h: f64) -> bool {
+        if self.x0.len() != x.len() {
+            return true;
+        }
+        let limit = self.half_skin;
+        x.iter()
+            .zip(u)
+            .zip(self.x0.iter().zip(&self.u0))
+            .any(|((x, u), (x0, u0))| (x - x0).norm() + h * (u - u0).norm() > limit)
+    }
+
+    /// Rebuilds the list from centres `x` (and records axes `u` for the staleness test).
+    pub fn rebuild(&mut self, x: &[Vec3], u: &[Vec3]) {
+        let n = x.len();
+        self.x0.clear();
+        self.x0.extend_from_slice(x);
+        self.u0.clear();
+        self.u0.extend_from_slice(u);
+        let (mut lo, mut hi) = (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY));
+        for p in x {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        let c = self.cutoff;
+        let dims: [usize; 3] = std::array::from_fn(|k| (((hi[k] - lo[k]) / c).floor() as usize + 1).max(1));
+        let cell = |p: &Vec3| -> [usize; 3] {
+            std::array::from_fn(|k| (((p[k] - lo[k]) / c) as usize).min(dims[k] - 1))
+        };
+        let index = |q: [usize; 3]| q[0] + dims[0] * (q[1] + dims[1] * q[2]);
+        let cells = dims[0] * dims[1] * dims[2];
+        self.cell_of.clear();
+        self.cell_of.extend(x.iter().map(|p| index(cell(p))));
+        self.cell_start.clear();
+        self.cell_start.resize(cells + 1, 0);
+        for &k in &self.cell_of {
+            self.cell_start[k + 1] += 1;
+        }
+        for k in 0..cells {
+            self.cell_start[k + 1] += self.cell_start[k];
+        }
+        self.order.clear();
+        self.order.resize(n, 0);
+        let mut fill = self.cell_start.clone();
+        for (i, &k) in self.cell_of.iter().enumerate() {
+            self.order[fill[k]] = i as u32;
+            fill[k] += 1;
+        }
+        self.start.clear();
+        self.start.push(0);
+        self.partners.clear();
+        let c2 = c * c;
+        for i in 0..n {
+            let q = cell(&x[i]);
+            let from = self.partners.len();
+            for dz in q[2].saturating_sub(1)..(q[2] + 2).min(dims[2]) {
+                for dy in q[1].saturating_sub(1)..(q[1] + 2).min(dims[1]) {
+                    for dx in q[0].saturating_sub(1)..(q[0] + 2).min(dims[0]) {
+                        let k = index([dx, dy, dz]);
+                        for &j in &self.order[self.cell_start[k]..self.cell_start[k + 1]] {
+                            if j as usize > i && (x[j as usize] - x[i]).norm_squared() < c2 {
+                                self.partners.push(j);
+                            }
+                        }
+                    }
+                }
+            }
+            self.partners[from..].sort_unstable();
+            self.start.push(self.partners.len());
+        }
+    }
+
+    /// Number of listed pairs.
+    pub fn len(&self) -> usize {
+        self.partners.len()
+    }
+}

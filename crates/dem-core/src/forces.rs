@@ -1,0 +1,131 @@
+//! Contact forces and torques on every rod: rod–rod pairs from the neighbour list and the six
+//! walls, frictionless Hertz with β damping (LIGGGHTS `hertz`; the paper's model).
+
+use crate::cells::NeighbourList;
+use crate::hertz::Hertz;
+use crate::inertia::{Rod, Vec3};
+use crate::segment_contact::closest_axis_points;
+use crate::walls::{self, wall_contact, Damping};
+
+/// Everything the force law needs that does not change during a run.
+#[derive(Debug, Clone)]
+pub struct Model {
+    pub rod: Rod,
+    pub rod_rod: Hertz,
+    /// Rod–wall constants per wall, in `config::WALL_NAMES` order (per-wall materials).
+    pub rod_wall: [Hertz; 6],
+    pub damping: Damping,
+    pub clamp: bool,
+    pub gravity: Vec3,
+    pub geometry: config::Geometry,
+}
+
+impl Model {
+    pub fn from_config(cfg: &config::Config) -> Model {
+        let p = &cfg.particles;
+        let rod = Rod::from_config(p);
+        let (y, nu) = (p.youngs_modulus_gpa * 1e9, p.poisson_ratio);
+        let (r, m) = (rod.radius, rod.mass);
+        let rod_rod = Hertz::new(y, nu, y, nu, r, r, m, m, p.restitution);
+        let rod_wall = std::array::from_fn(|i| {
+            let w = cfg.walls.material(i);
+            let inf = f64::INFINITY;
+            Hertz::new(y, nu, w.youngs_modulus_gpa * 1e9, w.poisson_ratio, r, inf, m, inf, w.restitution)
+        });
+        let damping = match cfg.run.damping_mass {
+            config::DampingMass::Translational => Damping::Translational,
+            config::DampingMass::Effective => Damping::Effective,
+        };
+        Model {
+            rod,
+            rod_rod,
+            rod_wall,
+            damping,
+            clamp: cfg.run.clamp_attraction,
+            gravity: Vec3::from(cfg.gravity.acceleration_m_s2),
+            geometry: cfg.geometry(),
+        }
+    }
+
+    /// Forces `f` and torques `tau` (about the centres) at time `t` for centres `x`, axes
+    /// `u`, velocities `v` and angular momenta `l`. Pairs are summed in the list's fixed
+    /// (i, j) order, then the walls in `WALL_NAMES` order: the result is bitwise reproducible.
+    #[allow(clippy::too_many_arguments)]
+    pub fn forces(
+        &self,
+        list: &NeighbourList,
+        t: f64,
+        x: &[Vec3],
+        u: &[Vec3],
+        v: &[Vec3],
+        l: &[Vec3],
+        f: &mut [Vec3],
+        tau: &mut [Vec3],
+    ) {
+        f.fill(Vec3::zeros());
+        tau.fill(Vec3::zeros());
+        let rod = &self.rod;
+        let (r, h) = (rod.radius, rod.half_length);
+        let reach2 = (2.0 * (h + r)).powi(2);
+        let touch2 = (2.0 * r).powi(2);
+        for i in 0..x.len() {
+            for &j in list.partners(i) {
+                let j = j as usize;
+                if (x[j] - x[i]).norm_squared() >= reach2 {
+                    continue;
+                }
+                let (s, q) = closest_axis_points(&x[i], &u[i], h, &x[j], &u[j], h);
+                let (pi, pj) = (x[i] + u[i] * s, x[j] + u[j] * q);
+                let d = pj - pi;
+                let dist2 = d.norm_squared();
+                if dist2 >= touch2 {
+                    continue;
+                }
+                let dist = dist2.sqrt();
+                let n = if dist > 0.0 { d / dist } else { any_normal(&u[i], &u[j]) };
+                let delta = 2.0 * r - dist;
+                let c = pi + n * (r - delta / 2.0);
+                let (ai, aj) = (c - x[i], c - x[j]);
+                let (wi, wj) = (rod.omega(&u[i], &l[i]), rod.omega(&u[j], &l[j]));
+                let v_n = ((v[i] + wi.cross(&ai)) - (v[j] + wj.cross(&aj))).dot(&n);
+                let mass = match self.damping {
+                    Damping::Translational => self.rod_rod.m_star,
+                    Damping::Effective => {
+                        let inv = 2.0 / rod.mass
+                            + rod.inverse_inertia_along(&u[i], &ai.cross(&n))
+                            + rod.inverse_inertia_along(&u[j], &aj.cross(&n));
+                        1.0 / inv
+                    }
+                };
+                let fj = n * self.rod_rod.force(delta, v_n, mass, self.clamp);
+                f[i] -= fj;
+                f[j] += fj;
+                tau[i] -= ai.cross(&fj);
+                tau[j] += aj.cross(&fj);
+            }
+        }
+        let planes = walls::planes(&self.geometry, t);
+        for i in 0..x.len() {
+            let w = rod.omega(&u[i], &l[i]);
+            for (plane, hertz) in planes.iter().zip(&self.rod_wall) {
+                if let Some((fw, tw)) =
+                    wall_contact(plane, hertz, rod, self.damping, self.clamp, &x[i], &u[i], &v[i], &w)
+                {
+                    f[i] += fw;
+                    tau[i] += tw;
+                }
+            }
+        }
+    }
+}
+
+/// A unit normal for axes that intersect (zero distance): perpendicular to both, or to uᵢ.
+fn any_normal(ui: &Vec3, uj: &Vec3) -> Vec3 {
+    let c = ui.cross(uj);
+    if c.norm() > 1e-9 {
+        c.normalize()
+    } else {
+        let a = if ui.x.abs() < 0.9 { Vec3::x() } else { Vec3::y() };
+        ui.cross(&a).normalize()
+    }
+}

@@ -1,0 +1,54 @@
+//! The normal contact law: Hertz with restitution-based damping (LIGGGHTS `hertz`, the
+//! paper's model; DESIGN.md "Physics"). Frictionless: there is no tangential force.
+
+/// Constants of one kind of contact (rod–rod, or rod–one wall).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hertz {
+    /// Effective Young's modulus Y* = 1/((1-νᵢ²)/Yᵢ + (1-νⱼ²)/Yⱼ).
+    pub y_star: f64,
+    /// Effective radius R* = rᵢrⱼ/(rᵢ+rⱼ) (a wall: R* = r).
+    pub r_star: f64,
+    /// Translational effective mass m* = mᵢmⱼ/(mᵢ+mⱼ) (a wall: m* = m).
+    pub m_star: f64,
+    /// β = ln e / sqrt(ln² e + π²).
+    pub beta: f64,
+    /// 4/3·Y*·sqrt(R*): the elastic force is this times δ^(3/2).
+    k_coef: f64,
+    /// 2·sqrt(5/6)·(-β)·sqrt(2·Y*·sqrt(R*)): γ_n = this · sqrt(m)·δ^(1/4).
+    d_coef: f64,
+}
+
+impl Hertz {
+    /// Contact between materials (Y, ν) i and j of radii and masses as given; a wall has
+    /// infinite radius and mass, so pass `f64::INFINITY` for both.
+    pub fn new(yi: f64, nui: f64, yj: f64, nuj: f64, ri: f64, rj: f64, mi: f64, mj: f64, e: f64) -> Hertz {
+        let y_star = 1.0 / ((1.0 - nui * nui) / yi + (1.0 - nuj * nuj) / yj);
+        let r_star = if rj.is_infinite() { ri } else { ri * rj / (ri + rj) };
+        let m_star = if mj.is_infinite() { mi } else { mi * mj / (mi + mj) };
+        let beta = beta(e);
+        let k_coef = 4.0 / 3.0 * y_star * r_star.sqrt();
+        let d_coef = 2.0 * (5.0f64 / 6.0).sqrt() * (-beta) * (2.0 * y_star * r_star.sqrt()).sqrt();
+        Hertz { y_star, r_star, m_star, beta, k_coef, d_coef }
+    }
+
+    /// Normal force (positive = repulsive) at overlap δ > 0 and approach speed `v_n` (positive
+    /// when the surfaces approach; a moving wall's velocity included), damped with mass `m`:
+    /// F = k_n·δ + γ_n·v_n, k_n = 4/3·Y*·sqrt(R*δ), γ_n = -2·sqrt(5/6)·β·sqrt(S_n·m),
+    /// S_n = 2·Y*·sqrt(R*δ). `clamp` forbids the attractive tail (F ≥ 0).
+    #[inline]
+    pub fn force(&self, delta: f64, v_n: f64, m: f64, clamp: bool) -> f64 {
+        let sd = delta.sqrt();
+        let f = self.k_coef * delta * sd + self.d_coef * (m * sd).sqrt() * v_n;
+        if clamp {
+            f.max(0.0)
+        } else {
+            f
+        }
+    }
+}
+
+/// The damping parameter β = ln e / sqrt(ln² e + π²) of restitution e (0 for e = 1).
+pub fn beta(e: f64) -> f64 {
+    let l = e.ln();
+    l / (l * l + std::f64::consts::PI.powi(2)).sqrt()
+}

@@ -1,0 +1,56 @@
+//! Kick–drift–kick splitting: velocity Verlet for translation and, for rotation, the exact
+//! free flow of a symmetric top between torque kicks (a symplectic, time-reversible splitting
+//! in the spirit of Dullweber, Leimkuhler & McLachlan 1997, with the free rotor solved exactly
+//! instead of by sub-rotations).
+//!
+//! A rod is a symmetric top (I₁ = I₂ = I⊥, I₃ = I∥ along its axis u). Between kicks its
+//! angular momentum L (space frame) is constant and u precesses about L at the rate |L|/I⊥;
+//! the spin about u itself changes nothing a rod's shape can show, so the state is (x, v, u,
+//! L). Free flight conserves the kinetic energy exactly; frictionless contacts exert torques
+//! perpendicular to u, so L·u is conserved too.
+
+use crate::inertia::Vec3;
+
+/// Half a kick: v += (h/2)·(F/m + g), L += (h/2)·τ.
+#[inline]
+pub fn kick(v: &mut [Vec3], l: &mut [Vec3], f: &[Vec3], tau: &[Vec3], inv_mass: f64, g: &Vec3, half_h: f64) {
+    for ((v, l), (f, tau)) in v.iter_mut().zip(l.iter_mut()).zip(f.iter().zip(tau)) {
+        *v += (f * inv_mass + g) * half_h;
+        *l += tau * half_h;
+    }
+}
+
+/// A drift over h: x += h·v, and u rotated about L̂ by |L|·h/I⊥ (the exact free precession).
+#[inline]
+pub fn drift(x: &mut [Vec3], u: &mut [Vec3], v: &[Vec3], l: &[Vec3], inv_i_perp: f64, h: f64) {
+    for ((x, u), (v, l)) in x.iter_mut().zip(u.iter_mut()).zip(v.iter().zip(l)) {
+        *x += v * h;
+        let norm = l.norm();
+        if norm > 0.0 {
+            *u = rotate(u, &(l / norm), norm * inv_i_perp * h);
+        }
+    }
+}
+
+/// Rodrigues' rotation of unit vector `u` about unit axis `k` by angle `phi`, renormalised.
+#[inline]
+pub fn rotate(u: &Vec3, k: &Vec3, phi: f64) -> Vec3 {
+    let (s, c1) = sin_and_versine(phi);
+    let r = u + k.cross(u) * s + (k * k.dot(u) - u) * c1;
+    r / r.norm()
+}
+
+/// (sin φ, 1 - cos φ), by their Taylor series to full precision for the small angles of one
+/// step (|φ| < 0.05) and by the library otherwise.
+#[inline]
+fn sin_and_versine(phi: f64) -> (f64, f64) {
+    if phi.abs() < 0.05 {
+        let p2 = phi * phi;
+        let s = phi * (1.0 - p2 / 6.0 * (1.0 - p2 / 20.0 * (1.0 - p2 / 42.0 * (1.0 - p2 / 72.0))));
+        let c1 = p2 / 2.0 * (1.0 - p2 / 12.0 * (1.0 - p2 / 30.0 * (1.0 - p2 / 56.0 * (1.0 - p2 / 90.0))));
+        (s, c1)
+    } else {
+        let (s, c) = phi.sin_cos();
+        (s, 1.0 - c)
+    }
+}

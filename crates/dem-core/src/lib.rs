@@ -1,0 +1,44 @@
+//! dem-core: discrete-element simulation of a dense granular gas of rods in the Vip-Gran box
+//! (Puzyrev et al., Sci. Rep. 2021): frictionless Hertzian spherocylinders with restitution
+//! damping (LIGGGHTS `hertz`), six walls of which the two x walls are vibrating pistons,
+//! velocity Verlet with an exact symmetric-top rotation, a Verlet neighbour list, seeded
+//! random placement, and checkpoints that resume bitwise.
+//!
+//! ```no_run
+//! let cfg = config::Config::embedded_default();
+//! let mut sim = dem_core::Simulation::new(&cfg).unwrap();
+//! sim.warm_up();
+//! let frame0 = sim.snapshot();
+//! sim.advance_frame();
+//! ```
+
+mod cells;
+mod forces;
+pub mod hertz;
+pub mod inertia;
+mod integrator;
+pub mod placement;
+pub mod segment_contact;
+mod simulation;
+mod throughput;
+pub mod timestep;
+pub mod walls;
+
+pub use inertia::Rod;
+pub use simulation::{Checkpoint, Simulation, STATE_PER_ROD};
+pub use throughput::throughput;
+
+/// Why a simulation cannot start.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DemError {
+    #[error(
+        "the rods do not fit: placed {placed} of {count} after {attempts} attempts for the next \
+         (volume fraction {volume_fraction:.3} of the box at its narrowest); use fewer or \
+         shorter rods, or a larger container"
+    )]
+    DoesNotFit { count: usize, placed: usize, attempts: usize, volume_fraction: f64 },
+    #[error("initial.particles.{index}: position_mm {position_mm:?} is outside the box at its narrowest")]
+    OutsideBox { index: usize, position_mm: [f64; 3] },
+    #[error("checkpoint holds {found} state values, the configuration needs {expected}")]
+    Checkpoint { expected: usize, found: usize },
+}

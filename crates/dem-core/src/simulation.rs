@@ -1,0 +1,258 @@
+//! The simulation loop: a rod ensemble in the vibrated box, stepped in frames.
+
+use crate::cells::NeighbourList;
+use crate::forces::Model;
+use crate::inertia::Vec3;
+use crate::integrator::{drift, kick};
+use crate::placement::initial_state;
+use crate::timestep::{contact_time, reference_speed};
+use crate::DemError;
+
+/// Neighbour-list skin as a fraction of the rod diameter.
+const SKIN_PER_DIAMETER: f64 = 0.3;
+
+/// Values per rod in [`Checkpoint::state`]: centre, velocity, axis, angular momentum.
+pub const STATE_PER_ROD: usize = 12;
+
+/// A full-precision image of a run between two frames, from which [`Simulation::restore`]
+/// continues bitwise as if never interrupted.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Checkpoint {
+    pub time: f64,
+    pub steps: u64,
+    /// Frames reached since the warm-up, frame 0 included (0: not warmed up yet).
+    pub frames_done: u64,
+    /// Per rod: x (m), v (m/s), axis u, angular momentum L (kg m²/s), 12 values.
+    pub state: Vec<f64>,
+}
+
+/// A running DEM simulation of frictionless Hertzian spherocylinders (DESIGN.md, "Physics").
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    model: Model,
+    list: NeighbourList,
+    dt: f64,
+    contact_time: f64,
+    /// Time of frame 0: the end of the warm-up.
+    t0: f64,
+    fps: f64,
+    time: f64,
+    steps: u64,
+    frames_done: u64,
+    x: Vec<Vec3>,
+    v: Vec<Vec3>,
+    u: Vec<Vec3>,
+    l: Vec<Vec3>,
+    f: Vec<Vec3>,
+    tau: Vec<Vec3>,
+}
+
+impl Simulation {
+    /// A simulation at t = 0 in the configured initial state (explicit or random placement).
+    pub fn new(cfg: &config::Config) -> Result<Simulation, DemError> {
+        let model = Model::from_config(cfg);
+        let s = initial_state(cfg, &model.rod)?;
+        let l = s.u.iter().zip(&s.w).map(|(u, w)| model.rod.angular_momentum(u, w)).collect();
+        Ok(Simulation::assemble(cfg, model, 0.0, 0, 0, s.x, s.v, s.u, l))
+    }
+
+    /// Continues a run of `cfg` from `checkpoint`.
+    pub fn restore(cfg: &config::Config, checkpoint: &Checkpoint) -> Result<Simulation, DemError> {
+        let n = cfg.particles.count;
+        let st = &checkpoint.state;
+        if st.len() != n * STATE_PER_ROD {
+            return Err(DemError::Checkpoint { expected: n * STATE_PER_ROD, found: st.len() });
+        }
+        let get = |i: usize, k: usize| Vec3::new(st[i * 12 + k], st[i * 12 + k + 1], st[i * 12 + k + 2]);
+        let x = (0..n).map(|i| get(i, 0)).collect();
+        let v = (0..n).map(|i| get(i, 3)).collect();
+        let u = (0..n).map(|i| get(i, 6)).collect();
+        let l = (0..n).map(|i| get(i, 9)).collect();
+        let c = checkpoint;
+        Ok(Simulation::assemble(cfg, Model::from_config(cfg), c.time, c.steps, c.frames_done, x, v, u, l))
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn assemble(
+        cfg: &config::Config,
+        model: Model,
+        time: f64,
+        steps: u64,
+        frames_done: u64,
+        x: Vec<Vec3>,
+        v: Vec<Vec3>,
+        u: Vec<Vec3>,
+        l: Vec<Vec3>,
+    ) -> Simulation {
+        let speed = reference_speed(cfg);
+        let contact_time =
+            model.rod_wall.iter().map(|h| contact_time(h, speed)).fold(contact_time(&model.rod_rod, speed), f64::min);
+        let dt = match cfg.run.dt_us {
+            config::Auto::Auto => contact_time / cfg.run.dt_divisor,
+            config::Auto::Value(us) => us * 1e-6,
+        };
+        let d = cfg.particles.diameter_mm * 1e-3;
+        let n = x.len();
+        let mut sim = Simulation {
+            list: NeighbourList::new(cfg.particles.length_mm * 1e-3, SKIN_PER_DIAMETER * d),
+            model,
+            dt,
+            contact_time,
+            t0: cfg.run.warmup_periods as f64 / cfg.pistons.frequency_hz,
+            fps: cfg.run.fps,
+            time,
+            steps,
+            frames_done,
+            x,
+            v,
+            u,
+            l,
+            f: vec![Vec3::zeros(); n],
+            tau: vec![Vec3::zeros(); n],
+        };
+        sim.refresh();
+        sim
+    }
+
+    /// Rebuilds the neighbour list and recomputes the forces from the state alone; done at the
+    /// end of every [`Simulation::advance_to`], so a checkpoint there resumes bitwise.
+    fn refresh(&mut self) {
+        self.list.rebuild(&self.x, &self.u);
+        self.compute_forces(self.time);
+    }
+
+    fn compute_forces(&mut self, t: f64) {
+        self.model.forces(&self.list, t, &self.x, &self.u, &self.v, &self.l, &mut self.f, &mut self.tau);
+    }
+
+    /// The nominal time step (s): `run.dt_us`, or t_c / `run.dt_divisor` with "auto".
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// The shortest Hertz contact time t_c (rod–rod and rod–wall) at the reference impact
+    /// speed max(1 m/s, 2·2πfA), see [`crate::timestep`].
+    pub fn contact_time(&self) -> f64 {
+        self.contact_time
+    }
+
+    /// Seconds since the start of the warm-up.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Integration steps taken since t = 0.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Number of rods.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Frames reached since the warm-up, frame 0 included.
+    pub fn frames_done(&self) -> u64 {
+        self.frames_done
+    }
+
+    /// Time of frame k: warmup_periods/f + k/fps (computed, not accumulated).
+    pub fn frame_time(&self, k: u64) -> f64 {
+        self.t0 + k as f64 / self.fps
+    }
+
+    /// Runs the `warmup_periods` whole periods; the state is then frame 0.
+    pub fn warm_up(&mut self) {
+        if self.frames_done == 0 {
+            self.advance_to(self.t0);
+            self.frames_done = 1;
+        }
+    }
+
+    /// Advances to the next frame time (warming up first if that has not been done).
+    pub fn advance_frame(&mut self) {
+        self.warm_up();
+        self.advance_to(self.frame_time(self.frames_done));
+        self.frames_done += 1;
+    }
+
+    /// Advances to time `target` in n = ⌈(target - t)/dt⌉ equal steps, so that it lands on
+    /// `target` exactly; then refreshes the neighbour list and forces.
+    pub fn advance_to(&mut self, target: f64) {
+        let span = target - self.time;
+        if span <= 0.0 {
+            return;
+        }
+        let n = (span / self.dt).ceil().max(1.0) as u64;
+        let h = span / n as f64;
+        let start = self.time;
+        let m = &self.model;
+        let (inv_m, inv_i, g, half_len) = (1.0 / m.rod.mass, 1.0 / m.rod.i_perp, m.gravity, m.rod.half_length);
+        for k in 1..=n {
+            kick(&mut self.v, &mut self.l, &self.f, &self.tau, inv_m, &g, h / 2.0);
+            drift(&mut self.x, &mut self.u, &self.v, &self.l, inv_i, h);
+            if self.list.is_stale(&self.x, &self.u, half_len) {
+                self.list.rebuild(&self.x, &self.u);
+            }
+            self.compute_forces(start + k as f64 * h);
+            kick(&mut self.v, &mut self.l, &self.f, &self.tau, inv_m, &g, h / 2.0);
+        }
+        self.steps += n;
+        self.time = target;
+        self.refresh();
+    }
+
+    /// The current state as a frame.
+    pub fn snapshot(&self) -> config::Snapshot {
+        let arr = |v: &Vec3| [v.x, v.y, v.z];
+        config::Snapshot {
+            time: self.time,
+            piston_x: self.model.geometry.pistons(self.time).0,
+            position: self.x.iter().map(arr).collect(),
+            axis: self.u.iter().map(arr).collect(),
+            velocity: self.v.iter().map(arr).collect(),
+            angular_velocity: self.u.iter().zip(&self.l).map(|(u, l)| arr(&self.model.rod.omega(u, l))).collect(),
+        }
+    }
+
+    /// A full-precision image of the run, to continue with [`Simulation::restore`].
+    pub fn checkpoint(&self) -> Checkpoint {
+        let mut state = Vec::with_capacity(self.x.len() * STATE_PER_ROD);
+        for i in 0..self.x.len() {
+            for a in [&self.x[i], &self.v[i], &self.u[i], &self.l[i]] {
+                state.extend_from_slice(a.as_slice());
+            }
+        }
+        Checkpoint { time: self.time, steps: self.steps, frames_done: self.frames_done, state }
+    }
+
+    /// Kinetic energies (translational Σ½mv², rotational Σ½L·ω), J.
+    pub fn kinetic_energy(&self) -> (f64, f64) {
+        let rod = &self.model.rod;
+        let t = self.v.iter().map(|v| 0.5 * rod.mass * v.norm_squared()).sum();
+        let r = self.u.iter().zip(&self.l).map(|(u, l)| 0.5 * l.dot(&rod.omega(u, l))).sum();
+        (t, r)
+    }
+
+    /// Total linear momentum Σmv and angular momentum about the origin Σ(x × mv + L).
+    pub fn momentum(&self) -> ([f64; 3], [f64; 3]) {
+        let m = self.model.rod.mass;
+        let p: Vec3 = self.v.iter().map(|v| v * m).sum();
+        let l: Vec3 = self.x.iter().zip(&self.v).zip(&self.l).map(|((x, v), l)| x.cross(&(v * m)) + l).sum();
+        ([p.x, p.y, p.z], [l.x, l.y, l.z])
+    }
+
+    /// The rod's shape, mass and inertia.
+    pub fn rod(&self) -> &crate::Rod {
+        &self.model.rod
+    }
+
+    /// Number of pairs in the neighbour list.
+    pub fn listed_pairs(&self) -> usize {
+        self.list.len()
+    }
+}
