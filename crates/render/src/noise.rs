@@ -1,0 +1,105 @@
+//! Sensor noise: Gaussian read noise plus shot noise whose variance grows with the signal,
+//! drawn from a counter-based generator so that pixel i of frame k of a view is the same
+//! whether the frame is rendered alone, in a stream or on another thread.
+//!
+//! Each 64-bit hash (SplitMix64's finaliser of seed, view, frame, row and a 4-pixel group)
+//! gives four 16-bit indices into a table of the standard normal's quantiles at the 65,536
+//! cell midpoints (Acklam's inverse normal CDF), rescaled to unit variance: tails reach 4.3σ.
+
+use std::sync::OnceLock;
+
+/// SplitMix64's output function (Steele, Lea & Flood 2014): a bijective 64-bit mixer.
+#[inline]
+pub fn mix64(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+const GOLDEN: u64 = 0x9E37_79B9_7F4A_7C15;
+
+/// The noise stream's key for one (seed, view, frame).
+pub fn frame_key(seed: u64, view: u64, frame: u64) -> u64 {
+    mix64(mix64(mix64(seed ^ GOLDEN).wrapping_add(view).wrapping_mul(GOLDEN)).wrapping_add(frame))
+}
+
+/// 65,536 standard-normal quantiles, unit variance.
+pub fn gaussian_table() -> &'static [f32; 65536] {
+    static TABLE: OnceLock<Box<[f32; 65536]>> = OnceLock::new();
+    TABLE.get_or_init(|| {
+        let q: Vec<f64> = (0..65536).map(|i| inverse_normal_cdf((i as f64 + 0.5) / 65536.0)).collect();
+        let var = q.iter().map(|x| x * x).sum::<f64>() / q.len() as f64;
+        let s = var.sqrt();
+        let mut t = Box::new([0f32; 65536]);
+        for (d, x) in t.iter_mut().zip(&q) {
+            *d = (x / s) as f32;
+        }
+        t
+    })
+}
+
+/// Acklam's rational approximation of the standard normal quantile (relative error < 1.2e-9).
+pub fn inverse_normal_cdf(p: f64) -> f64 {
+    const A: [f64; 6] = [
+        -3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
+        1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00,
+    ];
+    const B: [f64; 5] = [
+        -5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+        6.680131188771972e+01, -1.328068155288572e+01,
+    ];
+    const C: [f64; 6] = [
+        -7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+        -2.549732539343734e+00, 4.374664141464968e+00, 2.938163982698783e+00,
+    ];
+    const D: [f64; 4] =
+        [7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00, 3.754408661907416e+00];
+    let tail = |q: f64| {
+        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
+            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
+    };
+    if p < 0.02425 {
+        tail((-2.0 * p.ln()).sqrt())
+    } else if p > 1.0 - 0.02425 {
+        -tail((-2.0 * (1.0 - p).ln()).sqrt())
+    } else {
+        let q = p - 0.5;
+        let r = q * q;
+        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
+            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
+    }
+}
+
+/// Read noise σ and shot-noise gain (variance per unit of signal), in output units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Noise {
+    pub read_sigma: f32,
+    pub shot: f32,
+}
+
+impl Noise {
+    pub fn is_off(&self) -> bool {
+        self.read_sigma == 0.0 && self.shot == 0.0
+    }
+
+    /// Adds noise to row `row` of the frame with key `key`: signal s becomes
+    /// s + g·sqrt(σ² + shot·max(s, 0)), g standard normal.
+    pub fn add_to_row(&self, key: u64, row: usize, line: &mut [f32]) {
+        let table = gaussian_table();
+        let base = key.wrapping_add((row as u64) << 32);
+        let var = self.read_sigma * self.read_sigma;
+        for (group, chunk) in line.chunks_mut(4).enumerate() {
+            let mut h = mix64(base.wrapping_add(group as u64).wrapping_mul(GOLDEN));
+            for v in chunk {
+                let g = table[(h & 0xFFFF) as usize];
+                h >>= 16;
+                let sigma = if self.shot == 0.0 {
+                    self.read_sigma
+                } else {
+                    (var + self.shot * v.max(0.0)).sqrt()
+                };
+                *v += g * sigma;
+            }
+        }
+    }
+}

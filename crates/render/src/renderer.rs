@@ -1,0 +1,240 @@
+//! One camera of one view: projects a [`Snapshot`] and runs the camera model of the crate
+//! docs to produce a frame.
+
+use crate::capsule::Capsule;
+use crate::frame::{Frame, Pixel};
+use crate::motion;
+use crate::noise::{self, Noise};
+use crate::optics::{Gaussian, Illumination, Response};
+use crate::pistons;
+use crate::view::View;
+use config::{Camera, Geometry, Snapshot};
+use std::cell::RefCell;
+
+/// Width of the fixed walls' outline when `container_edges` is on, px.
+const WALL_LINE_PX: f64 = 2.0;
+
+/// A synthetic camera for one view, built once and shared (it is `Sync`) by the threads
+/// that render frames.
+#[derive(Debug, Clone)]
+pub struct Renderer {
+    camera: Camera,
+    view: View,
+    geometry: Geometry,
+    seed: u64,
+    half_segment_m: f64,
+    radius_m: f64,
+    center: [f64; 2],
+    px_per_m: f64,
+    /// Back-light in linear 8-bit units.
+    illumination: Illumination,
+    shadow_linear: f32,
+    piston_linear: f32,
+    blur: Option<Gaussian>,
+    wall_rows: Option<Vec<f32>>,
+}
+
+/// Per-thread buffers reused from frame to frame, so that rendering does not allocate
+/// (and fault in) a fresh image every time.
+#[derive(Default)]
+struct Scratch {
+    image: Vec<f32>,
+    sub_exposure: Vec<f32>,
+    blur: Vec<f32>,
+    columns: Vec<f32>,
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+}
+
+impl Renderer {
+    /// A camera from its configuration, for rods `rod_length_m` tip to tip and
+    /// `rod_diameter_m` thick, in the box `geometry`; `seed` seeds the noise.
+    pub fn new(
+        camera: &Camera,
+        view: View,
+        rod_length_m: f64,
+        rod_diameter_m: f64,
+        geometry: Geometry,
+        seed: u64,
+    ) -> Renderer {
+        let (w, h) = (camera.width_px, camera.height_px);
+        let response8 = Response { gamma: camera.gamma as f32, full: 255.0 };
+        let px_per_m = camera.px_per_mm * 1e3;
+        let wall_rows = camera.container_edges.then(|| {
+            pistons::wall_rows(h, camera.center()[1], px_per_m, view.wall_half_extent(&geometry), WALL_LINE_PX)
+        });
+        Renderer {
+            camera: camera.clone(),
+            view,
+            geometry,
+            seed,
+            half_segment_m: ((rod_length_m - rod_diameter_m) / 2.0).max(0.0),
+            radius_m: rod_diameter_m / 2.0,
+            center: camera.center(),
+            px_per_m,
+            illumination: Illumination::new(w, h, response8.linear(camera.background) as f64, camera.falloff),
+            shadow_linear: response8.linear(camera.shadow),
+            piston_linear: response8.linear(camera.piston),
+            blur: Gaussian::new(camera.blur_sigma_px),
+            wall_rows,
+        }
+    }
+
+    pub fn view(&self) -> View {
+        self.view
+    }
+
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    pub fn width(&self) -> usize {
+        self.camera.width_px
+    }
+
+    pub fn height(&self) -> usize {
+        self.camera.height_px
+    }
+
+    /// 8 or 16: which of [`Renderer::render`] and [`Renderer::render_u16`] the camera asks for.
+    pub fn bit_depth(&self) -> u32 {
+        self.camera.bit_depth
+    }
+
+    /// The shadow of a rod with centre `position` (m) and unit `axis`, in pixel coordinates.
+    pub fn capsule(&self, position: [f64; 3], axis: [f64; 3]) -> Capsule {
+        let p = self.view.project(position);
+        let a = self.view.project(axis);
+        let c = [self.center[0] + p[0] * self.px_per_m, self.center[1] + p[1] * self.px_per_m];
+        let h = self.half_segment_m * self.px_per_m;
+        Capsule {
+            a: [c[0] - a[0] * h, c[1] - a[1] * h],
+            b: [c[0] + a[0] * h, c[1] + a[1] * h],
+            radius: self.radius_m * self.px_per_m,
+        }
+    }
+
+    /// The rods' shadow coverage in [0, 1] per pixel (row-major), averaged over the exposure,
+    /// before illumination, blur and noise; pistons and walls are not included.
+    pub fn shadow_coverage(&self, snapshot: &Snapshot) -> Vec<f32> {
+        let mut coverage = vec![0.0; self.width() * self.height()];
+        let mut sub = Vec::new();
+        let mut columns = vec![0.0; self.width()];
+        self.draw_coverage(snapshot, &mut coverage, &mut sub, &mut columns);
+        coverage
+    }
+
+    /// The 8-bit frame `frame_index` (which, with the seed and view, fixes the noise).
+    pub fn render(&self, snapshot: &Snapshot, frame_index: u64) -> Frame<u8> {
+        self.render_as(snapshot, frame_index)
+    }
+
+    /// The same image on a 16-bit scale (levels and noise scaled by 65535/255).
+    pub fn render_u16(&self, snapshot: &Snapshot, frame_index: u64) -> Frame<u16> {
+        self.render_as(snapshot, frame_index)
+    }
+
+    /// The frame with samples of type `P`.
+    pub fn render_as<P: Pixel>(&self, snapshot: &Snapshot, frame_index: u64) -> Frame<P> {
+        SCRATCH.with(|s| {
+            let s = &mut *s.borrow_mut();
+            self.render_with(snapshot, frame_index, s)
+        })
+    }
+
+    fn render_with<P: Pixel>(&self, snapshot: &Snapshot, frame_index: u64, s: &mut Scratch) -> Frame<P> {
+        let (w, h) = (self.width(), self.height());
+        s.image.clear();
+        s.image.resize(w * h, 0.0);
+        s.columns.clear();
+        s.columns.resize(w, 0.0);
+        self.draw_coverage(snapshot, &mut s.image, &mut s.sub_exposure, &mut s.columns);
+
+        // Irradiance: back-light, darkened to the piston level by the pistons and walls and to
+        // the shadow level by the rods, as an opaque layer over each.
+        let scale = P::FULL / 255.0;
+        let piston = self.piston_linear * scale;
+        let shadow = self.shadow_linear * scale;
+        let (open, pistons): (Vec<f32>, Vec<f32>) = s
+            .columns
+            .iter()
+            .zip(&self.illumination.col_term)
+            .map(|(&p, &ct)| ((1.0 - p) * scale, piston * p - ct * (1.0 - p) * scale))
+            .unzip();
+        for (row, line) in s.image.chunks_exact_mut(w).enumerate() {
+            let light = self.illumination.row_term[row];
+            let wall = self.wall_rows.as_ref().map_or(0.0, |e| e[row]);
+            for ((v, &m), &k) in line.iter_mut().zip(&open).zip(&pistons) {
+                let base = light * m + k;
+                let base = base + (piston - base) * wall;
+                *v = base + (shadow - base) * *v;
+            }
+        }
+        if let Some(g) = &self.blur {
+            g.blur(&mut s.image, w, &mut s.blur);
+        }
+
+        let noise = Noise {
+            read_sigma: (self.camera.noise_sigma as f32) * scale,
+            shot: (self.camera.shot_noise as f32) * scale,
+        };
+        let key = noise::frame_key(self.seed, self.view.id(), frame_index);
+        let response = Response { gamma: self.camera.gamma as f32, full: P::FULL };
+        let mut data = Vec::with_capacity(w * h);
+        for (row, line) in s.image.chunks_exact_mut(w).enumerate() {
+            if !noise.is_off() {
+                noise.add_to_row(key, row, line);
+            }
+            data.extend(line.iter().map(|&v| P::quantise(response.apply(v))));
+        }
+        Frame { width: w, height: h, data }
+    }
+
+    /// Rod coverage (union per instant, averaged over the sub-exposures) into `coverage`,
+    /// and the pistons' column coverage into `columns`; both start at zero.
+    fn draw_coverage(&self, snap: &Snapshot, coverage: &mut [f32], sub: &mut Vec<f32>, columns: &mut [f32]) {
+        let w = self.width();
+        let exposure_s = self.camera.exposure_us * 1e-6;
+        let moving = snap.velocity.len() == snap.len() && snap.angular_velocity.len() == snap.len();
+        let n = if exposure_s > 0.0 && moving {
+            let reach = self.half_segment_m + self.radius_m;
+            let piston_speed = self.geometry.pistons(snap.time).1.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let rods = motion::sub_exposures(&snap.velocity, &snap.angular_velocity, reach, exposure_s, self.px_per_m);
+            let walls = motion::sub_exposures(&[[piston_speed, 0.0, 0.0]], &[[0.0; 3]], 0.0, exposure_s, self.px_per_m);
+            rods.max(walls)
+        } else {
+            1
+        };
+        let cx = self.center[0];
+        if n == 1 {
+            for (&p, &a) in snap.position.iter().zip(&snap.axis) {
+                self.capsule(p, a).rasterise_union(coverage, w);
+            }
+            pistons::add_piston_columns(columns, cx, self.px_per_m, snap.piston_x, 1.0);
+            return;
+        }
+        let piston_velocity = self.geometry.pistons(snap.time).1;
+        let weight = 1.0 / n as f32;
+        sub.resize(coverage.len(), 0.0);
+        for dt in motion::offsets(exposure_s, n) {
+            sub.fill(0.0);
+            for i in 0..snap.len() {
+                let (p, a) = motion::advance(
+                    snap.position[i],
+                    snap.axis[i],
+                    snap.velocity[i],
+                    snap.angular_velocity[i],
+                    dt,
+                );
+                self.capsule(p, a).rasterise_union(sub, w);
+            }
+            for (c, &v) in coverage.iter_mut().zip(sub.iter()) {
+                *c += weight * v;
+            }
+            let faces = [0, 1].map(|k| snap.piston_x[k] + piston_velocity[k] * dt);
+            pistons::add_piston_columns(columns, cx, self.px_per_m, faces, weight);
+        }
+    }
+}
