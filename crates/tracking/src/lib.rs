@@ -9,6 +9,7 @@
 //! of a pixel. Images are [`GrayImage`] views: row-major `u8`, pixel `(col, row)` centred
 //! at `(col, row)` as in OpenCV.
 
+mod equalize;
 mod good_features;
 mod image;
 mod lk;
@@ -16,7 +17,9 @@ mod min_eigen_val;
 mod pyr_down;
 mod pyramid;
 mod scharr;
+mod sparse;
 
+pub use equalize::{equalization_lut, equalize, Equalization};
 pub use good_features::{good_features, CornerParams};
 pub use image::GrayImage;
 pub use lk::{lk, lk_pyramids, LkParams, LkResult};
@@ -24,6 +27,7 @@ pub use min_eigen_val::min_eigen_val;
 pub use pyr_down::pyr_down;
 pub use pyramid::Pyramid;
 pub use scharr::scharr_deriv;
+pub use sparse::{track_sparse, track_sparse_pairs, FramePair, SparseParams, SparseTracks};
 
 /// What went wrong, with the sizes or values involved.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

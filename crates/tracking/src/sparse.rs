@@ -1,0 +1,90 @@
+//! Sparse velocity: corners tracked forward and back with pyramidal Lucas-Kanade, kept when
+//! they return close to where they started (PyTrx calcSparseVelocity, the paper's tracker).
+
+use rayon::prelude::*;
+
+use crate::equalize::{equalize, Equalization};
+use crate::good_features::{good_features, CornerParams};
+use crate::image::GrayImage;
+use crate::lk::{lk_pyramids, LkParams};
+use crate::pyramid::Pyramid;
+use crate::TrackingError;
+
+/// Parameters of [`track_sparse`]; the defaults are the paper's best: PyTrx's corner
+/// settings, a 30 px window, maxLevel 2, 10 iterations / 0.03, a 10 px backtracking
+/// threshold and no equalisation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SparseParams {
+    pub corners: CornerParams,
+    pub lk: LkParams,
+    /// Keep a point when the backward-tracked position is strictly closer than this to the
+    /// corner it started from, pixels.
+    pub backtrack_px: f32,
+    /// Equalise both frames before detection and tracking (PyTrx `equal=True`).
+    pub equalization: Option<Equalization>,
+}
+
+impl Default for SparseParams {
+    fn default() -> Self {
+        SparseParams { corners: CornerParams::default(), lk: LkParams::default(), backtrack_px: 10.0, equalization: None }
+    }
+}
+
+/// The kept tracks of one frame pair.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SparseTracks {
+    /// Corners in the first frame.
+    pub p0: Vec<[f32; 2]>,
+    /// Where they were found in the second frame.
+    pub p1: Vec<[f32; 2]>,
+    /// Distance between each corner and its backward-tracked position, pixels.
+    pub backtrack_error: Vec<f32>,
+}
+
+/// One frame pair for [`track_sparse_pairs`], with the mask of where corners may be
+/// seeded in the first frame (e.g. the container interior minus the pistons at that time).
+#[derive(Debug, Clone, Copy)]
+pub struct FramePair<'a> {
+    pub img0: GrayImage<'a>,
+    pub img1: GrayImage<'a>,
+    pub mask: Option<GrayImage<'a>>,
+}
+
+/// PyTrx calcSparseVelocity: Shi-Tomasi corners of `img0` (inside `mask` when given),
+/// Lucas-Kanade to `img1`, then back from the found points to `img0`; keeps the points
+/// whose Euclidean forward-backward distance is `< backtrack_px`. As in PyTrx the LK
+/// status and error are not used: the backtracking test alone decides. Pyramids are built
+/// once per frame and shared by both directions (the result is the same as two
+/// cv2.calcOpticalFlowPyrLK calls).
+pub fn track_sparse(img0: GrayImage, img1: GrayImage, mask: Option<GrayImage>, params: &SparseParams) -> Result<SparseTracks, TrackingError> {
+    img0.check_same_size(&img1, "img1")?;
+    if params.lk.window_px <= 2 {
+        return Err(TrackingError::BadParameter(format!("track_sparse: window_px must be > 2, got {}", params.lk.window_px)));
+    }
+    let equalized = params.equalization.map(|m| (equalize(img0, m), equalize(img1, m)));
+    let (a, b) = match &equalized {
+        Some((a, b)) => (GrayImage::new(a, img0.width(), img0.height())?, GrayImage::new(b, img1.width(), img1.height())?),
+        None => (img0, img1),
+    };
+    let p0 = good_features(a, &params.corners, mask)?;
+    let (win, levels) = (params.lk.window_px, params.lk.max_level);
+    let (pa, pb) = rayon::join(|| Pyramid::new(a, win, levels, true), || Pyramid::new(b, win, levels, true));
+    let fwd = lk_pyramids(&pa, &pb, &p0, &params.lk)?;
+    let back = lk_pyramids(&pb, &pa, &fwd.points, &params.lk)?;
+    let mut out = SparseTracks::default();
+    for ((q0, q1), qb) in p0.iter().zip(&fwd.points).zip(&back.points) {
+        let (dx, dy) = (q0[0] - qb[0], q0[1] - qb[1]);
+        let dist = (dx * dx + dy * dy).sqrt();
+        if dist < params.backtrack_px {
+            out.p0.push(*q0);
+            out.p1.push(*q1);
+            out.backtrack_error.push(dist);
+        }
+    }
+    Ok(out)
+}
+
+/// [`track_sparse`] over many frame pairs in parallel (rayon), results in input order.
+pub fn track_sparse_pairs(pairs: &[FramePair], params: &SparseParams) -> Vec<Result<SparseTracks, TrackingError>> {
+    pairs.par_iter().map(|p| track_sparse(p.img0, p.img1, p.mask, params)).collect()
+}
