@@ -13,7 +13,7 @@ fn bench(c: &mut Criterion) {
     let frames: Vec<Vec<u8>> = (0..8)
         .map(|_| {
             let mut canvas = common::Canvas::new(cam.width_px, cam.height_px);
-            common::random_rods(&mut canvas, &cam, 367, (-22.0, 22.0), &mut rng);
+            common::random_rods(&mut canvas, &cam, 367, (-22.0, 22.0), (-13.5, 13.5), &mut rng);
             canvas.to_u8(220.0, 30.0, 3.0, &mut rng)
         })
         .collect();

@@ -53,8 +53,8 @@ pub fn count_shadow<T: Pixel>(image: &[T], grid: &SliceGrid, open: Range<usize>,
     let rows = grid.rows.len() as u64;
     let mut counts = SliceCounts { shadowed: Vec::with_capacity(grid.len()), area: Vec::with_capacity(grid.len()) };
     for c in &grid.cols {
-        let a = c.start.max(open.start);
-        let b = c.end.min(open.end).max(a);
+        let a = c.start.clamp(open.start, open.end);
+        let b = c.end.clamp(a, open.end);
         counts.shadowed.push(col_sum[a - base..b - base].iter().map(|&v| v as u64).sum());
         counts.area.push((b - a) as u64 * rows);
     }

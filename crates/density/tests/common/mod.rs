@@ -67,22 +67,53 @@ pub fn camera() -> config::Camera {
     config::Camera::default()
 }
 
-/// `n` rods of 3 mm x 1 mm at random in the container's projection (x within `x_range_mm`, y within ±13.5 mm,
-/// so the whole rod stays inside the container rows), in-plane orientation random; returns their centres
-/// (x mm) and draws them.
-pub fn random_rods(canvas: &mut Canvas, cam: &config::Camera, n: usize, x_range_mm: (f64, f64), rng: &mut impl Rng) -> Vec<f64> {
+/// A rod's shadow: segment end points and radius, px.
+#[derive(Debug, Clone, Copy)]
+pub struct Rod {
+    pub x_mm: f64,
+    pub seg: [f64; 4],
+    pub r: f64,
+}
+
+impl Rod {
+    /// Pixels of this rod alone covered at least half, inside the window `rows` x `cols`.
+    pub fn pixels_in(&self, rows: std::ops::Range<usize>, cols: std::ops::Range<usize>) -> usize {
+        let [x0, y0, x1, y1] = self.seg;
+        let (dx, dy) = (x1 - x0, y1 - y0);
+        let len2 = dx * dx + dy * dy;
+        let mut n = 0;
+        let c0 = ((x0.min(x1) - self.r - 1.0).floor().max(cols.start as f64)) as usize;
+        let c1 = ((x0.max(x1) + self.r + 1.0).ceil().min(cols.end as f64)) as usize;
+        let r0 = ((y0.min(y1) - self.r - 1.0).floor().max(rows.start as f64)) as usize;
+        let r1 = ((y0.max(y1) + self.r + 1.0).ceil().min(rows.end as f64)) as usize;
+        for row in r0..r1.max(r0) {
+            for col in c0..c1.max(c0) {
+                let (px, py) = (col as f64 - x0, row as f64 - y0);
+                let t = if len2 > 0.0 { ((px * dx + py * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+                let d = ((px - t * dx).powi(2) + (py - t * dy).powi(2)).sqrt();
+                n += (self.r + 0.5 - d >= 0.5) as usize;
+            }
+        }
+        n
+    }
+}
+
+/// `n` rods of 3 mm x 1 mm at random in the projection (centre x within `x_mm`, the other
+/// coordinate within `y_mm`), in-plane orientation random; draws them and returns them.
+pub fn random_rods(canvas: &mut Canvas, cam: &config::Camera, n: usize, x_mm: (f64, f64), y_mm: (f64, f64), rng: &mut impl Rng) -> Vec<Rod> {
     let [cx, cy] = cam.center();
     let s = cam.px_per_mm;
     (0..n)
         .map(|_| {
-            let x = rng.random_range(x_range_mm.0..x_range_mm.1);
-            let y = rng.random_range(-13.5..13.5);
+            let x = rng.random_range(x_mm.0..x_mm.1);
+            let y = rng.random_range(y_mm.0..y_mm.1);
             let th: f64 = rng.random_range(0.0..std::f64::consts::PI);
             let (ux, uy) = (th.cos(), th.sin());
             let h = 1.0 * s; // half segment: (3 - 1)/2 mm
             let (px, py) = (cx + x * s, cy + y * s);
-            canvas.capsule(px - h * ux, py - h * uy, px + h * ux, py + h * uy, 0.5 * s);
-            x
+            let seg = [px - h * ux, py - h * uy, px + h * ux, py + h * uy];
+            canvas.capsule(seg[0], seg[1], seg[2], seg[3], 0.5 * s);
+            Rod { x_mm: x, seg, r: 0.5 * s }
         })
         .collect()
 }
