@@ -1,0 +1,122 @@
+//! Simulation into trajectory.h5: warm-up, then one frame at a time, with a checkpoint at
+//! every flush so that a killed run resumes and ends with the same frames as one never killed.
+
+use crate::progress;
+use anyhow::{bail, Context, Result};
+use config::Config;
+use dem_core::Simulation;
+use formats::{Checkpoint, TrajectoryInfo, TrajectoryWriter};
+use std::path::Path;
+use std::time::Instant;
+
+/// How to run a simulation into a file.
+#[derive(Debug, Clone, Default)]
+pub struct SimulateOptions {
+    /// Continue an interrupted file instead of refusing to touch it.
+    pub resume: bool,
+    /// Replace an existing file.
+    pub force: bool,
+    /// No progress bar.
+    pub quiet: bool,
+}
+
+/// What a finished simulation did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulateReport {
+    pub frames: usize,
+    pub dt_s: f64,
+    pub contact_time_s: f64,
+    /// Frames that were already in the file when resuming.
+    pub resumed_at: usize,
+    pub wall_seconds: f64,
+}
+
+fn to_formats(c: dem_core::Checkpoint) -> Checkpoint {
+    Checkpoint { time: c.time, steps: c.steps, frames_done: c.frames_done, state: c.state }
+}
+
+fn to_dem(c: Checkpoint) -> dem_core::Checkpoint {
+    dem_core::Checkpoint { time: c.time, steps: c.steps, frames_done: c.frames_done, state: c.state }
+}
+
+/// Simulates `cfg` into `out` (trajectory.h5 per the contract).
+pub fn simulate_to_file(cfg: &Config, out: &Path, opt: &SimulateOptions) -> Result<SimulateReport> {
+    let started = Instant::now();
+    let resolved = cfg.to_toml();
+    let (mut writer, mut sim) = if out.exists() && opt.resume {
+        let (w, info, cp) = TrajectoryWriter::resume(out)?;
+        if info.config_toml != resolved {
+            bail!("{}: was simulated with a different configuration; resume it with the same one", out.display());
+        }
+        let sim = Simulation::restore(cfg, &to_dem(cp)).with_context(|| format!("{}: checkpoint", out.display()))?;
+        (w, sim)
+    } else {
+        if out.exists() && !opt.force {
+            bail!("{} exists: pass --resume to continue it or --force to replace it", out.display());
+        }
+        let sim = Simulation::new(cfg)?;
+        let info = TrajectoryInfo {
+            config_toml: resolved,
+            dt_s: sim.dt(),
+            fps: cfg.run.fps,
+            frequency_hz: cfg.pistons.frequency_hz,
+            n_particles: sim.len(),
+        };
+        (TrajectoryWriter::create(out, &info)?, sim)
+    };
+    let resumed_at = writer.frames();
+    let name = out.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+    if !opt.quiet {
+        eprintln!(
+            "{name}: {} rods, dt = {:.3} µs (Hertz contact time {:.1} µs / {}), {} frames at {} fps{}",
+            sim.len(),
+            sim.dt() * 1e6,
+            sim.contact_time() * 1e6,
+            cfg.run.dt_divisor,
+            cfg.run.frames,
+            cfg.run.fps,
+            if resumed_at > 0 { format!(", resuming at frame {resumed_at}") } else { String::new() }
+        );
+    }
+    if sim.frames_done() == 0 {
+        let periods = cfg.run.warmup_periods as u64;
+        let pb = progress::bar(periods, "warm-up periods", opt.quiet);
+        pb.set_prefix(name.clone());
+        for k in 1..=periods {
+            sim.advance_to(k as f64 / cfg.pistons.frequency_hz);
+            pb.inc(1);
+        }
+        pb.finish_and_clear();
+        sim.warm_up();
+        writer.append(&sim.snapshot())?;
+        writer.checkpoint(&to_formats(sim.checkpoint()))?;
+    }
+    let pb = progress::bar(cfg.run.frames as u64, "frames", opt.quiet);
+    pb.set_prefix(name);
+    pb.set_position(writer.frames() as u64);
+    let (t_start, wall_start) = (sim.time(), Instant::now());
+    let mut last_flush = Instant::now();
+    while writer.frames() < cfg.run.frames {
+        sim.advance_frame();
+        writer.append(&sim.snapshot())?;
+        if last_flush.elapsed().as_secs_f64() >= cfg.run.flush_interval_s {
+            writer.checkpoint(&to_formats(sim.checkpoint()))?;
+            last_flush = Instant::now();
+        }
+        pb.inc(1);
+        let wall = wall_start.elapsed().as_secs_f64();
+        if wall > 0.0 {
+            pb.set_message(format!("{:.3} simulated s per wall s", (sim.time() - t_start) / wall));
+        }
+    }
+    writer.checkpoint(&to_formats(sim.checkpoint()))?;
+    writer.finish()?;
+    pb.finish_and_clear();
+    Ok(SimulateReport {
+        frames: cfg.run.frames,
+        dt_s: sim.dt(),
+        contact_time_s: sim.contact_time(),
+        resumed_at,
+        wall_seconds: started.elapsed().as_secs_f64(),
+    })
+}

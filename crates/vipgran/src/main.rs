@@ -1,0 +1,39 @@
+//! The `vipgran` command line: simulate, render, analyse and validate dense granular gases
+//! (Puzyrev et al., Sci. Rep. 2021). Each subcommand lives in its own file; the libraries
+//! (`dem-core`, `render`, `density`, `tracking`, `formats`) do the work.
+
+mod bench;
+mod config_cmd;
+mod simulate;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "vipgran", version, about = "Density and velocity profiles of dense granular gases, validated against simulation")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulate rods in the vibrated box and write trajectory.h5.
+    Simulate(simulate::Args),
+    /// Print the embedded default configuration, or check a configuration file.
+    Config(config_cmd::Args),
+    /// Measure the simulation's speed in particle-steps per second.
+    Bench(bench::Args),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Simulate(a) => simulate::run(a),
+        Command::Config(a) => config_cmd::run(a),
+        Command::Bench(a) => bench::run(a),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
