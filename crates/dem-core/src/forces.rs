@@ -50,6 +50,7 @@ impl Model {
     /// Forces `f` and torques `tau` (about the centres) at time `t` for centres `x`, axes
     /// `u`, velocities `v` and angular momenta `l`. Pairs are summed in the list's fixed
     /// (i, j) order, then the walls in `WALL_NAMES` order: the result is bitwise reproducible.
+    /// Returns the elastic energy stored in all contacts.
     #[allow(clippy::too_many_arguments)]
     pub fn forces(
         &self,
@@ -61,13 +62,14 @@ impl Model {
         l: &[Vec3],
         f: &mut [Vec3],
         tau: &mut [Vec3],
-    ) {
+    ) -> f64 {
         f.fill(Vec3::zeros());
         tau.fill(Vec3::zeros());
         let rod = &self.rod;
         let (r, h) = (rod.radius, rod.half_length);
         let reach2 = (2.0 * (h + r)).powi(2);
         let touch2 = (2.0 * r).powi(2);
+        let mut energy = 0.0;
         for i in 0..x.len() {
             for &j in list.partners(i) {
                 let j = j as usize;
@@ -102,20 +104,23 @@ impl Model {
                 f[j] += fj;
                 tau[i] -= ai.cross(&fj);
                 tau[j] += aj.cross(&fj);
+                energy += self.rod_rod.energy(delta);
             }
         }
         let planes = walls::planes(&self.geometry, t);
         for i in 0..x.len() {
             let w = rod.omega(&u[i], &l[i]);
             for (plane, hertz) in planes.iter().zip(&self.rod_wall) {
-                if let Some((fw, tw)) =
+                if let Some((fw, tw, ew)) =
                     wall_contact(plane, hertz, rod, self.damping, self.clamp, &x[i], &u[i], &v[i], &w)
                 {
                     f[i] += fw;
                     tau[i] += tw;
+                    energy += ew;
                 }
             }
         }
+        energy
     }
 }
 

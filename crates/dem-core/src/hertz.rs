@@ -47,6 +47,14 @@ impl Hertz {
     }
 }
 
+impl Hertz {
+    /// Elastic energy stored at overlap δ: ∫F_el dδ = (2/5)·(4/3)·Y*·sqrt(R*)·δ^(5/2).
+    #[inline]
+    pub fn energy(&self, delta: f64) -> f64 {
+        0.4 * self.k_coef * delta * delta * delta.sqrt()
+    }
+}
+
 /// The damping parameter β = ln e / sqrt(ln² e + π²) of restitution e (0 for e = 1).
 pub fn beta(e: f64) -> f64 {
     let l = e.ln();

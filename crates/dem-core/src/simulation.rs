@@ -45,6 +45,8 @@ pub struct Simulation {
     l: Vec<Vec3>,
     f: Vec<Vec3>,
     tau: Vec<Vec3>,
+    /// Elastic energy of the contacts at the last force evaluation.
+    elastic: f64,
 }
 
 impl Simulation {
@@ -109,6 +111,7 @@ impl Simulation {
             l,
             f: vec![Vec3::zeros(); n],
             tau: vec![Vec3::zeros(); n],
+            elastic: 0.0,
         };
         sim.refresh();
         sim
@@ -122,7 +125,8 @@ impl Simulation {
     }
 
     fn compute_forces(&mut self, t: f64) {
-        self.model.forces(&self.list, t, &self.x, &self.u, &self.v, &self.l, &mut self.f, &mut self.tau);
+        self.elastic =
+            self.model.forces(&self.list, t, &self.x, &self.u, &self.v, &self.l, &mut self.f, &mut self.tau);
     }
 
     /// The nominal time step (s): `run.dt_us`, or t_c / `run.dt_divisor` with "auto".
@@ -236,6 +240,11 @@ impl Simulation {
         let t = self.v.iter().map(|v| 0.5 * rod.mass * v.norm_squared()).sum();
         let r = self.u.iter().zip(&self.l).map(|(u, l)| 0.5 * l.dot(&rod.omega(u, l))).sum();
         (t, r)
+    }
+
+    /// Elastic (Hertz) energy stored in the contacts now, J: Σ(8/15)·Y*·sqrt(R*)·δ^(5/2).
+    pub fn elastic_energy(&self) -> f64 {
+        self.elastic
     }
 
     /// Total linear momentum Σmv and angular momentum about the origin Σ(x × mv + L).

@@ -41,7 +41,7 @@ pub enum Damping {
     Effective,
 }
 
-/// Force and torque (about the centre) of one wall on one rod at centre `x`, axis `u`,
+/// Force, torque (about the centre) and elastic energy of one wall on one rod at centre `x`, axis `u`,
 /// velocity `v` and angular velocity `w`; zero when it does not touch.
 ///
 /// Each hemispherical end cap touches separately, so a rod lying flat touches with both ends.
@@ -60,7 +60,7 @@ pub fn wall_contact(
     u: &Vec3,
     v: &Vec3,
     w: &Vec3,
-) -> Option<(Vec3, Vec3)> {
+) -> Option<(Vec3, Vec3, f64)> {
     let n = &plane.normal;
     let (r, h) = (rod.radius, rod.half_length);
     let gap_centre = n.dot(x) - plane.offset;
@@ -87,7 +87,7 @@ pub fn wall_contact(
             1.0 / (1.0 / rod.mass + rod.inverse_inertia_along(u, &mean.cross(n)))
         }
     };
-    let (mut f, mut tau) = (Vec3::zeros(), Vec3::zeros());
+    let (mut f, mut tau, mut energy) = (Vec3::zeros(), Vec3::zeros(), 0.0);
     for k in 0..caps.len() {
         if delta[k] <= 0.0 {
             continue;
@@ -97,6 +97,7 @@ pub fn wall_contact(
         let fk = n * hertz.force(delta[k], v_n, mass * delta[k] / total, clamp);
         f += fk;
         tau += arm.cross(&fk);
+        energy += hertz.energy(delta[k]);
     }
-    Some((f, tau))
+    Some((f, tau, energy))
 }
