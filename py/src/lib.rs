@@ -1,0 +1,20 @@
+//! The `vipgran._vipgran` extension module: a thin pyo3 layer over vipgran's crates, numpy
+//! in and out, releasing the GIL during long calls. The Python package `vipgran` wraps it.
+
+mod trajectory;
+
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+/// Turns any displayable error into a Python ValueError with its message.
+pub(crate) fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+#[pymodule]
+fn _vipgran(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("DEFAULT_CONFIG", config::DEFAULT_TOML)?;
+    trajectory::register(m)?;
+    Ok(())
+}

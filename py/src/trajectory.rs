@@ -1,0 +1,72 @@
+//! `simulate` and `load`: trajectories as dicts of numpy arrays.
+
+use crate::value_error;
+use numpy::ndarray::{Array1, Array2, Array3};
+use numpy::IntoPyArray;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::{Path, PathBuf};
+
+/// Reads a whole trajectory.h5 into numpy arrays (a dict).
+fn read_trajectory<'py>(py: Python<'py>, path: &Path) -> PyResult<Bound<'py, PyDict>> {
+    let (info, time, piston, arrays) = py
+        .detach(|| -> formats::Result<_> {
+            let r = formats::TrajectoryReader::open(path)?;
+            let (f, n) = (r.len(), r.info().n_particles);
+            let mut piston = Vec::with_capacity(f * 2);
+            let mut arrays: [Vec<f64>; 4] = std::array::from_fn(|_| Vec::with_capacity(f * n * 3));
+            for k in 0..f {
+                let s = r.snapshot(k)?;
+                piston.extend_from_slice(&s.piston_x);
+                for (dst, src) in arrays.iter_mut().zip([&s.position, &s.axis, &s.velocity, &s.angular_velocity]) {
+                    dst.extend(src.iter().flatten());
+                }
+            }
+            Ok((r.info().clone(), r.times()?, piston, arrays))
+        })
+        .map_err(value_error)?;
+    let (f, n) = (time.len(), info.n_particles);
+    let d = PyDict::new(py);
+    d.set_item("path", path.display().to_string())?;
+    d.set_item("config", info.config_toml)?;
+    d.set_item("dt", info.dt_s)?;
+    d.set_item("fps", info.fps)?;
+    d.set_item("frequency_hz", info.frequency_hz)?;
+    d.set_item("time", Array1::from_vec(time).into_pyarray(py))?;
+    d.set_item("piston_x", Array2::from_shape_vec((f, 2), piston).map_err(value_error)?.into_pyarray(py))?;
+    let names = ["position", "axis", "velocity", "angular_velocity"];
+    for (name, a) in names.into_iter().zip(arrays) {
+        d.set_item(name, Array3::from_shape_vec((f, n, 3), a).map_err(value_error)?.into_pyarray(py))?;
+    }
+    Ok(d)
+}
+
+/// load(path) -> dict: a trajectory.h5 as numpy arrays.
+#[pyfunction]
+fn load<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    read_trajectory(py, &path)
+}
+
+/// simulate(config, out, resume=False, quiet=True) -> dict: runs the simulation into `out`
+/// (trajectory.h5) and returns it as numpy arrays. `config` is a path or TOML text.
+#[pyfunction]
+#[pyo3(signature = (config, out, resume=false, quiet=true))]
+fn simulate<'py>(py: Python<'py>, config: &str, out: PathBuf, resume: bool, quiet: bool) -> PyResult<Bound<'py, PyDict>> {
+    let cfg = config::Config::from_path_or_text(config).map_err(value_error)?;
+    let opt = pipeline::SimulateOptions { resume, force: !resume, quiet };
+    py.detach(|| pipeline::simulate_to_file(&cfg, &out, &opt)).map_err(|e| value_error(format!("{e:#}")))?;
+    read_trajectory(py, &out)
+}
+
+/// check_config(config) -> str: validates a config (path or TOML text), returns it resolved.
+#[pyfunction]
+fn check_config(config: &str) -> PyResult<String> {
+    Ok(config::Config::from_path_or_text(config).map_err(value_error)?.to_toml())
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(load, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(check_config, m)?)?;
+    Ok(())
+}
