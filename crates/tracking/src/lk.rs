@@ -77,7 +77,8 @@ fn out_of_bounds(ix: i32, iy: i32, win: i32, level: &Level) -> bool {
 /// Scratch buffers for one point: the template `I` (grey x 32) and its gradients.
 struct Template {
     ival: Vec<i16>,
-    deriv: Vec<[i16; 2]>,
+    ix: Vec<i16>,
+    iy: Vec<i16>,
 }
 
 /// Sum of 4-lane float accumulators in the order of SSE3's horizontal add.
@@ -86,87 +87,113 @@ fn reduce4(l: [f32; 4]) -> f32 {
     (l[0] + l[1]) + (l[2] + l[3])
 }
 
+/// Bilinear interpolation of 8 consecutive values from rows `r0`, `r1` at column `x`.
+#[inline(always)]
+fn interp8<T: Copy + Into<i32>>(r0: &[T], r1: &[T], x: usize, w: [i32; 4]) -> [i32; 8] {
+    let (a, b) = (&r0[x..x + 9], &r1[x..x + 9]);
+    std::array::from_fn(|k| a[k].into() * w[0] + a[k + 1].into() * w[1] + b[k].into() * w[2] + b[k + 1].into() * w[3])
+}
+
+#[inline(always)]
+fn interp1<T: Copy + Into<i32>>(r0: &[T], r1: &[T], x: usize, w: [i32; 4]) -> i32 {
+    r0[x].into() * w[0] + r0[x + 1].into() * w[1] + r1[x].into() * w[2] + r1[x + 1].into() * w[3]
+}
+
+/// Offset of the padded sample at level coordinates `(ix, iy)`.
+#[inline(always)]
+fn offset(level: &Level, ix: i32, iy: i32) -> usize {
+    ((iy + level.pad as i32) as usize) * level.stride() + (ix + level.pad as i32) as usize
+}
+
 /// Mismatch vector `b` between the template and the window of `J` at integer corner
-/// `(ix, iy)` with weights `w`, accumulated in OpenCV's SIMD order.
+/// `(ix, iy)` with weights `w`, accumulated in the lane order of OpenCV's SSE code: in
+/// each group of 8 pixels, pixels k and k + 4 are summed exactly in int32, rounded to
+/// float and added to lane k; the tail of each row goes to a scalar sum.
+#[inline(always)]
 fn mismatch(t: &Template, next: &Level, ix: i32, iy: i32, w: [i32; 4], win: usize) -> (f32, f32) {
     let stride = next.stride();
-    let base = ((iy + next.pad as i32) as usize) * stride + (ix + next.pad as i32) as usize;
+    let base = offset(next, ix, iy);
     let simd = win / 8 * 8;
-    let mut q0 = [0f32; 4];
-    let mut q1 = [0f32; 4];
+    let (mut l1, mut l2) = ([0f32; 4], [0f32; 4]);
     let (mut b1, mut b2) = (0f32, 0f32);
-    let mut it = [0i32; 8];
     for y in 0..win {
         let r0 = &next.img[base + y * stride..][..win + 1];
         let r1 = &next.img[base + (y + 1) * stride..][..win + 1];
         let trow = &t.ival[y * win..][..win];
-        let drow = &t.deriv[y * win..][..win];
+        let (gx, gy) = (&t.ix[y * win..][..win], &t.iy[y * win..][..win]);
         let mut x = 0;
         while x < simd {
-            for k in 0..8 {
-                let j = x + k;
-                let v = r0[j] as i32 * w[0] + r0[j + 1] as i32 * w[1] + r1[j] as i32 * w[2] + r1[j + 1] as i32 * w[3];
-                it[k] = descale(v, W_BITS - 5) - trow[j] as i32;
-            }
-            let d = &drow[x..x + 8];
-            for k in 0..2 {
-                q0[2 * k] += (it[k] * d[k][0] as i32 + it[k + 4] * d[k + 4][0] as i32) as f32;
-                q0[2 * k + 1] += (it[k] * d[k][1] as i32 + it[k + 4] * d[k + 4][1] as i32) as f32;
-                q1[2 * k] += (it[k + 2] * d[k + 2][0] as i32 + it[k + 6] * d[k + 6][0] as i32) as f32;
-                q1[2 * k + 1] += (it[k + 2] * d[k + 2][1] as i32 + it[k + 6] * d[k + 6][1] as i32) as f32;
+            let v = interp8(r0, r1, x, w);
+            let it: [i32; 8] = std::array::from_fn(|k| descale(v[k], W_BITS - 5) - trow[x + k] as i32);
+            let px: [i32; 8] = std::array::from_fn(|k| it[k] * gx[x + k] as i32);
+            let py: [i32; 8] = std::array::from_fn(|k| it[k] * gy[x + k] as i32);
+            for k in 0..4 {
+                l1[k] += (px[k] + px[k + 4]) as f32;
+                l2[k] += (py[k] + py[k + 4]) as f32;
             }
             x += 8;
         }
         for j in simd..win {
-            let v = r0[j] as i32 * w[0] + r0[j + 1] as i32 * w[1] + r1[j] as i32 * w[2] + r1[j + 1] as i32 * w[3];
-            let diff = descale(v, W_BITS - 5) - trow[j] as i32;
-            b1 += (diff * drow[j][0] as i32) as f32;
-            b2 += (diff * drow[j][1] as i32) as f32;
+            let diff = descale(interp1(r0, r1, j, w), W_BITS - 5) - trow[j] as i32;
+            b1 += (diff * gx[j] as i32) as f32;
+            b2 += (diff * gy[j] as i32) as f32;
         }
     }
-    let q = [q0[0] + q1[0], q0[1] + q1[1], q0[2] + q1[2], q0[3] + q1[3]];
-    b1 += (q[0] + q[2]) + 0.0;
-    b2 += (q[1] + q[3]) + 0.0;
+    // Lanes 0..4 hold OpenCV's (qb0 + qb1) b1 entries in the order [q0, q2 | q0', q2'].
+    b1 += (l1[0] + l1[2]) + (l1[1] + l1[3]);
+    b2 += (l2[0] + l2[2]) + (l2[1] + l2[3]);
     (b1 * FLT_SCALE, b2 * FLT_SCALE)
 }
 
 /// Extracts the template around `(ix, iy) + (a, b)` from level `prev` and returns the
-/// gradient matrix `(A11, A12, A22)`.
+/// gradient matrix `(A11, A12, A22)`, summed in OpenCV's SSE lane order (lane = x mod 4
+/// over the groups of 8, scalar tail).
+#[inline(always)]
 fn template(t: &mut Template, prev: &Level, ix: i32, iy: i32, w: [i32; 4], win: usize) -> (f32, f32, f32) {
     let stride = prev.stride();
-    let base = ((iy + prev.pad as i32) as usize) * stride + (ix + prev.pad as i32) as usize;
+    let base = offset(prev, ix, iy);
     let simd = win / 8 * 8;
-    let mut l11 = [0f32; 4];
-    let mut l12 = [0f32; 4];
-    let mut l22 = [0f32; 4];
+    let (mut l11, mut l12, mut l22) = ([0f32; 4], [0f32; 4], [0f32; 4]);
     let (mut a11, mut a12, mut a22) = (0f32, 0f32, 0f32);
     for y in 0..win {
-        let r0 = &prev.img[base + y * stride..][..win + 1];
-        let r1 = &prev.img[base + (y + 1) * stride..][..win + 1];
-        let d0 = &prev.deriv[base + y * stride..][..win + 1];
-        let d1 = &prev.deriv[base + (y + 1) * stride..][..win + 1];
+        let (o0, o1) = (base + y * stride, base + (y + 1) * stride);
+        let (r0, r1) = (&prev.img[o0..][..win + 1], &prev.img[o1..][..win + 1]);
+        let (x0, x1) = (&prev.dx[o0..][..win + 1], &prev.dx[o1..][..win + 1]);
+        let (y0, y1) = (&prev.dy[o0..][..win + 1], &prev.dy[o1..][..win + 1]);
         let trow = &mut t.ival[y * win..][..win];
-        let drow = &mut t.deriv[y * win..][..win];
-        for j in 0..win {
-            let v = r0[j] as i32 * w[0] + r0[j + 1] as i32 * w[1] + r1[j] as i32 * w[2] + r1[j + 1] as i32 * w[3];
-            trow[j] = descale(v, W_BITS - 5) as i16;
-            let mut g = [0i16; 2];
-            for c in 0..2 {
-                let v = d0[j][c] as i32 * w[0] + d0[j + 1][c] as i32 * w[1] + d1[j][c] as i32 * w[2] + d1[j + 1][c] as i32 * w[3];
-                g[c] = descale(v, W_BITS) as i16;
+        let gx = &mut t.ix[y * win..][..win];
+        let gy = &mut t.iy[y * win..][..win];
+        let mut x = 0;
+        while x < simd {
+            let v = interp8(r0, r1, x, w);
+            let vx = interp8(x0, x1, x, w);
+            let vy = interp8(y0, y1, x, w);
+            let fx: [f32; 8] = std::array::from_fn(|k| descale(vx[k], W_BITS) as f32);
+            let fy: [f32; 8] = std::array::from_fn(|k| descale(vy[k], W_BITS) as f32);
+            for k in 0..8 {
+                trow[x + k] = descale(v[k], W_BITS - 5) as i16;
+                gx[x + k] = fx[k] as i16;
+                gy[x + k] = fy[k] as i16;
             }
-            drow[j] = g;
-            let (fx, fy) = (g[0] as f32, g[1] as f32);
-            if j < simd {
-                let k = j % 4;
-                l22[k] += fy * fy;
-                l12[k] += fx * fy;
-                l11[k] += fx * fx;
-            } else {
-                a11 += fx * fx;
-                a12 += fx * fy;
-                a22 += fy * fy;
+            for half in [0, 4] {
+                for k in 0..4 {
+                    let (a, b) = (fx[half + k], fy[half + k]);
+                    l22[k] += b * b;
+                    l12[k] += a * b;
+                    l11[k] += a * a;
+                }
             }
+            x += 8;
+        }
+        for j in simd..win {
+            trow[j] = descale(interp1(r0, r1, j, w), W_BITS - 5) as i16;
+            let (a, b) = (descale(interp1(x0, x1, j, w), W_BITS), descale(interp1(y0, y1, j, w), W_BITS));
+            gx[j] = a as i16;
+            gy[j] = b as i16;
+            let (a, b) = (a as f32, b as f32);
+            a11 += a * a;
+            a12 += a * b;
+            a22 += b * b;
         }
     }
     a11 += reduce4(l11);
@@ -177,6 +204,7 @@ fn template(t: &mut Template, prev: &Level, ix: i32, iy: i32, w: [i32; 4], win: 
 
 /// Mean absolute difference between the template and the window of `J` at `pt` (top-left
 /// corner coordinates), or `None` when that window is out of bounds.
+#[inline(always)]
 fn window_error(t: &Template, next: &Level, pt: [f32; 2], win: usize) -> Option<f32> {
     let (ix, iy) = (pt[0].floor() as i32, pt[1].floor() as i32);
     if out_of_bounds(ix, iy, win as i32, next) {
@@ -184,20 +212,20 @@ fn window_error(t: &Template, next: &Level, pt: [f32; 2], win: usize) -> Option<
     }
     let w = weights(pt[0] - ix as f32, pt[1] - iy as f32);
     let stride = next.stride();
-    let base = ((iy + next.pad as i32) as usize) * stride + (ix + next.pad as i32) as usize;
+    let base = offset(next, ix, iy);
     let mut err = 0f32;
     for y in 0..win {
         let r0 = &next.img[base + y * stride..][..win + 1];
         let r1 = &next.img[base + (y + 1) * stride..][..win + 1];
         for j in 0..win {
-            let v = r0[j] as i32 * w[0] + r0[j + 1] as i32 * w[1] + r1[j] as i32 * w[2] + r1[j + 1] as i32 * w[3];
-            err += (descale(v, W_BITS - 5) - t.ival[y * win + j] as i32).abs() as f32;
+            err += (descale(interp1(r0, r1, j, w), W_BITS - 5) - t.ival[y * win + j] as i32).abs() as f32;
         }
     }
     Some(err / (32 * win * win) as f32)
 }
 
 /// Tracks one point through every level, coarse to fine; OpenCV's LKTrackerInvoker.
+#[inline(always)]
 fn track_point(prev: &Pyramid, next: &Pyramid, max_level: usize, p0: [f32; 2], params: &LkParams, t: &mut Template) -> ([f32; 2], bool, f32) {
     let win = prev.window;
     let iwin = win as i32;
@@ -285,8 +313,19 @@ pub fn lk_pyramids(prev: &Pyramid, next: &Pyramid, points: &[[f32; 2]], params: 
         )));
     }
     let levels = prev.max_level().min(next.max_level()).min(params.max_level);
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        return Ok(unsafe { track_all_avx2(prev, next, levels, points, params) });
+    }
+    Ok(track_all(prev, next, levels, points, params))
+}
+
+/// [`track_point`] for every point.
+#[inline(always)]
+fn track_all(prev: &Pyramid, next: &Pyramid, levels: usize, points: &[[f32; 2]], params: &LkParams) -> LkResult {
     let win = params.window_px;
-    let mut t = Template { ival: vec![0; win * win], deriv: vec![[0; 2]; win * win] };
+    let mut t = Template { ival: vec![0; win * win], ix: vec![0; win * win], iy: vec![0; win * win] };
     let mut out = LkResult::default();
     for &p0 in points {
         let (p1, st, err) = track_point(prev, next, levels, p0, params, &mut t);
@@ -294,7 +333,15 @@ pub fn lk_pyramids(prev: &Pyramid, next: &Pyramid, points: &[[f32; 2]], params: 
         out.status.push(st);
         out.error.push(if st { err } else { 0.0 });
     }
-    Ok(out)
+    out
+}
+
+/// [`track_all`] compiled for AVX2 (integer arithmetic and float lanes are the same; only
+/// the vector width changes, never the rounding).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn track_all_avx2(prev: &Pyramid, next: &Pyramid, levels: usize, points: &[[f32; 2]], params: &LkParams) -> LkResult {
+    track_all(prev, next, levels, points, params)
 }
 
 /// cv2.calcOpticalFlowPyrLK(img0, img1, points, None, winSize=(window_px, window_px),

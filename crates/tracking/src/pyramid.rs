@@ -6,39 +6,49 @@ use crate::pyr_down::pyr_down;
 use crate::scharr::scharr_deriv;
 
 /// One pyramid level: the image padded by `pad` pixels on every side (reflect-101) and,
-/// when asked for, its Scharr derivatives padded by `pad` zeros. Same padded layout for
-/// both: row stride `width + 2 * pad`.
+/// when asked for, its Scharr derivatives (x and y planes) padded by `pad` zeros. Same
+/// padded layout for all three: row stride `width + 2 * pad`.
 #[derive(Debug, Clone)]
 pub(crate) struct Level {
     pub width: usize,
     pub height: usize,
     pub pad: usize,
     pub img: Vec<u8>,
-    pub deriv: Vec<[i16; 2]>,
+    pub dx: Vec<i16>,
+    pub dy: Vec<i16>,
 }
 
 impl Level {
     fn new(src: &[u8], width: usize, height: usize, pad: usize, with_deriv: bool) -> Level {
         let stride = width + 2 * pad;
         let rows = height + 2 * pad;
-        let cols: Vec<usize> = (0..stride).map(|x| reflect101(x as isize - pad as isize, width)).collect();
+        let left: Vec<usize> = (0..pad).map(|x| reflect101(x as isize - pad as isize, width)).collect();
+        let right: Vec<usize> = (0..pad).map(|x| reflect101((width + x) as isize, width)).collect();
         let mut img = vec![0u8; stride * rows];
         for y in 0..rows {
             let sy = reflect101(y as isize - pad as isize, height);
             let srow = &src[sy * width..(sy + 1) * width];
-            for (d, &sx) in img[y * stride..(y + 1) * stride].iter_mut().zip(&cols) {
-                *d = srow[sx];
+            let drow = &mut img[y * stride..(y + 1) * stride];
+            drow[pad..pad + width].copy_from_slice(srow);
+            for x in 0..pad {
+                drow[x] = srow[left[x]];
+                drow[pad + width + x] = srow[right[x]];
             }
         }
-        let mut deriv = Vec::new();
+        let (mut dx, mut dy) = (Vec::new(), Vec::new());
         if with_deriv {
             let d = scharr_deriv(src, width, height);
-            deriv = vec![[0i16; 2]; stride * rows];
+            dx = vec![0i16; stride * rows];
+            dy = vec![0i16; stride * rows];
             for y in 0..height {
-                deriv[(y + pad) * stride + pad..][..width].copy_from_slice(&d[y * width..(y + 1) * width]);
+                let o = (y + pad) * stride + pad;
+                for (x, g) in d[y * width..(y + 1) * width].iter().enumerate() {
+                    dx[o + x] = g[0];
+                    dy[o + x] = g[1];
+                }
             }
         }
-        Level { width, height, pad, img, deriv }
+        Level { width, height, pad, img, dx, dy }
     }
 
     pub fn stride(&self) -> usize {
@@ -89,7 +99,7 @@ impl Pyramid {
     }
 
     pub fn has_derivatives(&self) -> bool {
-        !self.levels[0].deriv.is_empty()
+        !self.levels[0].dx.is_empty()
     }
 
     /// Width and height of level 0.
@@ -124,7 +134,7 @@ mod tests {
         let s = l.stride();
         // Row 3 of the padded image is image row 0; columns 0..3 reflect columns 3, 2, 1.
         assert_eq!(&l.img[3 * s..3 * s + 4], &[3, 2, 1, 0]);
-        assert_eq!(l.deriv[0], [0, 0]);
-        assert_ne!(l.deriv[3 * s + 3 + 2], [0, 0]);
+        assert_eq!((l.dx[0], l.dy[0]), (0, 0));
+        assert_ne!((l.dx[3 * s + 3 + 2], l.dy[3 * s + 3 + 2]), (0, 0));
     }
 }
