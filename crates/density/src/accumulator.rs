@@ -23,9 +23,11 @@ pub enum SingleArea {
     Estimate { min_px: usize, max_px: usize, every: usize },
 }
 
-/// Frames between two single-area samples by default: labelling costs a few frame times,
-/// and 7 is coprime with the usual 60 frames per period, so every phase gets sampled.
-pub const DEFAULT_AREA_EVERY: usize = 7;
+/// Analysed frames between two single-area samples by default: labelling a frame costs
+/// about 13 times thresholding and slicing it (3.6 ms vs 0.27 ms for 1024 x 900), so one
+/// frame in 31 adds under 0.12 ms per frame; 31 is coprime with the usual 60 frames per
+/// period, so every phase gets sampled, and 10,000 frames give over 300 sampled frames.
+pub const DEFAULT_AREA_EVERY: usize = 31;
 
 /// Parameters of the shadow-density analysis of one view.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -123,6 +125,7 @@ impl DensityAccumulator {
             Threshold::Otsu => shadow_level(Threshold::Otsu, &T::histogram(region_pixels(image, &self.grid, open.clone()))),
         };
         if let Some((est, every)) = &mut self.area {
+            #[allow(clippy::manual_is_multiple_of)] // is_multiple_of needs Rust 1.87; MSRV 1.80
             if self.analysed % *every == 0 {
                 est.add(image, &self.grid, open.clone(), level);
             }

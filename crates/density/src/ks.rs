@@ -115,7 +115,9 @@ pub fn ks_uniform_profile(density: &[f64], edges_mm: &[f64], n: f64, alpha: f64)
 }
 
 /// The KS test of every phase bin of `profiles`, with n = the bin's mean particles in the
-/// region. Bins without a profile (no frames) give None.
+/// region. The period average is smoother than one frame's positions, so D (and the chance
+/// of a cluster verdict) is smaller than a single frame's would be: the verdict leans to
+/// "gas". Bins without a profile (no frames) give None.
 pub fn ks_per_phase(profiles: &DensityProfiles, alpha: f64) -> Result<Vec<Option<KsTest>>, DensityError> {
     check_alpha(alpha)?;
     profiles

@@ -101,11 +101,17 @@ impl Rod {
 /// `n` rods of 3 mm x 1 mm at random in the projection (centre x within `x_mm`, the other
 /// coordinate within `y_mm`), in-plane orientation random; draws them and returns them.
 pub fn random_rods(canvas: &mut Canvas, cam: &config::Camera, n: usize, x_mm: (f64, f64), y_mm: (f64, f64), rng: &mut impl Rng) -> Vec<Rod> {
+    let xs: Vec<f64> = (0..n).map(|_| rng.random_range(x_mm.0..x_mm.1)).collect();
+    rods_at(canvas, cam, &xs, y_mm, rng)
+}
+
+/// Rods of 3 mm x 1 mm with centres at `xs` (mm), the other coordinate uniform in `y_mm`,
+/// in-plane orientation random; draws them and returns them.
+pub fn rods_at(canvas: &mut Canvas, cam: &config::Camera, xs: &[f64], y_mm: (f64, f64), rng: &mut impl Rng) -> Vec<Rod> {
     let [cx, cy] = cam.center();
     let s = cam.px_per_mm;
-    (0..n)
-        .map(|_| {
-            let x = rng.random_range(x_mm.0..x_mm.1);
+    xs.iter()
+        .map(|&x| {
             let y = rng.random_range(y_mm.0..y_mm.1);
             let th: f64 = rng.random_range(0.0..std::f64::consts::PI);
             let (ux, uy) = (th.cos(), th.sin());
