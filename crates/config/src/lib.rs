@@ -101,6 +101,33 @@ impl Config {
         toml::to_string(self).expect("config serialises")
     }
 
+    /// This configuration with `key=value` overrides (dotted keys, TOML values; a value that
+    /// is not TOML is taken as a string), e.g. `camera.bottom.noise_sigma=0`.
+    pub fn with_overrides(&self, sets: &[String]) -> Result<Config, ConfigError> {
+        if sets.is_empty() {
+            return Ok(self.clone());
+        }
+        let mut doc: toml_edit::DocumentMut = self.to_toml().parse().expect("resolved config parses");
+        for s in sets {
+            let bad = |message: String| ConfigError {
+                source_name: "--set".into(),
+                line: None,
+                key: s.clone(),
+                message,
+            };
+            let (key, value) = s.split_once('=').ok_or_else(|| bad("expected key=value".into()))?;
+            let value: toml_edit::Value =
+                value.trim().parse().unwrap_or_else(|_| toml_edit::Value::from(value.trim()));
+            let parts: Vec<&str> = key.trim().split('.').collect();
+            let mut item = doc.as_item_mut();
+            for p in &parts[..parts.len() - 1] {
+                item = &mut item[*p];
+            }
+            item[parts[parts.len() - 1]] = toml_edit::Item::Value(value);
+        }
+        Config::from_toml(&doc.to_string(), "--set")
+    }
+
     /// The geometry (in metres and seconds) that every stage shares.
     pub fn geometry(&self) -> Geometry {
         Geometry::from_config(self)

@@ -101,3 +101,20 @@ fn path_or_text() {
     let e = Config::from_path_or_text("/no/such/config.toml").unwrap_err();
     assert!(e.to_string().contains("/no/such/config.toml"));
 }
+
+#[test]
+fn overrides_apply_and_are_validated() {
+    let c = Config::embedded_default();
+    let o = c
+        .with_overrides(&["camera.bottom.noise_sigma=0".into(), "particles.count = 183".into(), "pistons.mode=fixed".into()])
+        .unwrap();
+    assert_eq!(o.camera.bottom.noise_sigma, 0.0);
+    assert_eq!(o.particles.count, 183);
+    assert_eq!(o.pistons.mode, PistonMode::Fixed);
+    assert_eq!(o.camera.front, c.camera.front);
+    let e = c.with_overrides(&["particles.restitution=3".into()]).unwrap_err();
+    assert_eq!(e.key, "particles.restitution");
+    let e = c.with_overrides(&["camera.bottom.zoom=2".into()]).unwrap_err();
+    assert!(e.to_string().contains("zoom"), "{e}");
+    assert!(c.with_overrides(&["seed".into()]).is_err());
+}

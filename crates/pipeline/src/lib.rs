@@ -3,6 +3,8 @@
 //! Long stages show an indicatif progress bar unless asked to be quiet.
 
 pub mod progress;
+mod render_frames;
 mod simulate;
 
+pub use render_frames::{parse_range, parse_views, render_to_file, rendered_frames, renderers, RenderOptions, Rendered};
 pub use simulate::{simulate_to_file, SimulateOptions, SimulateReport};

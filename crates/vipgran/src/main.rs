@@ -4,6 +4,7 @@
 
 mod bench;
 mod config_cmd;
+mod render_cmd;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -19,6 +20,8 @@ struct Cli {
 enum Command {
     /// Simulate rods in the vibrated box and write trajectory.h5.
     Simulate(simulate::Args),
+    /// Render a trajectory as the bottom and front cameras see it, into frames.h5.
+    Render(render_cmd::Args),
     /// Print the embedded default configuration, or check a configuration file.
     Config(config_cmd::Args),
     /// Measure the simulation's speed in particle-steps per second.
@@ -29,6 +32,7 @@ fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Simulate(a) => simulate::run(a),
+        Command::Render(a) => render_cmd::run(a),
         Command::Config(a) => config_cmd::run(a),
         Command::Bench(a) => bench::run(a),
     };

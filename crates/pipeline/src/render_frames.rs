@@ -1,0 +1,136 @@
+//! Rendering a trajectory: snapshots read in order, every view of a batch of frames rendered
+//! in parallel, handed on in order, so memory holds one batch whatever the frame count.
+
+use crate::progress;
+use anyhow::{bail, Context, Result};
+use config::{Config, Snapshot};
+use formats::{CameraFile, FramesWriter, TrajectoryReader};
+use rayon::prelude::*;
+use render::{Frame, Renderer, View};
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// One renderer per view, with the config's cameras and seed.
+pub fn renderers(cfg: &Config, views: &[View]) -> Vec<Renderer> {
+    let p = &cfg.particles;
+    views
+        .iter()
+        .map(|&v| {
+            let cam = match v {
+                View::Bottom => &cfg.camera.bottom,
+                View::Front => &cfg.camera.front,
+            };
+            Renderer::new(cam, v, p.length_mm * 1e-3, p.diameter_mm * 1e-3, cfg.geometry(), cfg.seed)
+        })
+        .collect()
+}
+
+/// A rendered frame: its index, the snapshot it shows and one image per renderer.
+pub type Rendered = (usize, Snapshot, Vec<Frame>);
+
+/// Frames `range` of `reader` rendered by every renderer, in order, in parallel batches.
+pub fn rendered_frames<'a>(
+    reader: &'a TrajectoryReader,
+    renderers: &'a [Renderer],
+    range: Range<usize>,
+) -> impl Iterator<Item = Result<Rendered>> + 'a {
+    let batch = 2 * rayon::current_num_threads();
+    let mut next = range.start;
+    let mut ready: std::collections::VecDeque<Rendered> = Default::default();
+    std::iter::from_fn(move || {
+        if ready.is_empty() && next < range.end {
+            let end = (next + batch).min(range.end);
+            let snaps: Result<Vec<(usize, Snapshot)>> =
+                (next..end).map(|k| Ok((k, reader.snapshot(k)?))).collect();
+            next = end;
+            let snaps = match snaps {
+                Ok(s) => s,
+                Err(e) => return Some(Err(e)),
+            };
+            let done: Vec<Rendered> = snaps
+                .into_par_iter()
+                .map(|(k, s)| {
+                    let frames = renderers.par_iter().map(|r| r.render(&s, k as u64)).collect();
+                    (k, s, frames)
+                })
+                .collect();
+            ready.extend(done);
+        }
+        ready.pop_front().map(Ok)
+    })
+}
+
+/// Parses "bottom,front".
+pub fn parse_views(s: &str) -> Result<Vec<View>> {
+    let views: Vec<View> = s
+        .split(',')
+        .map(|v| v.trim().parse::<View>().map_err(|e| anyhow::anyhow!("--views: {e}")))
+        .collect::<Result<_>>()?;
+    if views.is_empty() {
+        bail!("--views: name at least one of bottom, front");
+    }
+    Ok(views)
+}
+
+/// Parses "A:B" (either end may be left out) against `len` frames.
+pub fn parse_range(s: Option<&str>, len: usize) -> Result<Range<usize>> {
+    let Some(s) = s else { return Ok(0..len) };
+    let (a, b) = s.split_once(':').with_context(|| format!("--frames {s:?}: expected A:B"))?;
+    let a: usize = if a.is_empty() { 0 } else { a.parse().with_context(|| format!("--frames start {a:?}"))? };
+    let b: usize = if b.is_empty() { len } else { b.parse().with_context(|| format!("--frames end {b:?}"))? };
+    if a >= b || b > len {
+        bail!("--frames {s}: needs start < end <= {len} (the trajectory's frame count)");
+    }
+    Ok(a..b)
+}
+
+/// What `vipgran render` was asked for.
+#[derive(Debug, Clone)]
+pub struct RenderOptions {
+    pub views: Vec<View>,
+    pub png_dir: Option<PathBuf>,
+    pub frames: Option<String>,
+    /// `key=value` overrides of the config stored in the trajectory (e.g. camera keys).
+    pub set: Vec<String>,
+    pub quiet: bool,
+}
+
+/// Renders a trajectory into frames.h5 (plus camera.toml beside it, and PNGs if asked).
+pub fn render_to_file(trajectory: &Path, out: &Path, opt: &RenderOptions) -> Result<usize> {
+    let reader = TrajectoryReader::open(trajectory)?;
+    let cfg = reader.config()?.with_overrides(&opt.set)?;
+    let range = parse_range(opt.frames.as_deref(), reader.len())?;
+    let renderers = renderers(&cfg, &opt.views);
+    let names: Vec<&str> = opt.views.iter().map(|v| v.name()).collect();
+    let camera = CameraFile::from_config(&cfg, &names);
+    let mut writer = FramesWriter::create(out, &camera)?;
+    if let Some(d) = &opt.png_dir {
+        std::fs::create_dir_all(d).with_context(|| format!("cannot create {}", d.display()))?;
+    }
+    let pb = progress::bar(range.len() as u64, "frames", opt.quiet);
+    pb.set_prefix("render");
+    let mut last_flush = Instant::now();
+    for item in rendered_frames(&reader, &renderers, range.clone()) {
+        let (k, snap, frames) = item?;
+        let row = k - range.start;
+        for (name, f) in names.iter().zip(&frames) {
+            writer.write(name, row, &f.data)?;
+            if let Some(d) = &opt.png_dir {
+                let p = d.join(format!("{name}-{k:06}.png"));
+                f.save_png(&p).with_context(|| format!("cannot write {}", p.display()))?;
+            }
+        }
+        writer.write_time(row, snap.time, snap.piston_x)?;
+        if last_flush.elapsed().as_secs_f64() > 5.0 {
+            writer.flush()?;
+            last_flush = Instant::now();
+        }
+        pb.inc(1);
+    }
+    writer.finish()?;
+    let cam_path = out.with_file_name("camera.toml");
+    camera.save(&cam_path)?;
+    pb.finish_and_clear();
+    Ok(range.len())
+}
