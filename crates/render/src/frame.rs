@@ -7,7 +7,8 @@ pub trait Pixel: Copy + Send + Sync + 'static {
     /// Full scale: 255 or 65535.
     const FULL: f32;
 
-    /// Rounds a grey level to the nearest sample value, saturating at 0 and full scale.
+    /// Rounds a grey level to the nearest sample value, saturating at 0 and full scale (NaN
+    /// gives 0).
     fn quantise(v: f32) -> Self;
 }
 
@@ -16,7 +17,8 @@ impl Pixel for u8 {
 
     #[inline]
     fn quantise(v: f32) -> u8 {
-        (v + 0.5) as u8
+        // In range after max/min (NaN → 0), so the truncation is exact and vectorises.
+        unsafe { (v.max(0.0).min(255.0) + 0.5).to_int_unchecked::<i32>() as u8 }
     }
 }
 
@@ -25,7 +27,8 @@ impl Pixel for u16 {
 
     #[inline]
     fn quantise(v: f32) -> u16 {
-        (v + 0.5) as u16
+        // In range after max/min (NaN → 0), so the truncation is exact and vectorises.
+        unsafe { (v.max(0.0).min(65535.0) + 0.5).to_int_unchecked::<i32>() as u16 }
     }
 }
 

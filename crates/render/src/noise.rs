@@ -2,9 +2,13 @@
 //! drawn from a counter-based generator so that pixel i of frame k of a view is the same
 //! whether the frame is rendered alone, in a stream or on another thread.
 //!
-//! Each 64-bit hash (SplitMix64's finaliser of seed, view, frame, row and a 4-pixel group)
-//! gives four 16-bit indices into a table of the standard normal's quantiles at the 65,536
-//! cell midpoints (Acklam's inverse normal CDF), rescaled to unit variance: tails reach 4.3σ.
+//! A fixed table of 2¹⁸ standard-normal deviates (Acklam's inverse normal CDF of hashed
+//! uniforms, normalised to zero mean and unit variance) is read at two independent random
+//! offsets per run of up to 1024 pixels, the offsets coming from SplitMix64's finaliser of
+//! (seed, view, frame, row, run). The pixel's deviate is the two entries' sum over √2: again
+//! standard normal, independent between pixels of a run, and between runs unless both
+//! offsets of two runs coincide with the same shift (probability ~ 2⁻²⁶ per pair). A run
+//! costs one hash; a pixel two loads and a multiply-add, which the compiler vectorises.
 
 use std::sync::OnceLock;
 
@@ -23,18 +27,23 @@ pub fn frame_key(seed: u64, view: u64, frame: u64) -> u64 {
     mix64(mix64(mix64(seed ^ GOLDEN).wrapping_add(view).wrapping_mul(GOLDEN)).wrapping_add(frame))
 }
 
-/// 65,536 standard-normal quantiles, unit variance.
-pub fn gaussian_table() -> &'static [f32; 65536] {
-    static TABLE: OnceLock<Box<[f32; 65536]>> = OnceLock::new();
+/// Entries of the deviate table.
+pub const TABLE_LEN: usize = 1 << 18;
+
+/// Pixels that share one pair of table offsets.
+const RUN: usize = 1024;
+
+/// The fixed table of unit-variance, zero-mean normal deviates.
+pub fn gaussian_table() -> &'static [f32] {
+    static TABLE: OnceLock<Vec<f32>> = OnceLock::new();
     TABLE.get_or_init(|| {
-        let q: Vec<f64> = (0..65536).map(|i| inverse_normal_cdf((i as f64 + 0.5) / 65536.0)).collect();
-        let var = q.iter().map(|x| x * x).sum::<f64>() / q.len() as f64;
-        let s = var.sqrt();
-        let mut t = Box::new([0f32; 65536]);
-        for (d, x) in t.iter_mut().zip(&q) {
-            *d = (x / s) as f32;
-        }
-        t
+        let q: Vec<f64> = (0..TABLE_LEN as u64)
+            .map(|i| inverse_normal_cdf(((mix64(i ^ GOLDEN) >> 11) as f64 + 0.5) / (1u64 << 53) as f64))
+            .collect();
+        let n = q.len() as f64;
+        let mean = q.iter().sum::<f64>() / n;
+        let sd = (q.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n).sqrt();
+        q.iter().map(|x| ((x - mean) / sd) as f32).collect()
     })
 }
 
@@ -86,19 +95,23 @@ impl Noise {
     /// s + g·sqrt(σ² + shot·max(s, 0)), g standard normal.
     pub fn add_to_row(&self, key: u64, row: usize, line: &mut [f32]) {
         let table = gaussian_table();
-        let base = key.wrapping_add((row as u64) << 32);
         let var = self.read_sigma * self.read_sigma;
-        for (group, chunk) in line.chunks_mut(4).enumerate() {
-            let mut h = mix64(base.wrapping_add(group as u64).wrapping_mul(GOLDEN));
-            for v in chunk {
-                let g = table[(h & 0xFFFF) as usize];
-                h >>= 16;
-                let sigma = if self.shot == 0.0 {
-                    self.read_sigma
-                } else {
-                    (var + self.shot * v.max(0.0)).sqrt()
-                };
-                *v += g * sigma;
+        let base = key.wrapping_add((row as u64) << 24);
+        for (run, chunk) in line.chunks_mut(RUN).enumerate() {
+            let h = mix64(base.wrapping_add(run as u64).wrapping_mul(GOLDEN));
+            let span = (TABLE_LEN - chunk.len() + 1) as u64;
+            let (o1, o2) = (((h & 0xFFFF_FFFF) % span) as usize, ((h >> 32) % span) as usize);
+            let (t1, t2) = (&table[o1..o1 + chunk.len()], &table[o2..o2 + chunk.len()]);
+            if self.shot == 0.0 {
+                let k = self.read_sigma * std::f32::consts::FRAC_1_SQRT_2;
+                for ((v, &a), &b) in chunk.iter_mut().zip(t1).zip(t2) {
+                    *v += k * (a + b);
+                }
+            } else {
+                for ((v, &a), &b) in chunk.iter_mut().zip(t1).zip(t2) {
+                    let sigma = (0.5 * (var + self.shot * v.max(0.0))).sqrt();
+                    *v += sigma * (a + b);
+                }
             }
         }
     }

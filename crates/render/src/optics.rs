@@ -56,38 +56,68 @@ impl Gaussian {
 
     /// Blurs the row-major `width`-wide `image` in place, first along columns then along rows,
     /// with clamp-to-edge borders (a weight-preserving filter: a region's integrated darkness
-    /// is kept wherever the kernel does not reach the border). `scratch` is resized as needed.
-    pub fn blur(&self, image: &mut [f32], width: usize, scratch: &mut Vec<f32>) {
+    /// is kept wherever the kernel does not reach the border).
+    pub fn blur(&self, image: &mut [f32], width: usize) {
         let height = image.len() / width;
-        let r = self.radius();
-        scratch.resize(image.len() + width + 2 * r, 0.0);
-        let (vertical, padded) = scratch.split_at_mut(image.len());
-        for row in 0..height {
-            let out = &mut vertical[row * width..(row + 1) * width];
-            out.fill(0.0);
-            for (k, &w) in self.weights.iter().enumerate() {
-                let src = (row + k).saturating_sub(r).min(height - 1);
-                let line = &image[src * width..(src + 1) * width];
-                for (o, &v) in out.iter_mut().zip(line) {
-                    *o += w * v;
-                }
-            }
+        let r = self.radius() as isize;
+        let source = image.to_vec();
+        let mut slots = Vec::new();
+        let (mut column_pass, mut padded) = (vec![0.0; width], Vec::new());
+        for (row, out) in image.chunks_exact_mut(width).enumerate() {
+            slots.clear();
+            slots.extend((-r..=r).map(|k| (row as isize + k).clamp(0, height as isize - 1) as usize));
+            self.vertical(&source, width, &slots, &mut column_pass);
+            self.horizontal(&column_pass, &mut padded, out);
         }
-        for row in 0..height {
-            let line = &vertical[row * width..(row + 1) * width];
-            padded[..r].fill(line[0]);
-            padded[r..r + width].copy_from_slice(line);
-            padded[r + width..].fill(line[width - 1]);
-            let out = &mut image[row * width..(row + 1) * width];
-            out.fill(0.0);
-            for (k, &w) in self.weights.iter().enumerate() {
-                for (o, &v) in out.iter_mut().zip(&padded[k..k + width]) {
-                    *o += w * v;
+    }
+
+    /// One output row of the vertical pass: Σ_k w_k · row `slots[k]` of `rows` (a row-major
+    /// `width`-wide buffer), the slots being the kernel's rows after border clamping.
+    pub fn vertical(&self, rows: &[f32], width: usize, slots: &[usize], out: &mut [f32]) {
+        let out = &mut out[..width];
+        let full = width / LANES * LANES;
+        for c in (0..full).step_by(LANES) {
+            let mut acc = [0f32; LANES];
+            for (&w, &s) in self.weights.iter().zip(slots) {
+                let src: &[f32; LANES] = rows[s * width + c..s * width + c + LANES].try_into().unwrap();
+                for j in 0..LANES {
+                    acc[j] += w * src[j];
                 }
             }
+            out[c..c + LANES].copy_from_slice(&acc);
+        }
+        for c in full..width {
+            out[c] = self.weights.iter().zip(slots).map(|(&w, &s)| w * rows[s * width + c]).sum();
+        }
+    }
+
+    /// The horizontal pass of one row, `line` → `out`, clamping at the ends; `padded` is
+    /// scratch space.
+    pub fn horizontal(&self, line: &[f32], padded: &mut Vec<f32>, out: &mut [f32]) {
+        let (r, width) = (self.radius(), line.len());
+        padded.clear();
+        padded.extend(std::iter::repeat_n(line[0], r));
+        padded.extend_from_slice(line);
+        padded.extend(std::iter::repeat_n(line[width - 1], r));
+        let full = width / LANES * LANES;
+        for c in (0..full).step_by(LANES) {
+            let mut acc = [0f32; LANES];
+            for (k, &w) in self.weights.iter().enumerate() {
+                let src: &[f32; LANES] = padded[c + k..c + k + LANES].try_into().unwrap();
+                for j in 0..LANES {
+                    acc[j] += w * src[j];
+                }
+            }
+            out[c..c + LANES].copy_from_slice(&acc);
+        }
+        for c in full..width {
+            out[c] = self.weights.iter().enumerate().map(|(k, &w)| w * padded[c + k]).sum();
         }
     }
 }
+
+/// Columns processed together by the blur passes (vector width the compiler fills).
+const LANES: usize = 16;
 
 /// The sensor's grey-level response, GenICam style: output = full·(signal/full)^gamma.
 /// Configured levels (`background`, `shadow`, `piston`) are output grey levels, so

@@ -35,13 +35,19 @@ pub struct Renderer {
 }
 
 /// Per-thread buffers reused from frame to frame, so that rendering does not allocate
-/// (and fault in) a fresh image every time.
+/// (and fault in) a fresh image every time. `coverage` is all zero between frames: each row
+/// is cleared as soon as it has been read.
 #[derive(Default)]
 struct Scratch {
-    image: Vec<f32>,
+    coverage: Vec<f32>,
     sub_exposure: Vec<f32>,
-    blur: Vec<f32>,
     columns: Vec<f32>,
+    /// The last 2R + 1 irradiance rows, R the blur radius (row i in slot i mod 2R + 1).
+    ring: Vec<f32>,
+    slots: Vec<usize>,
+    column_pass: Vec<f32>,
+    padded: Vec<f32>,
+    line: Vec<f32>,
 }
 
 thread_local! {
@@ -144,37 +150,33 @@ impl Renderer {
         })
     }
 
+    /// The frame, one row at a time: irradiance rows enter a ring as the blur's vertical
+    /// pass needs them, and each output row is blurred, made noisy and quantised while it is
+    /// in cache.
     fn render_with<P: Pixel>(&self, snapshot: &Snapshot, frame_index: u64, s: &mut Scratch) -> Frame<P> {
         let (w, h) = (self.width(), self.height());
-        s.image.clear();
-        s.image.resize(w * h, 0.0);
+        s.coverage.resize(w * h, 0.0);
         s.columns.clear();
         s.columns.resize(w, 0.0);
-        self.draw_coverage(snapshot, &mut s.image, &mut s.sub_exposure, &mut s.columns);
+        self.draw_coverage(snapshot, &mut s.coverage, &mut s.sub_exposure, &mut s.columns);
 
         // Irradiance: back-light, darkened to the piston level by the pistons and walls and to
-        // the shadow level by the rods, as an opaque layer over each.
+        // the shadow level by the rods, as an opaque layer over each. Per column the
+        // unobstructed light is light_row·open + piston_part.
         let scale = P::FULL / 255.0;
         let piston = self.piston_linear * scale;
         let shadow = self.shadow_linear * scale;
-        let (open, pistons): (Vec<f32>, Vec<f32>) = s
+        let (open, piston_part): (Vec<f32>, Vec<f32>) = s
             .columns
             .iter()
             .zip(&self.illumination.col_term)
             .map(|(&p, &ct)| ((1.0 - p) * scale, piston * p - ct * (1.0 - p) * scale))
             .unzip();
-        for (row, line) in s.image.chunks_exact_mut(w).enumerate() {
-            let light = self.illumination.row_term[row];
-            let wall = self.wall_rows.as_ref().map_or(0.0, |e| e[row]);
-            for ((v, &m), &k) in line.iter_mut().zip(&open).zip(&pistons) {
-                let base = light * m + k;
-                let base = base + (piston - base) * wall;
-                *v = base + (shadow - base) * *v;
-            }
-        }
-        if let Some(g) = &self.blur {
-            g.blur(&mut s.image, w, &mut s.blur);
-        }
+        let radius = self.blur.as_ref().map_or(0, |g| g.radius());
+        let ring_rows = 2 * radius + 1;
+        s.ring.resize(ring_rows * w, 0.0);
+        s.line.resize(w, 0.0);
+        s.column_pass.resize(w, 0.0);
 
         let noise = Noise {
             read_sigma: (self.camera.noise_sigma as f32) * scale,
@@ -182,12 +184,47 @@ impl Renderer {
         };
         let key = noise::frame_key(self.seed, self.view.id(), frame_index);
         let response = Response { gamma: self.camera.gamma as f32, full: P::FULL };
-        let mut data = Vec::with_capacity(w * h);
-        for (row, line) in s.image.chunks_exact_mut(w).enumerate() {
+        let mut data = vec![P::quantise(0.0); w * h];
+        let mut next = 0;
+        for row in 0..h {
+            while next <= (row + radius).min(h - 1) {
+                let light = self.illumination.row_term[next];
+                let wall = self.wall_rows.as_ref().map_or(0.0, |e| e[next]);
+                let cover = &mut s.coverage[next * w..(next + 1) * w];
+                let slot = &mut s.ring[(next % ring_rows) * w..(next % ring_rows + 1) * w];
+                for (((v, c), &m), &k) in slot.iter_mut().zip(cover.iter_mut()).zip(&open).zip(&piston_part) {
+                    let base = light * m + k;
+                    let base = base + (piston - base) * wall;
+                    *v = base + (shadow - base) * *c;
+                    *c = 0.0;
+                }
+                next += 1;
+            }
+            let line = &mut s.line;
+            match &self.blur {
+                Some(g) => {
+                    s.slots.clear();
+                    s.slots.extend(
+                        (0..ring_rows).map(|k| (row + k).saturating_sub(radius).min(h - 1) % ring_rows),
+                    );
+                    g.vertical(&s.ring, w, &s.slots, &mut s.column_pass);
+                    g.horizontal(&s.column_pass, &mut s.padded, line);
+                }
+                None => line.copy_from_slice(&s.ring[..w]),
+            }
             if !noise.is_off() {
                 noise.add_to_row(key, row, line);
             }
-            data.extend(line.iter().map(|&v| P::quantise(response.apply(v))));
+            let out = &mut data[row * w..(row + 1) * w];
+            if response.gamma == 1.0 {
+                for (o, &v) in out.iter_mut().zip(line.iter()) {
+                    *o = P::quantise(v);
+                }
+            } else {
+                for (o, &v) in out.iter_mut().zip(line.iter()) {
+                    *o = P::quantise(response.apply(v));
+                }
+            }
         }
         Frame { width: w, height: h, data }
     }

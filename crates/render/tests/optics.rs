@@ -125,3 +125,38 @@ fn motion_blur_turns_a_spinning_rod_into_a_fan() {
     assert!((at(530, 437) - at(493, 462)).abs() < 1e-5, "point symmetry about the centre");
     assert!(at(511, 438) < 0.5 && at(511, 441) > 0.9999, "the middle barely moves");
 }
+
+#[test]
+fn blurring_an_impulse_gives_the_kernel_outer_product() {
+    let g = Gaussian::new(1.3).unwrap();
+    let (w, h) = (40, 30);
+    let mut img = vec![0.0f32; w * h];
+    img[12 * w + 20] = 1.0;
+    g.blur(&mut img, w);
+    let k = g.weights();
+    let r = g.radius();
+    for row in 0..h {
+        for col in 0..w {
+            let (dr, dc) = (row as isize - 12 + r as isize, col as isize - 20 + r as isize);
+            let inside = |d: isize| (0..k.len() as isize).contains(&d);
+            let want = if inside(dr) && inside(dc) { k[dr as usize] * k[dc as usize] } else { 0.0 };
+            assert!((img[row * w + col] - want).abs() < 1e-7, "({col}, {row})");
+        }
+    }
+}
+
+#[test]
+fn rendered_blur_matches_blurring_the_sharp_frame() {
+    // The renderer blurs row by row in a ring; the whole-image filter must agree, borders
+    // (a piston and a rod across the top edge) included.
+    let mut snap = rods(&[([0.0, -22.4e-3, 0.0], [1.0, 0.0, 0.0]), ([3e-3, 4e-3, 0.0], normalise([1.0, 2.0, 0.5]))]);
+    snap.piston_x = [-24.3e-3, 30.0e-3];
+    let sharp = renderer(&clean_camera(), View::Bottom).render_u16(&snap, 0);
+    let camera = Camera { blur_sigma_px: 1.7, ..clean_camera() };
+    let blurred = renderer(&camera, View::Bottom).render_u16(&snap, 0);
+    let mut reference: Vec<f32> = sharp.data.iter().map(|&v| v as f32).collect();
+    Gaussian::new(1.7).unwrap().blur(&mut reference, 1024);
+    let worst = reference.iter().zip(&blurred.data).map(|(a, &b)| (a - b as f32).abs()).fold(0.0, f32::max);
+    assert!(worst <= 1.5, "worst difference {worst} (16-bit levels)");
+    assert!(blurred.get(511, 12) + 1000 < sharp.get(511, 12), "the rod on the border is blurred");
+}
