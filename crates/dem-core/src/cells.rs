@@ -35,16 +35,21 @@ impl NeighbourList {
     }
 
     /// Whether a rod point may have moved more than half the skin since the last rebuild:
-    /// |Δx| + h·|Δu| bounds the displacement of every point of a rod of half-length h.
+    /// |Δx| + h·|Δu| bounds the displacement of every point of a rod of half-length h, and
+    /// (a + b)² ≤ 2(a² + b²) tests it without square roots.
     pub fn is_stale(&self, x: &[Vec3], u: &[Vec3], h: f64) -> bool {
         if self.x0.len() != x.len() {
             return true;
         }
-        let limit = self.half_skin;
+        let limit2 = self.half_skin * self.half_skin;
+        if h == 0.0 {
+            return x.iter().zip(&self.x0).any(|(x, x0)| (x - x0).norm_squared() > limit2);
+        }
+        let (half_limit2, h2) = (limit2 / 2.0, h * h);
         x.iter()
             .zip(u)
             .zip(self.x0.iter().zip(&self.u0))
-            .any(|((x, u), (x0, u0))| (x - x0).norm() + h * (u - u0).norm() > limit)
+            .any(|((x, u), (x0, u0))| (x - x0).norm_squared() + h2 * (u - u0).norm_squared() > half_limit2)
     }
 
     /// Rebuilds the list from centres `x` (and records axes `u` for the staleness test).

@@ -50,7 +50,8 @@ impl Model {
     /// Forces `f` and torques `tau` (about the centres) at time `t` for centres `x`, axes
     /// `u`, velocities `v` and angular momenta `l`. Pairs are summed in the list's fixed
     /// (i, j) order, then the walls in `WALL_NAMES` order: the result is bitwise reproducible.
-    /// Returns the elastic energy stored in all contacts.
+    /// Returns the elastic energy stored in all contacts. A frictionless sphere (h = 0) feels
+    /// no torque, so none is accumulated (its rounding would only spin it up by ~1e-16).
     #[allow(clippy::too_many_arguments)]
     pub fn forces(
         &self,
@@ -76,7 +77,7 @@ impl Model {
                 if (x[j] - x[i]).norm_squared() >= reach2 {
                     continue;
                 }
-                let (s, q) = closest_axis_points(&x[i], &u[i], h, &x[j], &u[j], h);
+                let (s, q) = if h > 0.0 { closest_axis_points(&x[i], &u[i], h, &x[j], &u[j], h) } else { (0.0, 0.0) };
                 let (pi, pj) = (x[i] + u[i] * s, x[j] + u[j] * q);
                 let d = pj - pi;
                 let dist2 = d.norm_squared();
@@ -102,13 +103,22 @@ impl Model {
                 let fj = n * self.rod_rod.force(delta, v_n, mass, self.clamp);
                 f[i] -= fj;
                 f[j] += fj;
-                tau[i] -= ai.cross(&fj);
-                tau[j] += aj.cross(&fj);
+                if h > 0.0 {
+                    tau[i] -= ai.cross(&fj);
+                    tau[j] += aj.cross(&fj);
+                }
                 energy += self.rod_rod.energy(delta);
             }
         }
         let planes = walls::planes(&self.geometry, t);
+        let (xw, _) = self.geometry.pistons(t);
+        let (hy, hz) = (self.geometry.half_y_m, self.geometry.half_z_m);
         for i in 0..x.len() {
+            let ext = u[i].abs() * h + Vec3::repeat(r);
+            let p = &x[i];
+            if p.x - ext.x > xw[0] && p.x + ext.x < xw[1] && p.y.abs() + ext.y < hy && p.z.abs() + ext.z < hz {
+                continue;
+            }
             let w = rod.omega(&u[i], &l[i]);
             for (plane, hertz) in planes.iter().zip(&self.rod_wall) {
                 if let Some((fw, tw, ew)) =

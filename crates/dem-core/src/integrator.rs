@@ -20,24 +20,28 @@ pub fn kick(v: &mut [Vec3], l: &mut [Vec3], f: &[Vec3], tau: &[Vec3], inv_mass: 
     }
 }
 
-/// A drift over h: x += h·v, and u rotated about L̂ by |L|·h/I⊥ (the exact free precession).
+/// A drift over h: x += h·v, and u rotated about L by |L|·h/I⊥ (the exact free precession).
+/// Rodrigues' rotation keeps |u| = 1 to rounding; [`normalise`] removes the drift of that
+/// rounding once per frame.
 #[inline]
 pub fn drift(x: &mut [Vec3], u: &mut [Vec3], v: &[Vec3], l: &[Vec3], inv_i_perp: f64, h: f64) {
     for ((x, u), (v, l)) in x.iter_mut().zip(u.iter_mut()).zip(v.iter().zip(l)) {
         *x += v * h;
-        let norm = l.norm();
-        if norm > 0.0 {
-            *u = rotate(u, &(l / norm), norm * inv_i_perp * h);
+        let l2 = l.norm_squared();
+        if l2 > 0.0 {
+            let norm = l2.sqrt();
+            let (s, c1) = sin_and_versine(norm * inv_i_perp * h);
+            let inv = 1.0 / norm;
+            *u += l.cross(u) * (s * inv) + (l * (l.dot(u) * inv * inv) - *u) * c1;
         }
     }
 }
 
-/// Rodrigues' rotation of unit vector `u` about unit axis `k` by angle `phi`, renormalised.
-#[inline]
-pub fn rotate(u: &Vec3, k: &Vec3, phi: f64) -> Vec3 {
-    let (s, c1) = sin_and_versine(phi);
-    let r = u + k.cross(u) * s + (k * k.dot(u) - u) * c1;
-    r / r.norm()
+/// Restores |u| = 1 exactly (to rounding) for every axis.
+pub fn normalise(u: &mut [Vec3]) {
+    for u in u {
+        *u /= u.norm();
+    }
 }
 
 /// (sin φ, 1 - cos φ), by their Taylor series to full precision for the small angles of one

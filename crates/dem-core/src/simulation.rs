@@ -3,7 +3,7 @@
 use crate::cells::NeighbourList;
 use crate::forces::Model;
 use crate::inertia::Vec3;
-use crate::integrator::{drift, kick};
+use crate::integrator::{drift, kick, normalise};
 use crate::placement::initial_state;
 use crate::timestep::{contact_time, reference_speed};
 use crate::DemError;
@@ -185,7 +185,7 @@ impl Simulation {
     }
 
     /// Advances to time `target` in n = ⌈(target - t)/dt⌉ equal steps, so that it lands on
-    /// `target` exactly; then refreshes the neighbour list and forces.
+    /// `target` exactly; then renormalises the axes and refreshes the neighbour list and forces.
     pub fn advance_to(&mut self, target: f64) {
         let span = target - self.time;
         if span <= 0.0 {
@@ -207,6 +207,7 @@ impl Simulation {
         }
         self.steps += n;
         self.time = target;
+        normalise(&mut self.u);
         self.refresh();
     }
 

@@ -96,7 +96,9 @@ pub fn wall_contact(
         let v_n = (plane.velocity - v - w.cross(&arm)).dot(n);
         let fk = n * hertz.force(delta[k], v_n, mass * delta[k] / total, clamp);
         f += fk;
-        tau += arm.cross(&fk);
+        if h > 0.0 {
+            tau += arm.cross(&fk);
+        }
         energy += hertz.energy(delta[k]);
     }
     Some((f, tau, energy))
