@@ -154,3 +154,13 @@ fn random_placement_is_inside_and_clear() {
     sim.advance_to(1e-9);
     assert!(v0 == sim.snapshot().velocity);
 }
+
+#[test]
+fn throughput_counts_particle_steps() {
+    let c = cfg("[particles]\ncount = 100\n[run]\nwarmup_periods = 0\n");
+    let rate = dem_core::throughput(&c, 0.1, 0.3).unwrap();
+    eprintln!("100 rods: {rate:.3e} particle-steps/s");
+    assert!(rate.is_finite() && rate > 1e5);
+    let dt = Simulation::new(&c).unwrap().dt();
+    eprintln!("auto dt for 3 mm rods: {:.4} µs", dt * 1e6);
+}
