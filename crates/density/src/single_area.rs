@@ -24,6 +24,16 @@ pub fn single_area_range_px(length_mm: f64, diameter_mm: f64, px_per_mm: f64) ->
     ((0.5 * disc * px2).floor().max(1.0) as usize, (1.5 * side * px2).ceil() as usize)
 }
 
+/// The mean projected (shadow) area, px², of spherocylinders of tip-to-tip `length_mm` and
+/// `diameter_mm` in isotropic random orientation: a quarter of the surface area, π·d·l/4
+/// (Cauchy's formula for convex bodies). Side-on rods cast more (l − d)·d + πd²/4, and the
+/// median over orientations lies between: for 3 mm x 1 mm rods 942, 1114 and about 1007 px²
+/// at 20 px/mm. The median of isolated blobs therefore over-estimates the mean shadow area
+/// of isotropic rods by about 7% (counts 7% low); profiles are unaffected.
+pub fn mean_projected_area_px(length_mm: f64, diameter_mm: f64, px_per_mm: f64) -> f64 {
+    PI * diameter_mm * length_mm / 4.0 * px_per_mm * px_per_mm
+}
+
 /// One connected component of a shadow mask.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Blob {

@@ -17,6 +17,14 @@ pub enum TruthMode {
     Spread { half_length_m: f64, radius_m: f64 },
 }
 
+impl TruthMode {
+    /// Spread over the shadow's x-extent of spherocylinders of tip-to-tip `length_mm` and
+    /// `diameter_mm`: segment half-length (l − d)/2, radius d/2.
+    pub fn spread_for(length_mm: f64, diameter_mm: f64) -> TruthMode {
+        TruthMode::Spread { half_length_m: 0.5e-3 * (length_mm - diameter_mm).max(0.0), radius_m: 0.5e-3 * diameter_mm }
+    }
+}
+
 /// Rods per slice of one snapshot, for slice edges `edges_mm` (S + 1, increasing).
 /// Rods (or parts of rods) outside the edges do not count.
 pub fn truth_counts(snapshot: &Snapshot, edges_mm: &[f64], mode: TruthMode) -> Vec<f64> {

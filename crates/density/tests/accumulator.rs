@@ -192,3 +192,27 @@ fn averaging_two_views() {
     other.add(0, &discs(&[(300.0, 400.0)]), 1024, 900).unwrap();
     assert!(matches!(average_views(&a, &other.finish().unwrap()), Err(DensityError::LengthMismatch { .. })));
 }
+
+#[test]
+fn isotropic_rods_mean_and_median_shadow_area() {
+    // Rods in isotropic 3D orientation: projected segment 2 mm·sinθ with cosθ uniform.
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+    let mut areas: Vec<f64> = (0..4000)
+        .map(|_| {
+            let cos: f64 = rng.random_range(0.0..1.0);
+            let phi: f64 = rng.random_range(0.0..std::f64::consts::PI);
+            let h = 20.0 * (1.0 - cos * cos).sqrt();
+            let (x, y) = (100.5 + rng.random::<f64>(), 100.5 + rng.random::<f64>());
+            let rod = common::Rod { x_mm: 0.0, seg: [x - h * phi.cos(), y - h * phi.sin(), x + h * phi.cos(), y + h * phi.sin()], r: 10.0 };
+            rod.pixels_in(0..200, 0..200) as f64
+        })
+        .collect();
+    let mean = areas.iter().sum::<f64>() / areas.len() as f64;
+    areas.sort_by(f64::total_cmp);
+    let median = areas[areas.len() / 2];
+    let cauchy = density::mean_projected_area_px(3.0, 1.0, 20.0);
+    println!("isotropic rods: mean {mean:.1} px² (Cauchy {cauchy:.1}), median {median:.1} px²");
+    assert!((mean - cauchy).abs() < 0.01 * cauchy);
+    assert!((median - 1007.0).abs() < 0.02 * 1007.0);
+    assert_eq!(density::TruthMode::spread_for(3.0, 1.0), density::TruthMode::Spread { half_length_m: 1e-3, radius_m: 0.5e-3 });
+}
