@@ -47,6 +47,7 @@ impl Capsule {
 
     /// Draws the capsule's coverage into the row-major `width`-wide `coverage` buffer as a
     /// union (per-pixel maximum).
+    #[inline(always)]
     pub fn rasterise_union(&self, coverage: &mut [f32], width: usize) {
         if width == 0 {
             return;
@@ -95,6 +96,7 @@ impl Capsule {
 }
 
 /// Narrows `span` to the x where lo ≤ coef·x + k ≤ hi, or None when that is empty.
+#[inline(always)]
 fn clip(span: (f64, f64), coef: f64, k: f64, lo: f64, hi: f64) -> Option<(f64, f64)> {
     let (a, b) = if coef > 0.0 {
         ((lo - k) / coef, (hi - k) / coef)

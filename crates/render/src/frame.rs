@@ -15,7 +15,7 @@ pub trait Pixel: Copy + Send + Sync + 'static {
 impl Pixel for u8 {
     const FULL: f32 = 255.0;
 
-    #[inline]
+    #[inline(always)]
     fn quantise(v: f32) -> u8 {
         // In range after max/min (NaN → 0), so the truncation is exact and vectorises.
         unsafe { (v.max(0.0).min(255.0) + 0.5).to_int_unchecked::<i32>() as u8 }
@@ -25,7 +25,7 @@ impl Pixel for u8 {
 impl Pixel for u16 {
     const FULL: f32 = 65535.0;
 
-    #[inline]
+    #[inline(always)]
     fn quantise(v: f32) -> u16 {
         // In range after max/min (NaN → 0), so the truncation is exact and vectorises.
         unsafe { (v.max(0.0).min(65535.0) + 0.5).to_int_unchecked::<i32>() as u16 }

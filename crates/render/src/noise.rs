@@ -93,6 +93,7 @@ impl Noise {
 
     /// Adds noise to row `row` of the frame with key `key`: signal s becomes
     /// s + g·sqrt(σ² + shot·max(s, 0)), g standard normal.
+    #[inline(always)]
     pub fn add_to_row(&self, key: u64, row: usize, line: &mut [f32]) {
         let table = gaussian_table();
         let var = self.read_sigma * self.read_sigma;

@@ -73,13 +73,15 @@ impl Gaussian {
 
     /// One output row of the vertical pass: Σ_k w_k · row `slots[k]` of `rows` (a row-major
     /// `width`-wide buffer), the slots being the kernel's rows after border clamping.
+    #[inline(always)]
     pub fn vertical(&self, rows: &[f32], width: usize, slots: &[usize], out: &mut [f32]) {
         let out = &mut out[..width];
         let full = width / LANES * LANES;
         for c in (0..full).step_by(LANES) {
             let mut acc = [0f32; LANES];
             for (&w, &s) in self.weights.iter().zip(slots) {
-                let src: &[f32; LANES] = rows[s * width + c..s * width + c + LANES].try_into().unwrap();
+                let start = s * width + c;
+                let src: &[f32; LANES] = rows[start..start + LANES].try_into().unwrap();
                 for j in 0..LANES {
                     acc[j] += w * src[j];
                 }
@@ -93,6 +95,7 @@ impl Gaussian {
 
     /// The horizontal pass of one row, `line` → `out`, clamping at the ends; `padded` is
     /// scratch space.
+    #[inline(always)]
     pub fn horizontal(&self, line: &[f32], padded: &mut Vec<f32>, out: &mut [f32]) {
         let (r, width) = (self.radius(), line.len());
         padded.clear();
@@ -117,7 +120,7 @@ impl Gaussian {
 }
 
 /// Columns processed together by the blur passes (vector width the compiler fills).
-const LANES: usize = 16;
+const LANES: usize = 64;
 
 /// The sensor's grey-level response, GenICam style: output = full·(signal/full)^gamma.
 /// Configured levels (`background`, `shadow`, `piston`) are output grey levels, so
@@ -137,7 +140,7 @@ impl Response {
     }
 
     /// Applies the response to a linear signal (clamped to [0, full]).
-    #[inline]
+    #[inline(always)]
     pub fn apply(&self, signal: f32) -> f32 {
         let v = signal.clamp(0.0, self.full);
         if self.gamma == 1.0 {

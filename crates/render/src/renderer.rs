@@ -2,6 +2,7 @@
 //! docs to produce a frame.
 
 use crate::capsule::Capsule;
+use crate::dispatch::dispatch;
 use crate::frame::{Frame, Pixel};
 use crate::motion;
 use crate::noise::{self, Noise};
@@ -150,89 +151,18 @@ impl Renderer {
         })
     }
 
-    /// The frame, one row at a time: irradiance rows enter a ring as the blur's vertical
-    /// pass needs them, and each output row is blurred, made noisy and quantised while it is
-    /// in cache.
     fn render_with<P: Pixel>(&self, snapshot: &Snapshot, frame_index: u64, s: &mut Scratch) -> Frame<P> {
         let (w, h) = (self.width(), self.height());
         s.coverage.resize(w * h, 0.0);
         s.columns.clear();
         s.columns.resize(w, 0.0);
         self.draw_coverage(snapshot, &mut s.coverage, &mut s.sub_exposure, &mut s.columns);
-
-        // Irradiance: back-light, darkened to the piston level by the pistons and walls and to
-        // the shadow level by the rods, as an opaque layer over each. Per column the
-        // unobstructed light is light_row·open + piston_part.
-        let scale = P::FULL / 255.0;
-        let piston = self.piston_linear * scale;
-        let shadow = self.shadow_linear * scale;
-        let (open, piston_part): (Vec<f32>, Vec<f32>) = s
-            .columns
-            .iter()
-            .zip(&self.illumination.col_term)
-            .map(|(&p, &ct)| ((1.0 - p) * scale, piston * p - ct * (1.0 - p) * scale))
-            .unzip();
-        let radius = self.blur.as_ref().map_or(0, |g| g.radius());
-        let ring_rows = 2 * radius + 1;
-        s.ring.resize(ring_rows * w, 0.0);
-        s.line.resize(w, 0.0);
-        s.column_pass.resize(w, 0.0);
-
-        let noise = Noise {
-            read_sigma: (self.camera.noise_sigma as f32) * scale,
-            shot: (self.camera.shot_noise as f32) * scale,
-        };
-        let key = noise::frame_key(self.seed, self.view.id(), frame_index);
-        let response = Response { gamma: self.camera.gamma as f32, full: P::FULL };
-        let mut data = vec![P::quantise(0.0); w * h];
-        let mut next = 0;
-        for row in 0..h {
-            while next <= (row + radius).min(h - 1) {
-                let light = self.illumination.row_term[next];
-                let wall = self.wall_rows.as_ref().map_or(0.0, |e| e[next]);
-                let cover = &mut s.coverage[next * w..(next + 1) * w];
-                let slot = &mut s.ring[(next % ring_rows) * w..(next % ring_rows + 1) * w];
-                for (((v, c), &m), &k) in slot.iter_mut().zip(cover.iter_mut()).zip(&open).zip(&piston_part) {
-                    let base = light * m + k;
-                    let base = base + (piston - base) * wall;
-                    *v = base + (shadow - base) * *c;
-                    *c = 0.0;
-                }
-                next += 1;
-            }
-            let line = &mut s.line;
-            match &self.blur {
-                Some(g) => {
-                    s.slots.clear();
-                    s.slots.extend(
-                        (0..ring_rows).map(|k| (row + k).saturating_sub(radius).min(h - 1) % ring_rows),
-                    );
-                    g.vertical(&s.ring, w, &s.slots, &mut s.column_pass);
-                    g.horizontal(&s.column_pass, &mut s.padded, line);
-                }
-                None => line.copy_from_slice(&s.ring[..w]),
-            }
-            if !noise.is_off() {
-                noise.add_to_row(key, row, line);
-            }
-            let out = &mut data[row * w..(row + 1) * w];
-            if response.gamma == 1.0 {
-                for (o, &v) in out.iter_mut().zip(line.iter()) {
-                    *o = P::quantise(v);
-                }
-            } else {
-                for (o, &v) in out.iter_mut().zip(line.iter()) {
-                    *o = P::quantise(response.apply(v));
-                }
-            }
-        }
-        Frame { width: w, height: h, data }
+        dispatch!(compose_rows_avx2::<P>, compose_rows::<P>, self, s, frame_index)
     }
 
     /// Rod coverage (union per instant, averaged over the sub-exposures) into `coverage`,
     /// and the pistons' column coverage into `columns`; both start at zero.
     fn draw_coverage(&self, snap: &Snapshot, coverage: &mut [f32], sub: &mut Vec<f32>, columns: &mut [f32]) {
-        let w = self.width();
         let exposure_s = self.camera.exposure_us * 1e-6;
         let moving = snap.velocity.len() == snap.len() && snap.angular_velocity.len() == snap.len();
         let n = if exposure_s > 0.0 && moving {
@@ -246,9 +176,7 @@ impl Renderer {
         };
         let cx = self.center[0];
         if n == 1 {
-            for (&p, &a) in snap.position.iter().zip(&snap.axis) {
-                self.capsule(p, a).rasterise_union(coverage, w);
-            }
+            dispatch!(rasterise_rods_avx2, rasterise_rods, self, &snap.position, &snap.axis, coverage);
             pistons::add_piston_columns(columns, cx, self.px_per_m, snap.piston_x, 1.0);
             return;
         }
@@ -257,16 +185,13 @@ impl Renderer {
         sub.resize(coverage.len(), 0.0);
         for dt in motion::offsets(exposure_s, n) {
             sub.fill(0.0);
-            for i in 0..snap.len() {
-                let (p, a) = motion::advance(
-                    snap.position[i],
-                    snap.axis[i],
-                    snap.velocity[i],
-                    snap.angular_velocity[i],
-                    dt,
-                );
-                self.capsule(p, a).rasterise_union(sub, w);
-            }
+            let (positions, axes): (Vec<_>, Vec<_>) = (0..snap.len())
+                .map(|i| {
+                    let (p, v, a, o) = (snap.position[i], snap.velocity[i], snap.axis[i], snap.angular_velocity[i]);
+                    motion::advance(p, a, v, o, dt)
+                })
+                .unzip();
+            dispatch!(rasterise_rods_avx2, rasterise_rods, self, &positions, &axes, sub);
             for (c, &v) in coverage.iter_mut().zip(sub.iter()) {
                 *c += weight * v;
             }
@@ -274,4 +199,100 @@ impl Renderer {
             pistons::add_piston_columns(columns, cx, self.px_per_m, faces, weight);
         }
     }
+}
+
+/// The frame from the coverage, one row at a time: irradiance rows enter a ring as the blur's
+/// vertical pass needs them, and each output row is blurred, made noisy and quantised while
+/// it is in cache.
+#[inline(always)]
+fn compose_rows<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Frame<P> {
+    let (w, h) = (r.width(), r.height());
+    // Irradiance: back-light, darkened to the piston level by the pistons and walls and to
+    // the shadow level by the rods, as an opaque layer over each. Per column the
+    // unobstructed light is light_row·open + piston_part.
+    let scale = P::FULL / 255.0;
+    let piston = r.piston_linear * scale;
+    let shadow = r.shadow_linear * scale;
+    let (open, piston_part): (Vec<f32>, Vec<f32>) = s
+        .columns
+        .iter()
+        .zip(&r.illumination.col_term)
+        .map(|(&p, &ct)| ((1.0 - p) * scale, piston * p - ct * (1.0 - p) * scale))
+        .unzip();
+    let radius = r.blur.as_ref().map_or(0, |g| g.radius());
+    let ring_rows = 2 * radius + 1;
+    s.ring.resize(ring_rows * w, 0.0);
+    s.line.resize(w, 0.0);
+    s.column_pass.resize(w, 0.0);
+
+    let noise = Noise {
+        read_sigma: (r.camera.noise_sigma as f32) * scale,
+        shot: (r.camera.shot_noise as f32) * scale,
+    };
+    let key = noise::frame_key(r.seed, r.view.id(), frame_index);
+    let response = Response { gamma: r.camera.gamma as f32, full: P::FULL };
+    let mut data = vec![P::quantise(0.0); w * h];
+    let mut next = 0;
+    for row in 0..h {
+        while next <= (row + radius).min(h - 1) {
+            let light = r.illumination.row_term[next];
+            let wall = r.wall_rows.as_ref().map_or(0.0, |e| e[next]);
+            let cover = &mut s.coverage[next * w..(next + 1) * w];
+            let slot = &mut s.ring[(next % ring_rows) * w..(next % ring_rows + 1) * w];
+            for (((v, c), &m), &k) in slot.iter_mut().zip(cover.iter_mut()).zip(&open).zip(&piston_part) {
+                let base = light * m + k;
+                let base = base + (piston - base) * wall;
+                *v = base + (shadow - base) * *c;
+                *c = 0.0;
+            }
+            next += 1;
+        }
+        let line = &mut s.line;
+        match &r.blur {
+            Some(g) => {
+                s.slots.clear();
+                s.slots.extend(
+                    (0..ring_rows).map(|k| (row + k).saturating_sub(radius).min(h - 1) % ring_rows),
+                );
+                g.vertical(&s.ring, w, &s.slots, &mut s.column_pass);
+                g.horizontal(&s.column_pass, &mut s.padded, line);
+            }
+            None => line.copy_from_slice(&s.ring[..w]),
+        }
+        if !noise.is_off() {
+            noise.add_to_row(key, row, line);
+        }
+        let out = &mut data[row * w..(row + 1) * w];
+        if response.gamma == 1.0 {
+            for (o, &v) in out.iter_mut().zip(line.iter()) {
+                *o = P::quantise(v);
+            }
+        } else {
+            for (o, &v) in out.iter_mut().zip(line.iter()) {
+                *o = P::quantise(response.apply(v));
+            }
+        }
+    }
+    Frame { width: w, height: h, data }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn compose_rows_avx2<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Frame<P> {
+    compose_rows(r, s, frame_index)
+}
+
+/// The union of the rods' shadows at the given poses.
+#[inline(always)]
+fn rasterise_rods(r: &Renderer, positions: &[[f64; 3]], axes: &[[f64; 3]], coverage: &mut [f32]) {
+    let w = r.width();
+    for (&p, &a) in positions.iter().zip(axes) {
+        r.capsule(p, a).rasterise_union(coverage, w);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn rasterise_rods_avx2(r: &Renderer, positions: &[[f64; 3]], axes: &[[f64; 3]], coverage: &mut [f32]) {
+    rasterise_rods(r, positions, axes, coverage)
 }
