@@ -4,8 +4,10 @@
 
 mod bench;
 mod config_cmd;
+mod density_cmd;
 mod render_cmd;
 mod simulate;
+mod truth_cmd;
 
 use clap::{Parser, Subcommand};
 
@@ -22,6 +24,10 @@ enum Command {
     Simulate(simulate::Args),
     /// Render a trajectory as the bottom and front cameras see it, into frames.h5.
     Render(render_cmd::Args),
+    /// Ground-truth density and velocity profiles of a trajectory.
+    Truth(truth_cmd::Args),
+    /// Shadow-density profiles of footage (synthetic or real).
+    Density(density_cmd::Args),
     /// Print the embedded default configuration, or check a configuration file.
     Config(config_cmd::Args),
     /// Measure the simulation's speed in particle-steps per second.
@@ -33,6 +39,8 @@ fn main() {
     let result = match cli.command {
         Command::Simulate(a) => simulate::run(a),
         Command::Render(a) => render_cmd::run(a),
+        Command::Truth(a) => truth_cmd::run(a),
+        Command::Density(a) => density_cmd::run(a),
         Command::Config(a) => config_cmd::run(a),
         Command::Bench(a) => bench::run(a),
     };

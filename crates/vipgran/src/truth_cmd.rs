@@ -1,0 +1,41 @@
+//! `vipgran truth`: ground-truth profiles of a trajectory with the analysis' slices and phase bins.
+
+use anyhow::Result;
+use formats::{Attr, CameraFile, ProfilesWriter, TrajectoryReader};
+use pipeline::{parse_range, slice_grid, truth_of_trajectory, write_truth};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// trajectory.h5 written by `vipgran simulate`.
+    trajectory: PathBuf,
+    /// Output truth.h5.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Frames A:B (end exclusive).
+    #[arg(long)]
+    frames: Option<String>,
+    /// Override a key of the stored config, e.g. --set density.slice_px=20 (repeatable).
+    #[arg(long)]
+    set: Vec<String>,
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let reader = TrajectoryReader::open(&a.trajectory)?;
+    let cfg = reader.config()?.with_overrides(&a.set)?;
+    let camera = CameraFile::from_config(&cfg, &["bottom"]);
+    let edges = slice_grid(&camera, "bottom", &cfg.density)?.edges_mm();
+    let range = parse_range(a.frames.as_deref(), reader.len())?;
+    let truth = truth_of_trajectory(&reader, edges, range.clone(), a.quiet)?;
+    let mut w = ProfilesWriter::create(&a.output, "vipgran.truth")?;
+    w.vector("x_mm", &truth.density.x_mm)?;
+    w.vector("edges_mm", &truth.density.edges_mm)?;
+    write_truth(&mut w, &truth)?;
+    w.attr("slice_px", Attr::Number(cfg.density.slice_px))?;
+    w.attr("frames", Attr::Text(format!("{}:{}", range.start, range.end)))?;
+    w.attr("trajectory", Attr::Text(a.trajectory.display().to_string()))?;
+    w.finish()?;
+    Ok(())
+}
