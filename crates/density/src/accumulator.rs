@@ -3,8 +3,8 @@
 
 use crate::profiles::PhaseAverager;
 use crate::{
-    check_frame, count_shadow, fixed_level, particle_area, region_pixels, shadow_level, single_area_range_px,
-    DensityError, DensityProfiles, Pixel, SingleAreaEstimator, SliceGrid,
+    check_frame, count_shadow, fixed_level, mean_projected_area_px, particle_area, region_pixels, shadow_level, single_area_range_px,
+    DensityError, DEFAULT_MAX_COVERAGE, DensityProfiles, Pixel, SingleAreaEstimator, SliceGrid,
 };
 use config::{Auto, DensityAnalysis, Estimator, Threshold};
 use std::ops::Range;
@@ -19,8 +19,11 @@ pub enum SingleArea {
     /// A known area, px².
     Given(f64),
     /// The median isolated-blob area (see [`SingleAreaEstimator`]) over every `every`-th
-    /// analysed frame, keeping blobs of `min_px..=max_px` px².
-    Estimate { min_px: usize, max_px: usize, every: usize },
+    /// analysed frame, keeping blobs of `min_px..=max_px` px² in slices shadowed at most
+    /// `max_coverage`. When fewer than [`MIN_BLOBS`] blobs qualify (a dense ensemble in
+    /// every frame), the `fallback_px` area is used; without one, `finish` uses what there
+    /// is, or fails when there is nothing.
+    Estimate { min_px: usize, max_px: usize, every: usize, max_coverage: f64, fallback_px: Option<f64> },
 }
 
 /// Analysed frames between two single-area samples by default: labelling a frame costs
@@ -28,6 +31,10 @@ pub enum SingleArea {
 /// frame in 31 adds under 0.12 ms per frame; 31 is coprime with the usual 60 frames per
 /// period, so every phase gets sampled, and 10,000 frames give over 300 sampled frames.
 pub const DEFAULT_AREA_EVERY: usize = 31;
+
+/// Fewest isolated blobs for a trusted single-area median (its relative standard error is
+/// then about 5%); below it an estimate falls back on its `fallback_px` when given.
+pub const MIN_BLOBS: u64 = 30;
 
 /// Parameters of the shadow-density analysis of one view.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -39,13 +46,20 @@ pub struct DensityParams {
 
 impl DensityParams {
     /// From the `[density]` section; "auto" single area estimates with the plausible range
-    /// of rods of `length_mm` x `diameter_mm` at `px_per_mm`.
+    /// of rods of `length_mm` x `diameter_mm` at `px_per_mm`, falling back on their mean
+    /// projected area in isotropic orientation ([`mean_projected_area_px`]).
     pub fn from_config(d: &DensityAnalysis, length_mm: f64, diameter_mm: f64, px_per_mm: f64) -> DensityParams {
         let single_area = match d.single_area_px {
             Auto::Value(a) => SingleArea::Given(a),
             Auto::Auto => {
                 let (min_px, max_px) = single_area_range_px(length_mm, diameter_mm, px_per_mm);
-                SingleArea::Estimate { min_px, max_px, every: DEFAULT_AREA_EVERY }
+                SingleArea::Estimate {
+                    min_px,
+                    max_px,
+                    every: DEFAULT_AREA_EVERY,
+                    max_coverage: DEFAULT_MAX_COVERAGE,
+                    fallback_px: Some(mean_projected_area_px(length_mm, diameter_mm, px_per_mm)),
+                }
             }
         };
         DensityParams { threshold: d.threshold, estimator: d.estimator, single_area }
@@ -79,7 +93,12 @@ impl DensityAccumulator {
             SingleArea::Estimate { every: 0, .. } => {
                 return Err(DensityError::InvalidParameter { name: "single-area every", value: 0.0, reason: "must be at least 1" })
             }
-            SingleArea::Estimate { min_px, max_px, every } => Some((SingleAreaEstimator::new(min_px, max_px)?, every)),
+            SingleArea::Estimate { fallback_px: Some(a), .. } if !(a.is_finite() && a > 0.0) => {
+                return Err(DensityError::InvalidParameter { name: "single-area fallback_px", value: a, reason: "must be positive" })
+            }
+            SingleArea::Estimate { min_px, max_px, every, max_coverage, .. } => {
+                Some((SingleAreaEstimator::new(min_px, max_px, max_coverage)?, every))
+            }
         };
         if let Threshold::Level(v) = params.threshold {
             if !v.is_finite() {
@@ -124,13 +143,13 @@ impl DensityAccumulator {
             Threshold::Otsu if open.is_empty() => 0,
             Threshold::Otsu => shadow_level(Threshold::Otsu, &T::histogram(region_pixels(image, &self.grid, open.clone()))),
         };
+        let counts = count_shadow(image, &self.grid, open.clone(), level);
         if let Some((est, every)) = &mut self.area {
             #[allow(clippy::manual_is_multiple_of)] // is_multiple_of needs Rust 1.87; MSRV 1.80
             if self.analysed % *every == 0 {
-                est.add(image, &self.grid, open.clone(), level);
+                est.add(image, &self.grid, open, level, &counts);
             }
         }
-        let counts = count_shadow(image, &self.grid, open, level);
         self.avg.add(row, &particle_area(&counts, self.params.estimator));
         self.analysed += 1;
         self.level_sum += level as f64;
@@ -143,13 +162,17 @@ impl DensityAccumulator {
         if self.analysed == 0 {
             return Err(DensityError::NoFrames);
         }
-        let a1 = match (&self.area, self.params.single_area) {
-            (Some((est, _)), _) => est.median()?,
-            (None, SingleArea::Given(a)) => a,
+        let (a1, blobs) = match (&self.area, self.params.single_area) {
+            (Some((est, _)), SingleArea::Estimate { fallback_px, .. }) => match fallback_px {
+                Some(a) if est.blobs() < MIN_BLOBS => (a, Some(0)),
+                _ => (est.median()?, Some(est.blobs())),
+            },
+            (_, SingleArea::Given(a)) => (a, None),
             (None, SingleArea::Estimate { .. }) => unreachable!("an estimate always has an estimator"),
         };
         let mut p = self.avg.finish(1.0 / a1);
         p.single_area_px = Some(a1);
+        p.single_area_blobs = blobs;
         p.mean_level = Some(self.level_sum / self.analysed as f64);
         Ok(p)
     }

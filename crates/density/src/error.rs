@@ -21,7 +21,7 @@ pub enum DensityError {
     SnapshotInconsistent { frame: usize, positions: usize, axes: usize },
     #[error("{what}: expected {expected} values, got {got}")]
     LengthMismatch { what: &'static str, expected: usize, got: usize },
-    #[error("cannot estimate the single-rod area: no isolated blob with an area in {min_px}..={max_px} px² in the {sampled_frames} sampled frames")]
+    #[error("cannot estimate the single-rod area: no isolated blob with an area in {min_px}..={max_px} px² in a dilute slice of the {sampled_frames} sampled frames; give the area (e.g. the mean projected area of isotropic rods, πdl/4)")]
     NoIsolatedBlobs { min_px: usize, max_px: usize, sampled_frames: usize },
     #[error("no frame was added")]
     NoFrames,

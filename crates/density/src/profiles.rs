@@ -31,6 +31,10 @@ pub struct DensityProfiles {
     pub empty_frames: Vec<usize>,
     /// Single-rod shadow area used, px² (shadow density only).
     pub single_area_px: Option<f64>,
+    /// Isolated blobs behind an estimated single area; Some(0) when the fallback was used
+    /// (fewer than `MIN_BLOBS` found),
+    /// None when the area was given (or for the ground truth).
+    pub single_area_blobs: Option<u64>,
     /// Mean shadow level over the frames analysed (shadow density only).
     pub mean_level: Option<f64>,
 }
@@ -151,6 +155,7 @@ impl PhaseAverager {
             frames: Vec::new(),
             empty_frames: Vec::new(),
             single_area_px: None,
+            single_area_blobs: None,
             mean_level: None,
         };
         for b in self.bins {
@@ -192,6 +197,7 @@ pub fn average_views(a: &DensityProfiles, b: &DensityProfiles) -> Result<Density
         frames: a.frames.iter().zip(&b.frames).map(|(&p, &q)| p.min(q)).collect(),
         empty_frames: a.empty_frames.iter().zip(&b.empty_frames).map(|(&p, &q)| p.max(q)).collect(),
         single_area_px: None,
+        single_area_blobs: None,
         mean_level: None,
     })
 }

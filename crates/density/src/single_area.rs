@@ -7,9 +7,12 @@
 //! in a plausible range (see [`single_area_range_px`]): smaller blobs are noise or rods
 //! mostly hidden by the window edge, larger ones are overlapping rods. Overlapping rods
 //! merge into one blob, so every kept blob is separated from all others by lit pixels.
-//! Areas are kept in a histogram, so memory depends on the range, not on the frame count.
+//! In dense regions only the smallest shadows (rods seen end-on) stay isolated, so the
+//! median there is biased low (about −40% at 733 rods, φ ≈ 4%): blobs count only where
+//! their slice's shadowed fraction is at most `max_coverage` (0.35 by default). Areas are
+//! kept in a histogram, so memory depends on the range, not on the frame count.
 
-use crate::{DensityError, Pixel, SliceGrid};
+use crate::{DensityError, Pixel, SliceCounts, SliceGrid};
 use std::f64::consts::PI;
 use std::ops::Range;
 
@@ -41,6 +44,8 @@ pub struct Blob {
     pub area: usize,
     /// Whether it touches the window's border.
     pub touches_border: bool,
+    /// Leftmost and rightmost image columns.
+    pub cols: (usize, usize),
 }
 
 /// Connected components (8-connectivity) of the pixels `p < level` in the window `rows` x
@@ -101,29 +106,38 @@ pub fn shadow_blobs<T: Pixel>(image: &[T], width: usize, rows: Range<usize>, col
             let r = find(&mut parent, l) as usize;
             if blob_of[r] == u32::MAX {
                 blob_of[r] = blobs.len() as u32;
-                blobs.push(Blob { area: 0, touches_border: false });
+                blobs.push(Blob { area: 0, touches_border: false, cols: (cols.start + i, cols.start + i) });
             }
             let b = &mut blobs[blob_of[r] as usize];
             b.area += 1;
             b.touches_border |= i == 0 || j == 0 || i + 1 == w || j + 1 == h;
+            b.cols = (b.cols.0.min(cols.start + i), b.cols.1.max(cols.start + i));
         }
     }
     blobs
 }
+
+/// Default largest shadowed fraction of a slice whose isolated blobs are kept.
+pub const DEFAULT_MAX_COVERAGE: f64 = 0.35;
 
 /// Streaming median of isolated-blob areas over many frames.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SingleAreaEstimator {
     min_px: usize,
     max_px: usize,
+    max_coverage: f64,
     /// hist[a - min_px]: isolated blobs of area a.
     hist: Vec<u64>,
     frames: usize,
 }
 
 impl SingleAreaEstimator {
-    /// Keeps isolated blobs with `min_px` ≤ area ≤ `max_px`.
-    pub fn new(min_px: usize, max_px: usize) -> Result<SingleAreaEstimator, DensityError> {
+    /// Keeps isolated blobs with `min_px` ≤ area ≤ `max_px` in slices whose shadowed
+    /// fraction is at most `max_coverage`.
+    pub fn new(min_px: usize, max_px: usize, max_coverage: f64) -> Result<SingleAreaEstimator, DensityError> {
+        if !(max_coverage > 0.0 && max_coverage <= 1.0) {
+            return Err(DensityError::InvalidParameter { name: "max_coverage", value: max_coverage, reason: "must lie in (0, 1]" });
+        }
         if min_px == 0 || max_px < min_px || max_px > 1 << 24 {
             return Err(DensityError::InvalidParameter {
                 name: "single-area range",
@@ -131,14 +145,19 @@ impl SingleAreaEstimator {
                 reason: "needs 1 ≤ min ≤ max ≤ 2^24 px²",
             });
         }
-        Ok(SingleAreaEstimator { min_px, max_px, hist: vec![0; max_px - min_px + 1], frames: 0 })
+        Ok(SingleAreaEstimator { min_px, max_px, max_coverage, hist: vec![0; max_px - min_px + 1], frames: 0 })
     }
 
-    /// Adds the isolated blobs of one frame's analysed window.
-    pub fn add<T: Pixel>(&mut self, image: &[T], grid: &SliceGrid, open: Range<usize>, level: u32) {
+    /// Adds the isolated blobs of one frame's analysed window; `counts` are the frame's
+    /// shadow counts (see [`count_shadow`](crate::count_shadow)) for the coverage gate.
+    pub fn add<T: Pixel>(&mut self, image: &[T], grid: &SliceGrid, open: Range<usize>, level: u32, counts: &SliceCounts) {
         self.frames += 1;
+        let dilute: Vec<bool> =
+            counts.shadowed.iter().zip(&counts.area).map(|(&s, &a)| a > 0 && s as f64 <= self.max_coverage * a as f64).collect();
         for b in shadow_blobs(image, grid.width, grid.rows.clone(), open, level) {
-            if !b.touches_border && (self.min_px..=self.max_px).contains(&b.area) {
+            let mid = (b.cols.0 + b.cols.1) / 2;
+            let slice = grid.cols.partition_point(|c| c.end <= mid);
+            if !b.touches_border && (self.min_px..=self.max_px).contains(&b.area) && dilute.get(slice) == Some(&true) {
                 self.hist[b.area - self.min_px] += 1;
             }
         }

@@ -135,7 +135,7 @@ fn single_area_estimate_recovers_a_known_area() {
     let params = DensityParams {
         threshold: Threshold::Otsu,
         estimator: Estimator::Overlap,
-        single_area: SingleArea::Estimate { min_px, max_px, every: 1 },
+        single_area: SingleArea::Estimate { min_px, max_px, every: 1, max_coverage: 1.0, fallback_px: None },
     };
     let mut acc = DensityAccumulator::new(params, g.clone(), 60, None).unwrap();
     for f in 0..3 {
@@ -168,8 +168,22 @@ fn single_area_estimate_recovers_a_known_area() {
     assert!((a1 - median).abs() / median < 0.03, "{a1} vs {median}");
     assert!((a1 - 1114.16).abs() / 1114.16 < 0.03);
 
-    let mut est = SingleAreaEstimator::new(10, 20).unwrap();
-    est.add(&discs(&[]), &g, g.region_cols(), 128);
+    // The coverage gate: a slice shadowed more than max_coverage gives no samples.
+    let mut canvas = common::Canvas::new(cam.width_px, cam.height_px);
+    let x = 0.5 * (g.cols[3].start + g.cols[3].end) as f64;
+    canvas.capsule(x - 6.0, 300.0, x + 6.0, 300.0, 10.0); // 34 x 21 px: 3.5% of the slice
+    let img = canvas.to_u8(220.0, 30.0, 0.0, &mut rng);
+    let counts = density::count_shadow(&img, &g, g.region_cols(), 128);
+    for (max_coverage, kept) in [(0.05, 1), (0.02, 0)] {
+        let mut est = SingleAreaEstimator::new(100, 2000, max_coverage).unwrap();
+        est.add(&img, &g, g.region_cols(), 128, &counts);
+        assert_eq!(est.blobs(), kept, "max_coverage {max_coverage}");
+    }
+    assert!(matches!(SingleAreaEstimator::new(1, 2, 0.0), Err(DensityError::InvalidParameter { name: "max_coverage", .. })));
+
+    let mut est = SingleAreaEstimator::new(10, 20, 0.35).unwrap();
+    let blank = discs(&[]);
+    est.add(&blank, &g, g.region_cols(), 128, &density::count_shadow(&blank, &g, g.region_cols(), 128));
     assert_eq!(est.median().unwrap_err(), DensityError::NoIsolatedBlobs { min_px: 10, max_px: 20, sampled_frames: 1 });
 }
 
@@ -215,4 +229,21 @@ fn isotropic_rods_mean_and_median_shadow_area() {
     assert!((mean - cauchy).abs() < 0.01 * cauchy);
     assert!((median - 1007.0).abs() < 0.02 * 1007.0);
     assert_eq!(density::TruthMode::spread_for(3.0, 1.0), density::TruthMode::Spread { half_length_m: 1e-3, radius_m: 0.5e-3 });
+}
+
+#[test]
+fn single_area_falls_back_when_few_blobs_qualify() {
+    let img = discs(&[(500.0, 400.0)]);
+    let disc = img.iter().filter(|&&p| p < 128).count() as f64;
+    for (fallback_px, want, blobs) in [(Some(500.0), 500.0, 0), (None, disc, 1)] {
+        let single_area = SingleArea::Estimate { min_px: 100, max_px: 2000, every: 1, max_coverage: 0.35, fallback_px };
+        let params = DensityParams { threshold: Threshold::Level(128.0), estimator: Estimator::Linear, single_area };
+        let mut acc = DensityAccumulator::new(params, grid(), 1, None).unwrap();
+        acc.add(0, &img, 1024, 900).unwrap();
+        let p = acc.finish().unwrap();
+        assert_eq!((p.single_area_px, p.single_area_blobs), (Some(want), Some(blobs)));
+        assert!((p.particles[0] - disc / want).abs() < 1e-12);
+    }
+    let from_config = DensityParams::from_config(&config::DensityAnalysis::default(), 3.0, 1.0, 20.0);
+    assert!(matches!(from_config.single_area, SingleArea::Estimate { min_px: 157, max_px: 1672, every: 31, fallback_px: Some(a), .. } if (a - 942.48).abs() < 0.01));
 }

@@ -15,7 +15,7 @@ fn shadow_profiles_match_the_truth_and_tell_gas_from_cluster() {
     let grid = SliceGrid::new(&cam, (-16.0, 16.0), 15.0, 34.0).unwrap();
     let (min_px, max_px) = single_area_range_px(3.0, 1.0, cam.px_per_mm);
     let mk = |estimator| {
-        let params = DensityParams { threshold: Threshold::Otsu, estimator, single_area: SingleArea::Estimate { min_px, max_px, every: 1 } };
+        let params = DensityParams { threshold: Threshold::Otsu, estimator, single_area: SingleArea::Estimate { min_px, max_px, every: 1, max_coverage: density::DEFAULT_MAX_COVERAGE, fallback_px: None } };
         DensityAccumulator::new(params, grid.clone(), 2, None).unwrap()
     };
     let (mut lin, mut ovl) = (mk(Estimator::Linear), mk(Estimator::Overlap));
