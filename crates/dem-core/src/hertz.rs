@@ -1,6 +1,15 @@
 //! The normal contact law: Hertz with restitution-based damping (LIGGGHTS `hertz`, the
 //! paper's model; DESIGN.md "Physics"). Frictionless: there is no tangential force.
 
+/// One side of a contact: Young's modulus (Pa), Poisson's ratio, radius (m), mass (kg).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Body {
+    pub youngs: f64,
+    pub poisson: f64,
+    pub radius: f64,
+    pub mass: f64,
+}
+
 /// Constants of one kind of contact (rod–rod, or rod–one wall).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Hertz {
@@ -19,16 +28,31 @@ pub struct Hertz {
 }
 
 impl Hertz {
-    /// Contact between materials (Y, ν) i and j of radii and masses as given; a wall has
-    /// infinite radius and mass, so pass `f64::INFINITY` for both.
-    pub fn new(yi: f64, nui: f64, yj: f64, nuj: f64, ri: f64, rj: f64, mi: f64, mj: f64, e: f64) -> Hertz {
-        let y_star = 1.0 / ((1.0 - nui * nui) / yi + (1.0 - nuj * nuj) / yj);
-        let r_star = if rj.is_infinite() { ri } else { ri * rj / (ri + rj) };
-        let m_star = if mj.is_infinite() { mi } else { mi * mj / (mi + mj) };
+    /// Contact of bodies i and j that restitutes e; a wall has infinite radius and mass.
+    pub fn new(i: &Body, j: &Body, e: f64) -> Hertz {
+        let y_star = 1.0
+            / ((1.0 - i.poisson * i.poisson) / i.youngs + (1.0 - j.poisson * j.poisson) / j.youngs);
+        let r_star = if j.radius.is_infinite() {
+            i.radius
+        } else {
+            i.radius * j.radius / (i.radius + j.radius)
+        };
+        let m_star = if j.mass.is_infinite() {
+            i.mass
+        } else {
+            i.mass * j.mass / (i.mass + j.mass)
+        };
         let beta = beta(e);
         let k_coef = 4.0 / 3.0 * y_star * r_star.sqrt();
         let d_coef = 2.0 * (5.0f64 / 6.0).sqrt() * (-beta) * (2.0 * y_star * r_star.sqrt()).sqrt();
-        Hertz { y_star, r_star, m_star, beta, k_coef, d_coef }
+        Hertz {
+            y_star,
+            r_star,
+            m_star,
+            beta,
+            k_coef,
+            d_coef,
+        }
     }
 
     /// Normal force (positive = repulsive) at overlap δ > 0 and approach speed `v_n` (positive

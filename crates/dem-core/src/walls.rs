@@ -79,27 +79,27 @@ pub fn wall_contact(
         Damping::Translational => rod.mass,
         Damping::Effective => {
             let mut mean = Vec3::zeros();
-            for k in 0..caps.len() {
-                if delta[k] > 0.0 {
-                    mean += lever(k) * (delta[k] / total);
+            for (k, d) in delta.iter().enumerate().take(caps.len()) {
+                if *d > 0.0 {
+                    mean += lever(k) * (d / total);
                 }
             }
             1.0 / (1.0 / rod.mass + rod.inverse_inertia_along(u, &mean.cross(n)))
         }
     };
     let (mut f, mut tau, mut energy) = (Vec3::zeros(), Vec3::zeros(), 0.0);
-    for k in 0..caps.len() {
-        if delta[k] <= 0.0 {
+    for (k, &d) in delta.iter().enumerate().take(caps.len()) {
+        if d <= 0.0 {
             continue;
         }
         let arm = lever(k);
         let v_n = (plane.velocity - v - w.cross(&arm)).dot(n);
-        let fk = n * hertz.force(delta[k], v_n, mass * delta[k] / total, clamp);
+        let fk = n * hertz.force(d, v_n, mass * d / total, clamp);
         f += fk;
         if h > 0.0 {
             tau += arm.cross(&fk);
         }
-        energy += hertz.energy(delta[k]);
+        energy += hertz.energy(d);
     }
     Some((f, tau, energy))
 }
