@@ -44,6 +44,15 @@ fn bench(c: &mut Criterion) {
             i += 1;
         })
     });
+    g.bench_function("accumulator add, overlap, a1 estimated every 31st frame (per frame)", |b| {
+        let params = DensityParams::from_config(&config::DensityAnalysis::default(), 3.0, 1.0, cam.px_per_mm);
+        let mut acc = DensityAccumulator::new(params, grid.clone(), 60, None).unwrap();
+        let mut i = 0;
+        b.iter(|| {
+            acc.add(i, &frames[i % frames.len()], cam.width_px, cam.height_px).unwrap();
+            i += 1;
+        })
+    });
     g.bench_function("isolated-blob labelling (per sampled frame)", |b| {
         let mut i = 0;
         b.iter(|| {
