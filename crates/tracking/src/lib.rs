@@ -13,6 +13,8 @@ mod equalize;
 mod good_features;
 mod image;
 mod lk;
+#[cfg(target_arch = "x86_64")]
+mod lk_sse2;
 mod min_eigen_val;
 mod pyr_down;
 mod pyramid;

@@ -41,7 +41,7 @@ pub struct LkResult {
     pub error: Vec<f32>,
 }
 
-const W_BITS: i32 = 14;
+pub(crate) const W_BITS: i32 = 14;
 const FLT_SCALE: f32 = 1.0 / (1 << 20) as f32;
 
 /// OpenCV's cvRound on a float: round half to even.
@@ -74,24 +74,29 @@ fn out_of_bounds(ix: i32, iy: i32, win: i32, level: &Level) -> bool {
     ix < -win || ix >= level.width as i32 || iy < -win || iy >= level.height as i32
 }
 
-/// Scratch buffers for one point: the template `I` (grey x 32) and its gradients.
-struct Template {
-    ival: Vec<i16>,
-    ix: Vec<i16>,
-    iy: Vec<i16>,
+/// Scratch buffers for one point: the template `I` (grey x 32) and its gradients, row by
+/// row; in each full group of 8 pixels slot `s` holds pixel [`LANE_ORDER`]`[s]` of the group,
+/// the tail of the row is in pixel order.
+pub(crate) struct Template {
+    pub ival: Vec<i16>,
+    pub ix: Vec<i16>,
+    pub iy: Vec<i16>,
 }
+
+impl Template {
+    fn new(win: usize) -> Template {
+        Template { ival: vec![0; win * win], ix: vec![0; win * win], iy: vec![0; win * win] }
+    }
+}
+
+/// Storage order of a group of 8 template pixels: slots `2k`, `2k + 1` hold pixels `k` and
+/// `k + 4`, the pair OpenCV's SSE code sums exactly in int32 into float lane `k`.
+pub(crate) const LANE_ORDER: [usize; 8] = [0, 4, 1, 5, 2, 6, 3, 7];
 
 /// Sum of 4-lane float accumulators in the order of SSE3's horizontal add.
 #[inline(always)]
 fn reduce4(l: [f32; 4]) -> f32 {
     (l[0] + l[1]) + (l[2] + l[3])
-}
-
-/// Bilinear interpolation of 8 consecutive values from rows `r0`, `r1` at column `x`.
-#[inline(always)]
-fn interp8<T: Copy + Into<i32>>(r0: &[T], r1: &[T], x: usize, w: [i32; 4]) -> [i32; 8] {
-    let (a, b) = (&r0[x..x + 9], &r1[x..x + 9]);
-    std::array::from_fn(|k| a[k].into() * w[0] + a[k + 1].into() * w[1] + b[k].into() * w[2] + b[k + 1].into() * w[3])
 }
 
 #[inline(always)]
@@ -105,105 +110,138 @@ fn offset(level: &Level, ix: i32, iy: i32) -> usize {
     ((iy + level.pad as i32) as usize) * level.stride() + (ix + level.pad as i32) as usize
 }
 
-/// Mismatch vector `b` between the template and the window of `J` at integer corner
-/// `(ix, iy)` with weights `w`, accumulated in the lane order of OpenCV's SSE code: in
-/// each group of 8 pixels, pixels k and k + 4 are summed exactly in int32, rounded to
-/// float and added to lane k; the tail of each row goes to a scalar sum.
+/// The pixels `simd..win` of one template row (rows at offsets `o0`, `o1` of `prev`),
+/// stored in pixel order; their gradient products go to the scalar sums `tail`.
 #[inline(always)]
-fn mismatch(t: &Template, next: &Level, ix: i32, iy: i32, w: [i32; 4], win: usize) -> (f32, f32) {
-    let stride = next.stride();
-    let base = offset(next, ix, iy);
-    let simd = win / 8 * 8;
-    let (mut l1, mut l2) = ([0f32; 4], [0f32; 4]);
-    let (mut b1, mut b2) = (0f32, 0f32);
-    for y in 0..win {
-        let r0 = &next.img[base + y * stride..][..win + 1];
-        let r1 = &next.img[base + (y + 1) * stride..][..win + 1];
-        let trow = &t.ival[y * win..][..win];
-        let (gx, gy) = (&t.ix[y * win..][..win], &t.iy[y * win..][..win]);
-        let mut x = 0;
-        while x < simd {
-            let v = interp8(r0, r1, x, w);
-            let it: [i32; 8] = std::array::from_fn(|k| descale(v[k], W_BITS - 5) - trow[x + k] as i32);
-            let px: [i32; 8] = std::array::from_fn(|k| it[k] * gx[x + k] as i32);
-            let py: [i32; 8] = std::array::from_fn(|k| it[k] * gy[x + k] as i32);
-            for k in 0..4 {
-                l1[k] += (px[k] + px[k + 4]) as f32;
-                l2[k] += (py[k] + py[k + 4]) as f32;
-            }
-            x += 8;
-        }
-        for j in simd..win {
-            let diff = descale(interp1(r0, r1, j, w), W_BITS - 5) - trow[j] as i32;
-            b1 += (diff * gx[j] as i32) as f32;
-            b2 += (diff * gy[j] as i32) as f32;
-        }
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn template_tail(t: &mut Template, prev: &Level, o0: usize, o1: usize, row: usize, w: [i32; 4], simd: usize, win: usize, tail: &mut [f32; 3]) {
+    let (r0, r1) = (&prev.img[o0..][..win + 1], &prev.img[o1..][..win + 1]);
+    let (x0, x1) = (&prev.dx[o0..][..win + 1], &prev.dx[o1..][..win + 1]);
+    let (y0, y1) = (&prev.dy[o0..][..win + 1], &prev.dy[o1..][..win + 1]);
+    for j in simd..win {
+        t.ival[row + j] = descale(interp1(r0, r1, j, w), W_BITS - 5) as i16;
+        let (a, b) = (descale(interp1(x0, x1, j, w), W_BITS), descale(interp1(y0, y1, j, w), W_BITS));
+        t.ix[row + j] = a as i16;
+        t.iy[row + j] = b as i16;
+        let (a, b) = (a as f32, b as f32);
+        tail[0] += a * a;
+        tail[1] += a * b;
+        tail[2] += b * b;
     }
-    // Lanes 0..4 hold OpenCV's (qb0 + qb1) b1 entries in the order [q0, q2 | q0', q2'].
-    b1 += (l1[0] + l1[2]) + (l1[1] + l1[3]);
-    b2 += (l2[0] + l2[2]) + (l2[1] + l2[3]);
-    (b1 * FLT_SCALE, b2 * FLT_SCALE)
 }
 
-/// Extracts the template around `(ix, iy) + (a, b)` from level `prev` and returns the
-/// gradient matrix `(A11, A12, A22)`, summed in OpenCV's SSE lane order (lane = x mod 4
-/// over the groups of 8, scalar tail).
+/// The pixels `simd..win` of one row of the mismatch vector, summed as scalars into `tail`.
 #[inline(always)]
-fn template(t: &mut Template, prev: &Level, ix: i32, iy: i32, w: [i32; 4], win: usize) -> (f32, f32, f32) {
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn mismatch_tail(t: &Template, next: &Level, o0: usize, o1: usize, row: usize, w: [i32; 4], simd: usize, win: usize, tail: &mut [f32; 2]) {
+    let (r0, r1) = (&next.img[o0..][..win + 1], &next.img[o1..][..win + 1]);
+    for j in simd..win {
+        let diff = descale(interp1(r0, r1, j, w), W_BITS - 5) - t.ival[row + j] as i32;
+        tail[0] += (diff * t.ix[row + j] as i32) as f32;
+        tail[1] += (diff * t.iy[row + j] as i32) as f32;
+    }
+}
+
+/// Scalar template kernel: extracts the template at padded offset `base` of `prev` with
+/// weights `w` and returns the gradient-product lane sums `[A11, A12, A22]` (lane = pixel
+/// mod 4 over the groups of 8, OpenCV's SSE order) and the scalar tail sums.
+#[cfg(any(not(target_arch = "x86_64"), test))]
+pub(crate) fn template_scalar(t: &mut Template, prev: &Level, base: usize, w: [i32; 4], win: usize) -> ([[f32; 4]; 3], [f32; 3]) {
     let stride = prev.stride();
-    let base = offset(prev, ix, iy);
     let simd = win / 8 * 8;
-    let (mut l11, mut l12, mut l22) = ([0f32; 4], [0f32; 4], [0f32; 4]);
-    let (mut a11, mut a12, mut a22) = (0f32, 0f32, 0f32);
+    let mut l = [[0f32; 4]; 3];
+    let mut tail = [0f32; 3];
     for y in 0..win {
         let (o0, o1) = (base + y * stride, base + (y + 1) * stride);
         let (r0, r1) = (&prev.img[o0..][..win + 1], &prev.img[o1..][..win + 1]);
         let (x0, x1) = (&prev.dx[o0..][..win + 1], &prev.dx[o1..][..win + 1]);
         let (y0, y1) = (&prev.dy[o0..][..win + 1], &prev.dy[o1..][..win + 1]);
-        let trow = &mut t.ival[y * win..][..win];
-        let gx = &mut t.ix[y * win..][..win];
-        let gy = &mut t.iy[y * win..][..win];
-        let mut x = 0;
-        while x < simd {
-            let v = interp8(r0, r1, x, w);
-            let vx = interp8(x0, x1, x, w);
-            let vy = interp8(y0, y1, x, w);
-            let fx: [f32; 8] = std::array::from_fn(|k| descale(vx[k], W_BITS) as f32);
-            let fy: [f32; 8] = std::array::from_fn(|k| descale(vy[k], W_BITS) as f32);
-            for k in 0..8 {
-                trow[x + k] = descale(v[k], W_BITS - 5) as i16;
-                gx[x + k] = fx[k] as i16;
-                gy[x + k] = fy[k] as i16;
-            }
+        let row = y * win;
+        for x in (0..simd).step_by(8) {
             for half in [0, 4] {
                 for k in 0..4 {
-                    let (a, b) = (fx[half + k], fy[half + k]);
-                    l22[k] += b * b;
-                    l12[k] += a * b;
-                    l11[k] += a * a;
+                    let p = x + half + k;
+                    let a = descale(interp1(x0, x1, p, w), W_BITS);
+                    let b = descale(interp1(y0, y1, p, w), W_BITS);
+                    let (fa, fb) = (a as f32, b as f32);
+                    l[2][k] += fb * fb;
+                    l[1][k] += fa * fb;
+                    l[0][k] += fa * fa;
+                    let slot = row + x + 2 * k + half / 4;
+                    t.ival[slot] = descale(interp1(r0, r1, p, w), W_BITS - 5) as i16;
+                    t.ix[slot] = a as i16;
+                    t.iy[slot] = b as i16;
                 }
             }
-            x += 8;
         }
-        for j in simd..win {
-            trow[j] = descale(interp1(r0, r1, j, w), W_BITS - 5) as i16;
-            let (a, b) = (descale(interp1(x0, x1, j, w), W_BITS), descale(interp1(y0, y1, j, w), W_BITS));
-            gx[j] = a as i16;
-            gy[j] = b as i16;
-            let (a, b) = (a as f32, b as f32);
-            a11 += a * a;
-            a12 += a * b;
-            a22 += b * b;
-        }
+        template_tail(t, prev, o0, o1, row, w, simd, win, &mut tail);
     }
-    a11 += reduce4(l11);
-    a12 += reduce4(l12);
-    a22 += reduce4(l22);
-    (a11 * FLT_SCALE, a12 * FLT_SCALE, a22 * FLT_SCALE)
+    (l, tail)
+}
+
+/// Scalar mismatch kernel: the lane sums `[b1, b2]` and scalar tail sums of the mismatch
+/// between the template and the window of `J` at padded offset `base` with weights `w`.
+/// Lane `k` gets, per group of 8, pixels `k` and `k + 4` summed exactly in int32.
+#[cfg(any(not(target_arch = "x86_64"), test))]
+pub(crate) fn mismatch_scalar(t: &Template, next: &Level, base: usize, w: [i32; 4], win: usize) -> ([[f32; 4]; 2], [f32; 2]) {
+    let stride = next.stride();
+    let simd = win / 8 * 8;
+    let mut l = [[0f32; 4]; 2];
+    let mut tail = [0f32; 2];
+    for y in 0..win {
+        let (o0, o1) = (base + y * stride, base + (y + 1) * stride);
+        let (r0, r1) = (&next.img[o0..][..win + 1], &next.img[o1..][..win + 1]);
+        let row = y * win;
+        for x in (0..simd).step_by(8) {
+            for k in 0..4 {
+                let (mut s1, mut s2) = (0i32, 0i32);
+                for slot in [2 * k, 2 * k + 1] {
+                    let p = x + LANE_ORDER[slot];
+                    let it = descale(interp1(r0, r1, p, w), W_BITS - 5) - t.ival[row + x + slot] as i32;
+                    s1 += it * t.ix[row + x + slot] as i32;
+                    s2 += it * t.iy[row + x + slot] as i32;
+                }
+                l[0][k] += s1 as f32;
+                l[1][k] += s2 as f32;
+            }
+        }
+        mismatch_tail(t, next, o0, o1, row, w, simd, win, &mut tail);
+    }
+    (l, tail)
+}
+
+/// Extracts the template around `(ix, iy) + (a, b)` from level `prev` and returns the
+/// gradient matrix `(A11, A12, A22)` in OpenCV's summation order.
+#[inline(always)]
+fn template(t: &mut Template, prev: &Level, ix: i32, iy: i32, w: [i32; 4], win: usize) -> (f32, f32, f32) {
+    let base = offset(prev, ix, iy);
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE2 is part of the x86_64 baseline; the rows read are the ones the scalar
+    // kernel bounds-checks (window + 1 samples of window + 1 rows inside the padded level).
+    let (l, tail) = unsafe { crate::lk_sse2::template(t, prev, base, w, win) };
+    #[cfg(not(target_arch = "x86_64"))]
+    let (l, tail) = template_scalar(t, prev, base, w, win);
+    ((tail[0] + reduce4(l[0])) * FLT_SCALE, (tail[1] + reduce4(l[1])) * FLT_SCALE, (tail[2] + reduce4(l[2])) * FLT_SCALE)
+}
+
+/// Mismatch vector `b` between the template and the window of `J` at integer corner
+/// `(ix, iy)` with weights `w`, in OpenCV's summation order.
+#[inline(always)]
+fn mismatch(t: &Template, next: &Level, ix: i32, iy: i32, w: [i32; 4], win: usize) -> (f32, f32) {
+    let base = offset(next, ix, iy);
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: as in `template`.
+    let (l, tail) = unsafe { crate::lk_sse2::mismatch(t, next, base, w, win) };
+    #[cfg(not(target_arch = "x86_64"))]
+    let (l, tail) = mismatch_scalar(t, next, base, w, win);
+    // Lanes 0..4 hold OpenCV's (qb0 + qb1) b1 entries in the order [q0, q2 | q0', q2'].
+    let b = |l: [f32; 4], tail: f32| (tail + ((l[0] + l[2]) + (l[1] + l[3]))) * FLT_SCALE;
+    (b(l[0], tail[0]), b(l[1], tail[1]))
 }
 
 /// Mean absolute difference between the template and the window of `J` at `pt` (top-left
-/// corner coordinates), or `None` when that window is out of bounds.
+/// corner coordinates), or `None` when that window is out of bounds. The sum is of
+/// integers below 2^24, exact in any order.
 #[inline(always)]
 fn window_error(t: &Template, next: &Level, pt: [f32; 2], win: usize) -> Option<f32> {
     let (ix, iy) = (pt[0].floor() as i32, pt[1].floor() as i32);
@@ -213,20 +251,22 @@ fn window_error(t: &Template, next: &Level, pt: [f32; 2], win: usize) -> Option<
     let w = weights(pt[0] - ix as f32, pt[1] - iy as f32);
     let stride = next.stride();
     let base = offset(next, ix, iy);
-    let mut err = 0f32;
+    let simd = win / 8 * 8;
+    let mut err = 0i32;
     for y in 0..win {
         let r0 = &next.img[base + y * stride..][..win + 1];
         let r1 = &next.img[base + (y + 1) * stride..][..win + 1];
         for j in 0..win {
-            err += (descale(interp1(r0, r1, j, w), W_BITS - 5) - t.ival[y * win + j] as i32).abs() as f32;
+            let pixel = if j < simd { j / 8 * 8 + LANE_ORDER[j % 8] } else { j };
+            err += (descale(interp1(r0, r1, pixel, w), W_BITS - 5) - t.ival[y * win + j] as i32).abs();
         }
     }
-    Some(err / (32 * win * win) as f32)
+    Some(err as f32 / (32 * win * win) as f32)
 }
 
 /// Tracks one point through every level, coarse to fine; OpenCV's LKTrackerInvoker.
 #[inline(always)]
-fn track_point(prev: &Pyramid, next: &Pyramid, max_level: usize, p0: [f32; 2], params: &LkParams, t: &mut Template) -> ([f32; 2], bool, f32) {
+fn track_point(prev: &Pyramid, next: &Pyramid, max_level: usize, p0: [f32; 2], params: &LkParams, t: &mut Template, with_error: bool) -> ([f32; 2], bool, f32) {
     let win = prev.window;
     let iwin = win as i32;
     let half = (win as f32 - 1.0) * 0.5;
@@ -284,7 +324,7 @@ fn track_point(prev: &Pyramid, next: &Pyramid, max_level: usize, p0: [f32; 2], p
             }
             prev_delta = delta;
         }
-        if level == 0 && status {
+        if level == 0 && status && with_error {
             match window_error(t, nl, [next_pt[0] - half, next_pt[1] - half], win) {
                 Some(e) => error = e,
                 None => status = false,
@@ -313,35 +353,21 @@ pub fn lk_pyramids(prev: &Pyramid, next: &Pyramid, points: &[[f32; 2]], params: 
         )));
     }
     let levels = prev.max_level().min(next.max_level()).min(params.max_level);
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2, checked just above.
-        return Ok(unsafe { track_all_avx2(prev, next, levels, points, params) });
-    }
-    Ok(track_all(prev, next, levels, points, params))
+    Ok(track_all(prev, next, levels, points, params, true))
 }
 
-/// [`track_point`] for every point.
-#[inline(always)]
-fn track_all(prev: &Pyramid, next: &Pyramid, levels: usize, points: &[[f32; 2]], params: &LkParams) -> LkResult {
-    let win = params.window_px;
-    let mut t = Template { ival: vec![0; win * win], ix: vec![0; win * win], iy: vec![0; win * win] };
-    let mut out = LkResult::default();
+/// [`track_point`] for every point; `with_error`: compute the error (and the status test
+/// it carries), which [`crate::track_sparse`] does not use.
+pub(crate) fn track_all(prev: &Pyramid, next: &Pyramid, levels: usize, points: &[[f32; 2]], params: &LkParams, with_error: bool) -> LkResult {
+    let mut t = Template::new(params.window_px);
+    let mut out = LkResult { points: Vec::with_capacity(points.len()), status: Vec::with_capacity(points.len()), error: Vec::with_capacity(points.len()) };
     for &p0 in points {
-        let (p1, st, err) = track_point(prev, next, levels, p0, params, &mut t);
+        let (p1, st, err) = track_point(prev, next, levels, p0, params, &mut t, with_error);
         out.points.push(p1);
         out.status.push(st);
         out.error.push(if st { err } else { 0.0 });
     }
     out
-}
-
-/// [`track_all`] compiled for AVX2 (integer arithmetic and float lanes are the same; only
-/// the vector width changes, never the rounding).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn track_all_avx2(prev: &Pyramid, next: &Pyramid, levels: usize, points: &[[f32; 2]], params: &LkParams) -> LkResult {
-    track_all(prev, next, levels, points, params)
 }
 
 /// cv2.calcOpticalFlowPyrLK(img0, img1, points, None, winSize=(window_px, window_px),
@@ -355,4 +381,34 @@ pub fn lk(img0: GrayImage, img1: GrayImage, points: &[[f32; 2]], params: &LkPara
     let prev = Pyramid::new(img0, params.window_px, params.max_level, true);
     let next = Pyramid::new(img1, params.window_px, params.max_level, false);
     lk_pyramids(&prev, &next, points, params)
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::*;
+
+    /// The SSE2 kernels give bit for bit what the scalar ones give, on a textured level
+    /// with odd window sizes, fractional weights and both tails.
+    #[test]
+    fn sse2_kernels_equal_the_scalar_ones() {
+        let (w, h) = (97, 83);
+        let data: Vec<u8> = (0..w * h).map(|i| ((i * 7919 + (i / w) * 104_729) % 251) as u8).collect();
+        let pyr = Pyramid::new(GrayImage::new(&data, w, h).unwrap(), 21, 0, true);
+        let level = &pyr.levels[0];
+        for (win, ix, iy, a, b) in [(21, 10, 12, 0.3f32, 0.71f32), (16, -5, 40, 0.0, 0.5), (13, 60, -3, 0.99, 0.01)] {
+            let wts = weights(a, b);
+            let base = offset(level, ix, iy);
+            let (mut t1, mut t2) = (Template::new(win), Template::new(win));
+            let s = template_scalar(&mut t1, level, base, wts, win);
+            // SAFETY: SSE2 is in the x86_64 baseline; the window lies inside the padded level.
+            let v = unsafe { crate::lk_sse2::template(&mut t2, level, base, wts, win) };
+            assert_eq!((s, &t1.ival, &t1.ix, &t1.iy), (v, &t2.ival, &t2.ix, &t2.iy));
+            let shifted = offset(level, ix + 1, iy + 2);
+            let s = mismatch_scalar(&t1, level, shifted, wts, win);
+            // SAFETY: as above.
+            let v = unsafe { crate::lk_sse2::mismatch(&t1, level, shifted, wts, win) };
+            assert_eq!(s, v);
+            assert!(s.0.iter().flatten().any(|&x| x != 0.0));
+        }
+    }
 }

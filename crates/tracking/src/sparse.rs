@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use crate::equalize::{equalize, Equalization};
 use crate::good_features::{good_features, CornerParams};
 use crate::image::GrayImage;
-use crate::lk::{lk_pyramids, LkParams};
+use crate::lk::{track_all, LkParams};
 use crate::pyramid::Pyramid;
 use crate::TrackingError;
 
@@ -69,8 +69,10 @@ pub fn track_sparse(img0: GrayImage, img1: GrayImage, mask: Option<GrayImage>, p
     let p0 = good_features(a, &params.corners, mask)?;
     let (win, levels) = (params.lk.window_px, params.lk.max_level);
     let (pa, pb) = rayon::join(|| Pyramid::new(a, win, levels, true), || Pyramid::new(b, win, levels, true));
-    let fwd = lk_pyramids(&pa, &pb, &p0, &params.lk)?;
-    let back = lk_pyramids(&pb, &pa, &fwd.points, &params.lk)?;
+    // Same levels, window and derivatives as lk_pyramids checks; the error is not needed.
+    let levels = pa.max_level().min(params.lk.max_level);
+    let fwd = track_all(&pa, &pb, levels, &p0, &params.lk, false);
+    let back = track_all(&pb, &pa, levels, &fwd.points, &params.lk, false);
     let mut out = SparseTracks::default();
     for ((q0, q1), qb) in p0.iter().zip(&fwd.points).zip(&back.points) {
         let (dx, dy) = (q0[0] - qb[0], q0[1] - qb[1]);

@@ -1,0 +1,116 @@
+//! SSE2 kernels of [`crate::lk`]: the template extraction and the mismatch vector of
+//! OpenCV's LKTrackerInvoker (lkpyramid.cpp, its 128-bit universal-intrinsics path),
+//! 8 pixels per step with the same integer arithmetic and the same float lane order as the
+//! scalar kernels in `lk.rs`, which they replace on x86_64 (SSE2 is part of the baseline).
+
+use std::arch::x86_64::*;
+
+use crate::lk::{Template, W_BITS};
+use crate::pyramid::Level;
+
+/// Weight pairs `(w00, w01)` and `(w10, w11)` for `_mm_madd_epi16` on zipped neighbours.
+#[inline(always)]
+unsafe fn weight_pairs(w: [i32; 4]) -> (__m128i, __m128i) {
+    let pair = |a: i32, b: i32| _mm_set1_epi32((b << 16) | (a & 0xffff));
+    (pair(w[0], w[1]), pair(w[2], w[3]))
+}
+
+/// Eight u8 at `p`, widened to i16.
+#[inline(always)]
+unsafe fn load_u8x8(p: *const u8) -> __m128i {
+    _mm_unpacklo_epi8(_mm_loadl_epi64(p as *const __m128i), _mm_setzero_si128())
+}
+
+/// Bilinear sums (not yet descaled) of pixels 0..4 and 4..8 from the i16 rows
+/// `v00`/`v01` (row 0 at x and x + 1) and `v10`/`v11` (row 1).
+#[inline(always)]
+unsafe fn bilinear(v00: __m128i, v01: __m128i, v10: __m128i, v11: __m128i, q: (__m128i, __m128i)) -> (__m128i, __m128i) {
+    let lo = _mm_add_epi32(_mm_madd_epi16(_mm_unpacklo_epi16(v00, v01), q.0), _mm_madd_epi16(_mm_unpacklo_epi16(v10, v11), q.1));
+    let hi = _mm_add_epi32(_mm_madd_epi16(_mm_unpackhi_epi16(v00, v01), q.0), _mm_madd_epi16(_mm_unpackhi_epi16(v10, v11), q.1));
+    (lo, hi)
+}
+
+#[inline(always)]
+unsafe fn descale(x: __m128i, n: i32) -> __m128i {
+    _mm_sra_epi32(_mm_add_epi32(x, _mm_set1_epi32(1 << (n - 1))), _mm_cvtsi32_si128(n))
+}
+
+/// Packs pixels 0..4 and 4..8 to i16 in the order [`LANE_ORDER`]: 0 4 1 5 2 6 3 7.
+#[inline(always)]
+unsafe fn pack_lane_order(lo: __m128i, hi: __m128i) -> __m128i {
+    let p = _mm_packs_epi32(lo, hi);
+    _mm_unpacklo_epi16(p, _mm_srli_si128(p, 8))
+}
+
+#[inline(always)]
+unsafe fn lanes(v: __m128) -> [f32; 4] {
+    let mut l = [0f32; 4];
+    _mm_storeu_ps(l.as_mut_ptr(), v);
+    l
+}
+
+/// SSE2 version of `lk::template` (same arguments, same results).
+#[inline(always)]
+pub(crate) unsafe fn template(t: &mut Template, prev: &Level, base: usize, w: [i32; 4], win: usize) -> ([[f32; 4]; 3], [f32; 3]) {
+    let stride = prev.stride();
+    let simd = win / 8 * 8;
+    let q = weight_pairs(w);
+    let (mut l11, mut l12, mut l22) = (_mm_setzero_ps(), _mm_setzero_ps(), _mm_setzero_ps());
+    let mut tail = [0f32; 3];
+    for y in 0..win {
+        let (o0, o1) = (base + y * stride, base + (y + 1) * stride);
+        let (r0, r1) = (prev.img[o0..][..win + 1].as_ptr(), prev.img[o1..][..win + 1].as_ptr());
+        let (x0, x1) = (prev.dx[o0..][..win + 1].as_ptr(), prev.dx[o1..][..win + 1].as_ptr());
+        let (y0, y1) = (prev.dy[o0..][..win + 1].as_ptr(), prev.dy[o1..][..win + 1].as_ptr());
+        let row = y * win;
+        let (ti, tx, ty) = (t.ival[row..][..win].as_mut_ptr(), t.ix[row..][..win].as_mut_ptr(), t.iy[row..][..win].as_mut_ptr());
+        let mut x = 0;
+        while x < simd {
+            let (lo, hi) = bilinear(load_u8x8(r0.add(x)), load_u8x8(r0.add(x + 1)), load_u8x8(r1.add(x)), load_u8x8(r1.add(x + 1)), q);
+            _mm_storeu_si128(ti.add(x) as *mut __m128i, pack_lane_order(descale(lo, W_BITS - 5), descale(hi, W_BITS - 5)));
+            let ld = |p: *const i16| _mm_loadu_si128(p as *const __m128i);
+            let (gxl, gxh) = bilinear(ld(x0.add(x)), ld(x0.add(x + 1)), ld(x1.add(x)), ld(x1.add(x + 1)), q);
+            let (gyl, gyh) = bilinear(ld(y0.add(x)), ld(y0.add(x + 1)), ld(y1.add(x)), ld(y1.add(x + 1)), q);
+            let (gxl, gxh, gyl, gyh) = (descale(gxl, W_BITS), descale(gxh, W_BITS), descale(gyl, W_BITS), descale(gyh, W_BITS));
+            _mm_storeu_si128(tx.add(x) as *mut __m128i, pack_lane_order(gxl, gxh));
+            _mm_storeu_si128(ty.add(x) as *mut __m128i, pack_lane_order(gyl, gyh));
+            for (gx, gy) in [(gxl, gyl), (gxh, gyh)] {
+                let (a, b) = (_mm_cvtepi32_ps(gx), _mm_cvtepi32_ps(gy));
+                l22 = _mm_add_ps(l22, _mm_mul_ps(b, b));
+                l12 = _mm_add_ps(l12, _mm_mul_ps(a, b));
+                l11 = _mm_add_ps(l11, _mm_mul_ps(a, a));
+            }
+            x += 8;
+        }
+        crate::lk::template_tail(t, prev, o0, o1, row, w, simd, win, &mut tail);
+    }
+    ([lanes(l11), lanes(l12), lanes(l22)], tail)
+}
+
+/// SSE2 version of `lk::mismatch` (same arguments, same results).
+#[inline(always)]
+pub(crate) unsafe fn mismatch(t: &Template, next: &Level, base: usize, w: [i32; 4], win: usize) -> ([[f32; 4]; 2], [f32; 2]) {
+    let stride = next.stride();
+    let simd = win / 8 * 8;
+    let q = weight_pairs(w);
+    let (mut l1, mut l2) = (_mm_setzero_ps(), _mm_setzero_ps());
+    let mut tail = [0f32; 2];
+    for y in 0..win {
+        let (o0, o1) = (base + y * stride, base + (y + 1) * stride);
+        let (r0, r1) = (next.img[o0..][..win + 1].as_ptr(), next.img[o1..][..win + 1].as_ptr());
+        let row = y * win;
+        let (ti, tx, ty) = (t.ival[row..][..win].as_ptr(), t.ix[row..][..win].as_ptr(), t.iy[row..][..win].as_ptr());
+        let mut x = 0;
+        while x < simd {
+            let (lo, hi) = bilinear(load_u8x8(r0.add(x)), load_u8x8(r0.add(x + 1)), load_u8x8(r1.add(x)), load_u8x8(r1.add(x + 1)), q);
+            let j = pack_lane_order(descale(lo, W_BITS - 5), descale(hi, W_BITS - 5));
+            let it = _mm_subs_epi16(j, _mm_loadu_si128(ti.add(x) as *const __m128i));
+            // Lane k: It_k * Ix_k + It_{k+4} * Ix_{k+4}, exact in int32.
+            l1 = _mm_add_ps(l1, _mm_cvtepi32_ps(_mm_madd_epi16(it, _mm_loadu_si128(tx.add(x) as *const __m128i))));
+            l2 = _mm_add_ps(l2, _mm_cvtepi32_ps(_mm_madd_epi16(it, _mm_loadu_si128(ty.add(x) as *const __m128i))));
+            x += 8;
+        }
+        crate::lk::mismatch_tail(t, next, o0, o1, row, w, simd, win, &mut tail);
+    }
+    ([lanes(l1), lanes(l2)], tail)
+}
