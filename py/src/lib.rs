@@ -1,6 +1,8 @@
 //! The `vipgran._vipgran` extension module: a thin pyo3 layer over vipgran's crates, numpy
 //! in and out, releasing the GIL during long calls. The Python package `vipgran` wraps it.
 
+mod images;
+mod tracking;
 mod trajectory;
 
 use pyo3::exceptions::PyValueError;
@@ -16,5 +18,7 @@ fn _vipgran(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("DEFAULT_CONFIG", config::DEFAULT_TOML)?;
     trajectory::register(m)?;
+    tracking::register(m)?;
+    images::register(m)?;
     Ok(())
 }

@@ -105,3 +105,103 @@ def simulate(config: Union[str, PathLike] = DEFAULT_CONFIG, out: PathLike | None
 def check_config(config: Union[str, PathLike]) -> str:
     """Validates a configuration (path or TOML text) and returns it resolved, every key filled in."""
     return _vipgran.check_config(os.fspath(config))
+
+
+def _overrides(prefix: str, keys: dict) -> list[str]:
+    out = []
+    for k, v in keys.items():
+        if isinstance(v, bool):
+            v = "true" if v else "false"
+        elif isinstance(v, str):
+            v = '"' + v.replace('"', '\\"') + '"'
+        elif isinstance(v, (list, tuple)):
+            v = "[" + ", ".join(str(x) for x in v) + "]"
+        out.append(f"{prefix}{k}={v}")
+    return out
+
+
+def render(trajectory: Trajectory, frame: int, view: str = "bottom", **camera) -> np.ndarray:
+    """Renders frame ``frame`` of ``trajectory`` as the back-lit ``view`` camera ("bottom" or
+    "front") sees it: a [H, W] uint8 image.
+
+    Keyword arguments override the camera keys of the trajectory's config, e.g.
+    ``noise_sigma=0, blur_sigma_px=0.5, width_px=512`` (see README, ``[camera.bottom]``).
+    """
+    if not 0 <= frame < trajectory.frames:
+        raise ValueError(f"frame {frame} out of range (0..{trajectory.frames})")
+    return _vipgran.render_snapshot(
+        trajectory.config, float(trajectory.time[frame]), [float(x) for x in trajectory.piston_x[frame]],
+        np.ascontiguousarray(trajectory.position[frame]), np.ascontiguousarray(trajectory.axis[frame]),
+        np.ascontiguousarray(trajectory.velocity[frame]), np.ascontiguousarray(trajectory.angular_velocity[frame]),
+        int(frame), view, _overrides(f"camera.{view}.", camera))
+
+
+def camera_toml(config: Union[str, PathLike] = DEFAULT_CONFIG, views=("bottom", "front")) -> str:
+    """The camera.toml text of a simulation config's cameras (what ``vipgran render`` writes)."""
+    return _vipgran.camera_toml(os.fspath(config), list(views))
+
+
+def shadow_density(frames: np.ndarray, camera: Union[str, PathLike], view: str = "bottom",
+                   threshold: Union[str, float] = "otsu", slice_px: float = 34.0,
+                   estimator: str = "overlap", single_area_px: float | None = None,
+                   length_mm: float = 3.0, diameter_mm: float = 1.0) -> dict:
+    """Phase-averaged shadow-density profiles of one view (paper, Fig. 3).
+
+    Args:
+        frames: [F, H, W] uint8, frame 0 at the camera's ``phase_deg``.
+        camera: camera.toml path or text (see ``camera_toml``).
+        threshold: "otsu" or a grey level (shadow is darker).
+        slice_px: slice width d' along x, px.
+        estimator: "overlap" (n = -(A/a1) ln(1 - s)) or "linear" (the paper's).
+        single_area_px: the single-rod shadow area; None estimates it from isolated blobs.
+
+    Returns a dict: ``x_mm`` [S], ``edges_mm`` [S+1], ``density``, ``density_std``, ``count``,
+    ``density_linear``, ``density_overlap`` [P, S] (P = frames per period), ``single_area_px``.
+    """
+    frames = np.ascontiguousarray(frames, dtype=np.uint8)
+    if frames.ndim != 3:
+        raise ValueError(f"frames must be [F, H, W], got shape {frames.shape}")
+    camera = os.fspath(camera)
+    text = open(camera).read() if os.path.exists(camera) else camera
+    keys = {"slice_px": float(slice_px), "estimator": estimator,
+            "threshold": threshold if isinstance(threshold, str) else float(threshold)}
+    if single_area_px is not None:
+        keys["single_area_px"] = float(single_area_px)
+    return _vipgran.shadow_density(frames, text, view, _overrides("density.", keys), float(length_mm), float(diameter_mm))
+
+
+def good_features(img: np.ndarray, max_corners: int = 50000, quality: float = 0.1, min_distance: float = 5.0,
+                  block_size: int = 3, mask: np.ndarray | None = None) -> np.ndarray:
+    """Shi-Tomasi corners of a uint8 image: [K, 2] float32 (x, y), the same as
+    ``cv2.goodFeaturesToTrack(img, max_corners, quality, min_distance, mask=mask, blockSize=block_size)``."""
+    return _vipgran.good_features(np.asarray(img, dtype=np.uint8), max_corners, quality, min_distance, block_size,
+                                  None if mask is None else np.asarray(mask, dtype=np.uint8))
+
+
+def lk(img0: np.ndarray, img1: np.ndarray, points: np.ndarray, window_px: int = 30, max_level: int = 2,
+       iterations: int = 10, eps: float = 0.03, min_eig: float = 1e-4):
+    """Pyramidal Lucas-Kanade from ``img0`` to ``img1``: (points1 [K, 2] float32, status [K] uint8,
+    error [K] float32), the same as ``cv2.calcOpticalFlowPyrLK`` with ``winSize=(window_px, window_px)``,
+    ``maxLevel``, criteria COUNT|EPS (iterations, eps) and ``minEigThreshold``."""
+    pts = np.ascontiguousarray(np.asarray(points, dtype=np.float32).reshape(-1, 2))
+    return _vipgran.lk(np.asarray(img0, dtype=np.uint8), np.asarray(img1, dtype=np.uint8), pts,
+                       window_px, max_level, iterations, eps, min_eig)
+
+
+def track_sparse(img0: np.ndarray, img1: np.ndarray, window_px: int = 30, backtrack_px: float = 10.0,
+                 max_level: int = 2, iterations: int = 10, eps: float = 0.03, min_eig: float = 1e-4,
+                 max_corners: int = 50000, quality: float = 0.1, min_distance: float = 5.0, block_size: int = 3,
+                 equalize: str | None = None, mask: np.ndarray | None = None) -> dict:
+    """Sparse feature tracking as PyTrx's calcSparseVelocity (the paper's tracker): Shi-Tomasi
+    corners of ``img0`` tracked forward to ``img1`` and back; the points that come back closer
+    than ``backtrack_px`` are kept. ``equalize``: None, "pil" (PyTrx) or "opencv".
+
+    Returns {"p0": [K, 2], "p1": [K, 2], "backtrack_error": [K]} (float32, pixels).
+    """
+    return _vipgran.track_sparse(np.asarray(img0, dtype=np.uint8), np.asarray(img1, dtype=np.uint8), window_px,
+                                 float(backtrack_px), max_level, iterations, eps, min_eig, max_corners, quality,
+                                 min_distance, block_size, equalize,
+                                 None if mask is None else np.asarray(mask, dtype=np.uint8))
+
+
+__all__ += ["render", "camera_toml", "shadow_density", "good_features", "lk", "track_sparse"]

@@ -1,0 +1,110 @@
+//! `render` (the synthetic camera) and `shadow_density` on numpy arrays.
+
+use crate::value_error;
+use config::{Config, Snapshot};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2, PyReadonlyArray3};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+fn triples(a: &PyReadonlyArray2<'_, f64>, name: &str) -> PyResult<Vec<[f64; 3]>> {
+    let a = a.as_array();
+    if a.ncols() != 3 {
+        return Err(value_error(format!("{name} must be [N, 3], got {:?}", a.shape())));
+    }
+    Ok(a.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect())
+}
+
+/// render_snapshot(config, time, piston_x, position, axis, velocity, angular_velocity, frame,
+/// view, overrides) -> [H, W] uint8: one frame as the back-lit camera sees it.
+#[allow(clippy::too_many_arguments)]
+#[pyfunction]
+fn render_snapshot<'py>(
+    py: Python<'py>,
+    config: &str,
+    time: f64,
+    piston_x: [f64; 2],
+    position: PyReadonlyArray2<'py, f64>,
+    axis: PyReadonlyArray2<'py, f64>,
+    velocity: PyReadonlyArray2<'py, f64>,
+    angular_velocity: PyReadonlyArray2<'py, f64>,
+    frame: u64,
+    view: &str,
+    overrides: Vec<String>,
+) -> PyResult<Bound<'py, PyArray2<u8>>> {
+    let cfg = Config::from_path_or_text(config).and_then(|c| c.with_overrides(&overrides)).map_err(value_error)?;
+    let view: render::View = view.parse().map_err(value_error)?;
+    let snap = Snapshot {
+        time,
+        piston_x,
+        position: triples(&position, "position")?,
+        axis: triples(&axis, "axis")?,
+        velocity: triples(&velocity, "velocity")?,
+        angular_velocity: triples(&angular_velocity, "angular_velocity")?,
+    };
+    let r = pipeline::renderers(&cfg, &[view]).remove(0);
+    let f = py.detach(|| r.render(&snap, frame));
+    Ok(Array2::from_shape_vec((f.height, f.width), f.data).map_err(value_error)?.into_pyarray(py))
+}
+
+/// shadow_density(frames [F, H, W] uint8, camera_toml, view, overrides, length_mm,
+/// diameter_mm) -> dict of [P, S] arrays: the shadow-density profiles of one view.
+#[pyfunction]
+fn shadow_density<'py>(
+    py: Python<'py>,
+    frames: PyReadonlyArray3<'py, u8>,
+    camera_toml: &str,
+    view: &str,
+    overrides: Vec<String>,
+    length_mm: f64,
+    diameter_mm: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let camera: formats::CameraFile = toml::from_str(camera_toml).map_err(|e| value_error(format!("camera: {e}")))?;
+    let cfg = Config::default().with_overrides(&overrides).map_err(value_error)?;
+    let a = frames.as_array();
+    let (f, h, w) = a.dim();
+    let data: std::borrow::Cow<[u8]> = match frames.as_slice() {
+        Ok(s) => s.into(),
+        Err(_) => a.iter().copied().collect::<Vec<u8>>().into(),
+    };
+    let views = vec![view.to_string()];
+    let r = py
+        .detach(|| -> anyhow::Result<pipeline::DensityResult> {
+            let mut s = pipeline::DensityStreams::new(&camera, &views, &cfg.density, length_mm, diameter_mm)?;
+            for k in 0..f {
+                s.add(0, k, &data[k * h * w..(k + 1) * h * w], w, h)?;
+            }
+            s.finish(Vec::new())
+        })
+        .map_err(|e| value_error(format!("{e:#}")))?;
+    let v = &r.views[0];
+    let d = PyDict::new(py);
+    let mat = |m: &Vec<Vec<f64>>| -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let cols = m.first().map_or(0, |r| r.len());
+        Ok(Array2::from_shape_vec((m.len(), cols), m.concat()).map_err(value_error)?.into_pyarray(py))
+    };
+    d.set_item("x_mm", v.density.x_mm.clone().into_pyarray(py))?;
+    d.set_item("edges_mm", v.density.edges_mm.clone().into_pyarray(py))?;
+    d.set_item("density", mat(&v.density.density)?)?;
+    d.set_item("density_std", mat(&v.density.density_std)?)?;
+    d.set_item("count", mat(&v.density.count)?)?;
+    d.set_item("density_linear", mat(&v.linear.density)?)?;
+    d.set_item("density_overlap", mat(&v.overlap.density)?)?;
+    d.set_item("single_area_px", v.density.single_area_px)?;
+    Ok(d)
+}
+
+/// camera_toml(config, views) -> str: the camera.toml of a simulation config's cameras.
+#[pyfunction]
+fn camera_toml(config: &str, views: Vec<String>) -> PyResult<String> {
+    let cfg = Config::from_path_or_text(config).map_err(value_error)?;
+    let names: Vec<&str> = views.iter().map(|s| s.as_str()).collect();
+    toml::to_string(&formats::CameraFile::from_config(&cfg, &names)).map_err(value_error)
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(camera_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(render_snapshot, m)?)?;
+    m.add_function(wrap_pyfunction!(shadow_density, m)?)?;
+    Ok(())
+}
