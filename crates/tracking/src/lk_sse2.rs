@@ -42,6 +42,24 @@ unsafe fn pack_lane_order(lo: __m128i, hi: __m128i) -> __m128i {
     _mm_unpacklo_epi16(p, _mm_srli_si128(p, 8))
 }
 
+/// The eight i16 lanes of `v`.
+#[inline(always)]
+unsafe fn i16s(v: __m128i) -> [i16; 8] {
+    let mut l = [0i16; 8];
+    _mm_storeu_si128(l.as_mut_ptr() as *mut __m128i, v);
+    l
+}
+
+/// The exact i32 products of the i16 lanes of `a` and `b`, lane by lane.
+#[inline(always)]
+unsafe fn products(a: __m128i, b: __m128i) -> [i32; 8] {
+    let (lo, hi) = (_mm_mullo_epi16(a, b), _mm_mulhi_epi16(a, b));
+    let mut l = [0i32; 8];
+    _mm_storeu_si128(l.as_mut_ptr() as *mut __m128i, _mm_unpacklo_epi16(lo, hi));
+    _mm_storeu_si128(l.as_mut_ptr().add(4) as *mut __m128i, _mm_unpackhi_epi16(lo, hi));
+    l
+}
+
 #[inline(always)]
 unsafe fn lanes(v: __m128) -> [f32; 4] {
     let mut l = [0f32; 4];
@@ -82,7 +100,29 @@ pub(crate) unsafe fn template(t: &mut Template, prev: &Level, base: usize, w: [i
             }
             x += 8;
         }
-        crate::lk::template_tail(t, prev, o0, o1, row, w, simd, win, &mut tail);
+        if win >= 8 && simd < win {
+            // The tail pixels simd..win are the last lanes of the 8 pixels ending at win.
+            let x = win - 8;
+            let (lo, hi) = bilinear(load_u8x8(r0.add(x)), load_u8x8(r0.add(x + 1)), load_u8x8(r1.add(x)), load_u8x8(r1.add(x + 1)), q);
+            let ld = |p: *const i16| _mm_loadu_si128(p as *const __m128i);
+            let (gxl, gxh) = bilinear(ld(x0.add(x)), ld(x0.add(x + 1)), ld(x1.add(x)), ld(x1.add(x + 1)), q);
+            let (gyl, gyh) = bilinear(ld(y0.add(x)), ld(y0.add(x + 1)), ld(y1.add(x)), ld(y1.add(x + 1)), q);
+            let v = i16s(_mm_packs_epi32(descale(lo, W_BITS - 5), descale(hi, W_BITS - 5)));
+            let gx = i16s(_mm_packs_epi32(descale(gxl, W_BITS), descale(gxh, W_BITS)));
+            let gy = i16s(_mm_packs_epi32(descale(gyl, W_BITS), descale(gyh, W_BITS)));
+            for j in simd..win {
+                let k = j - x;
+                *ti.add(j) = v[k];
+                *tx.add(j) = gx[k];
+                *ty.add(j) = gy[k];
+                let (a, b) = (gx[k] as f32, gy[k] as f32);
+                tail[0] += a * a;
+                tail[1] += a * b;
+                tail[2] += b * b;
+            }
+        } else {
+            crate::lk::template_tail(t, prev, o0, o1, row, w, simd, win, &mut tail);
+        }
     }
     ([lanes(l11), lanes(l12), lanes(l22)], tail)
 }
@@ -110,7 +150,22 @@ pub(crate) unsafe fn mismatch(t: &Template, next: &Level, base: usize, w: [i32; 
             l2 = _mm_add_ps(l2, _mm_cvtepi32_ps(_mm_madd_epi16(it, _mm_loadu_si128(ty.add(x) as *const __m128i))));
             x += 8;
         }
-        crate::lk::mismatch_tail(t, next, o0, o1, row, w, simd, win, &mut tail);
+        if win >= 8 && simd < win {
+            // As in `template`: the tail is the last lanes of the 8 pixels ending at win.
+            let x = win - 8;
+            let (lo, hi) = bilinear(load_u8x8(r0.add(x)), load_u8x8(r0.add(x + 1)), load_u8x8(r1.add(x)), load_u8x8(r1.add(x + 1)), q);
+            let j = _mm_packs_epi32(descale(lo, W_BITS - 5), descale(hi, W_BITS - 5));
+            let it = _mm_subs_epi16(j, _mm_loadu_si128(ti.add(x) as *const __m128i));
+            let ld = |p: *const i16| _mm_loadu_si128(p as *const __m128i);
+            let (gx, gy) = (ld(tx.add(x)), ld(ty.add(x)));
+            let (p1, p2) = (products(it, gx), products(it, gy));
+            for k in simd - x..8 {
+                tail[0] += p1[k] as f32;
+                tail[1] += p2[k] as f32;
+            }
+        } else {
+            crate::lk::mismatch_tail(t, next, o0, o1, row, w, simd, win, &mut tail);
+        }
     }
     ([lanes(l1), lanes(l2)], tail)
 }
