@@ -60,48 +60,83 @@ impl Capsule {
             (1.0, 0.0)
         };
         let (nx, ny) = (-uy, ux);
+        let (inv_ux, inv_nx) = (1.0 / ux, 1.0 / nx);
         let reach = self.radius + 0.5;
+        let inner = self.radius - 0.5;
         let r0 = (self.a[1].min(self.b[1]) - reach).ceil().max(0.0);
         let r1 = (self.a[1].max(self.b[1]) + reach).floor().min(height as f64 - 1.0);
         if r0 > r1 {
             return;
         }
-        let (len32, reach32) = (len as f32, reach as f32);
-        let (ux32, nx32) = (ux as f32, nx as f32);
+        let ramp = Ramp { len: len as f32, reach: reach as f32, ux: ux as f32, nx: nx as f32 };
         let last_col = width as f64 - 1.0;
         for row in r0 as usize..=r1 as usize {
             let qy = row as f64 - self.a[1];
-            // Columns where |across| ≤ reach and −reach ≤ along ≤ len + reach, with
-            // across(x) = (x − ax)·nx + qy·ny and along(x) = (x − ax)·ux + qy·uy.
-            let span = clip((0.0, last_col), nx, qy * ny - self.a[0] * nx, -reach, reach)
-                .and_then(|s| clip(s, ux, qy * uy - self.a[0] * ux, -reach, len + reach));
+            // across(x) = nx·x + kn and along(x) = ux·x + ku, x the column.
+            let (kn, ku) = (qy * ny - self.a[0] * nx, qy * uy - self.a[0] * ux);
+            // Columns with positive coverage lie where |across| < reach and
+            // −reach < along < len + reach.
+            let span = clip((0.0, last_col), nx, inv_nx, kn, -reach, reach)
+                .and_then(|s| clip(s, ux, inv_ux, ku, -reach, len + reach));
             let Some((lo, hi)) = span else { continue };
             let (c0, c1) = (lo.ceil(), hi.floor());
             if c0 > c1 {
                 continue;
             }
-            let qx0 = (c0 - self.a[0]) as f32;
+            // Columns with |across| ≤ r − 0.5 and 0 ≤ along ≤ len have coverage 1.
+            let full = (inner > 0.0)
+                .then(|| clip((c0, c1), nx, inv_nx, kn, -inner, inner).and_then(|s| clip(s, ux, inv_ux, ku, 0.0, len)))
+                .flatten()
+                .map(|(a, b)| (a.ceil(), b.floor()))
+                .filter(|(a, b)| a <= b);
+            let line = &mut coverage[row * width..(row + 1) * width];
             let (along0, across0) = ((qy * uy) as f32, (qy * ny) as f32);
-            let line = &mut coverage[row * width + c0 as usize..=row * width + c1 as usize];
-            for (i, dst) in line.iter_mut().enumerate() {
-                let qx = qx0 + i as f32;
-                let along = qx * ux32 + along0;
-                let across = qx * nx32 + across0;
-                let beyond = along - along.max(0.0).min(len32);
-                let d = (across * across + beyond * beyond).sqrt();
-                *dst = dst.max((reach32 - d).max(0.0).min(1.0));
+            let (c0, c1) = (c0 as usize, c1 as usize);
+            match full {
+                Some((f0, f1)) => {
+                    let (f0, f1) = (f0 as usize, f1 as usize);
+                    ramp.draw(&mut line[c0..f0], (c0 as f64 - self.a[0]) as f32, along0, across0);
+                    line[f0..=f1].fill(1.0);
+                    ramp.draw(&mut line[f1 + 1..=c1], (f1 as f64 + 1.0 - self.a[0]) as f32, along0, across0);
+                }
+                None => ramp.draw(&mut line[c0..=c1], (c0 as f64 - self.a[0]) as f32, along0, across0),
             }
         }
     }
 }
 
-/// Narrows `span` to the x where lo ≤ coef·x + k ≤ hi, or None when that is empty.
+/// The anti-aliased boundary of one capsule along a row, in f32 relative to the end `a`.
+struct Ramp {
+    len: f32,
+    reach: f32,
+    ux: f32,
+    nx: f32,
+}
+
+impl Ramp {
+    /// Coverage clamp(r + 0.5 − distance to the axis segment, 0, 1) into `run` as a union;
+    /// `qx0` is the first pixel's column minus a's, `along0` and `across0` the row's offsets.
+    #[inline(always)]
+    fn draw(&self, run: &mut [f32], qx0: f32, along0: f32, across0: f32) {
+        for (i, dst) in run.iter_mut().enumerate() {
+            let qx = qx0 + i as f32;
+            let along = qx * self.ux + along0;
+            let across = qx * self.nx + across0;
+            let beyond = along - along.max(0.0).min(self.len);
+            let d = (across * across + beyond * beyond).sqrt();
+            *dst = dst.max((self.reach - d).max(0.0).min(1.0));
+        }
+    }
+}
+
+/// Narrows `span` to the x where lo ≤ coef·x + k ≤ hi (`inv` = 1/coef), or None when that is
+/// empty.
 #[inline(always)]
-fn clip(span: (f64, f64), coef: f64, k: f64, lo: f64, hi: f64) -> Option<(f64, f64)> {
+fn clip(span: (f64, f64), coef: f64, inv: f64, k: f64, lo: f64, hi: f64) -> Option<(f64, f64)> {
     let (a, b) = if coef > 0.0 {
-        ((lo - k) / coef, (hi - k) / coef)
+        ((lo - k) * inv, (hi - k) * inv)
     } else if coef < 0.0 {
-        ((hi - k) / coef, (lo - k) / coef)
+        ((hi - k) * inv, (lo - k) * inv)
     } else if (lo..=hi).contains(&k) {
         return Some(span);
     } else {
