@@ -10,109 +10,119 @@ fn fma32(a: f32, b: f32, c: f32) -> f32 {
     (a as f64 * b as f64 + c as f64) as f32
 }
 
-/// Sobel 3x3 derivatives scaled by `1 / (4 * block_size * 255)`, reflect-101 border, in
-/// the rounding order of cv2.Sobel(img, CV_32F, ..., scale): for `dx` the row difference
-/// then the column smoothing `fma(up + down, k1, centre * k2)`; for `dy` the row smoothing
-/// as successive FMAs then the column difference.
-fn sobel_scaled(img: GrayImage, block_size: usize) -> (Vec<f32>, Vec<f32>) {
-    let (w, h) = (img.width(), img.height());
-    let scale = 1.0 / (4.0 * block_size as f64 * 255.0);
-    let k1 = scale as f32;
-    let k2 = (2.0 * scale) as f32;
-    let mut diff = vec![0f32; w * h];
-    let mut smooth = vec![0f32; w * h];
-    let mut padded = vec![0f32; w + 2];
-    for y in 0..h {
-        let row = img.row(y);
-        for (p, &v) in padded[1..=w].iter_mut().zip(row) {
-            *p = v as f32;
-        }
-        padded[0] = row[reflect101(-1, w)] as f32;
-        padded[w + 1] = row[reflect101(w as isize, w)] as f32;
-        let d = &mut diff[y * w..(y + 1) * w];
-        let s = &mut smooth[y * w..(y + 1) * w];
-        for (x, (d, s)) in d.iter_mut().zip(s.iter_mut()).enumerate() {
-            let (a, b, c) = (padded[x], padded[x + 1], padded[x + 2]);
-            *d = c - a;
-            *s = fma32(c, k1, fma32(b, k2, a * k1));
-        }
+/// Sobel's row pass over image row `src`: the horizontal difference `c - a` and the
+/// horizontal smoothing as successive FMAs `fma(c, k1, fma(b, k2, a * k1))` (reflect-101).
+fn row_pass(src: &[u8], k: (f32, f32), padded: &mut [f32], diff: &mut [f32], smooth: &mut [f32]) {
+    let w = src.len();
+    for (p, &v) in padded[1..=w].iter_mut().zip(src) {
+        *p = v as f32;
     }
-    let mut dx = vec![0f32; w * h];
-    let mut dy = vec![0f32; w * h];
-    for y in 0..h {
-        let up = reflect101(y as isize - 1, h) * w;
-        let down = reflect101(y as isize + 1, h) * w;
-        let (du, dm, dd) = (&diff[up..up + w], &diff[y * w..(y + 1) * w], &diff[down..down + w]);
-        let (su, sd) = (&smooth[up..up + w], &smooth[down..down + w]);
-        let ox = &mut dx[y * w..(y + 1) * w];
-        let oy = &mut dy[y * w..(y + 1) * w];
-        for x in 0..w {
-            ox[x] = fma32(du[x] + dd[x], k1, dm[x] * k2);
-            oy[x] = sd[x] - su[x];
-        }
+    padded[0] = src[reflect101(-1, w)] as f32;
+    padded[w + 1] = src[reflect101(w as isize, w)] as f32;
+    let (a, b, c) = (&padded[..w], &padded[1..=w], &padded[2..w + 2]);
+    for ((((d, s), &a), &b), &c) in diff.iter_mut().zip(smooth.iter_mut()).zip(a).zip(b).zip(c) {
+        *d = c - a;
+        *s = fma32(c, k.0, fma32(b, k.1, a * k.0));
     }
-    (dx, dy)
+}
+
+/// Rows computed in increasing order into a ring of `slots` buffers of `len` values each,
+/// as far as the rows asked for need.
+struct RowRing<T> {
+    rows: Vec<Vec<T>>,
+    done: usize,
+}
+
+impl<T: Copy + Default> RowRing<T> {
+    fn new(slots: usize, len: usize) -> Self {
+        RowRing { rows: vec![vec![T::default(); len]; slots], done: 0 }
+    }
+
+    fn row(&self, r: usize) -> &[T] {
+        &self.rows[r % self.rows.len()]
+    }
 }
 
 /// cv2.cornerMinEigenVal(img, block_size, 3): per pixel, the smaller eigenvalue of
 /// `[[Sxx, Sxy], [Sxy, Syy]] / 2`, the Sobel gradient products summed (unnormalised box
 /// filter, reflect-101) over `block_size x block_size`. Row-major `[height * width]`.
+///
+/// Rounding as OpenCV's: Sobel scaled by `1 / (4 * block_size * 255)` in f32 with FMAs
+/// (for `dx` the row difference then the column smoothing `fma(up + down, k1, centre * k2)`;
+/// for `dy` the row smoothing then the column difference), products in f32, box sums in
+/// f64 (row sums then column sums), eigenvalue in f32. Streams over rows: a few row buffers,
+/// no whole-image temporaries.
 pub fn min_eigen_val(img: GrayImage, block_size: usize) -> Vec<f32> {
     assert!(block_size >= 1, "block_size must be at least 1");
     let (w, h) = (img.width(), img.height());
-    let (dx, dy) = sobel_scaled(img, block_size);
+    let scale = 1.0 / (4.0 * block_size as f64 * 255.0);
+    let k = (scale as f32, (2.0 * scale) as f32);
     let lo = block_size / 2;
-    let hi = block_size - 1 - lo;
-    // Horizontal box sums of one row of the three products, in f64 as OpenCV's box filter
-    // sums floats; a ring holds the rows the vertical sum needs.
-    let ring = block_size + 1;
-    let mut hsum = vec![[vec![0f64; w], vec![0f64; w], vec![0f64; w]]; ring];
+    let reflect_rows = |y: usize| -> Vec<usize> { (0..block_size).map(|o| reflect101(y as isize + o as isize - lo as isize, h)).collect() };
+    // Row passes (difference, smoothing) of the image rows; three consecutive rows suffice
+    // for one Sobel row, a fourth slot keeps the reflected one at the borders.
+    let mut padded = vec![0f32; w + 2];
+    let (mut diff, mut smooth) = (RowRing::<f32>::new(4, w), RowRing::<f32>::new(4, w));
+    // Row box sums of the three products, for the rows the column sum needs.
+    let mut hsum: [RowRing<f64>; 3] = std::array::from_fn(|_| RowRing::new(block_size + 2, w));
     let mut cov = [vec![0f64; w + block_size - 1], vec![0f64; w + block_size - 1], vec![0f64; w + block_size - 1]];
-    let mut make_row = |r: usize, out: &mut [Vec<f64>; 3]| {
-        for i in 0..w + block_size - 1 {
-            let x = if i >= lo && i < lo + w { i - lo } else { reflect101(i as isize - lo as isize, w) };
-            let (gx, gy) = (dx[r * w + x], dy[r * w + x]);
-            cov[0][i] = (gx * gx) as f64;
-            cov[1][i] = (gx * gy) as f64;
-            cov[2][i] = (gy * gy) as f64;
-        }
-        for c in 0..3 {
-            let (src, dst) = (&cov[c], &mut out[c]);
+    let (mut gx, mut gy) = (vec![0f32; w], vec![0f32; w]);
+    let mut acc = [vec![0f64; w], vec![0f64; w], vec![0f64; w]];
+    let mut eig = vec![0f32; w * h];
+    for y in 0..h {
+        let rows = reflect_rows(y);
+        let need = *rows.iter().max().unwrap();
+        while hsum[0].done <= need {
+            let r = hsum[0].done;
+            let (up, down) = (reflect101(r as isize - 1, h), reflect101(r as isize + 1, h));
+            while diff.done <= up.max(down).max(r) {
+                let q = diff.done;
+                let slot = q % 4;
+                row_pass(img.row(q), k, &mut padded, &mut diff.rows[slot], &mut smooth.rows[slot]);
+                diff.done += 1;
+            }
+            let (du, dm, dd) = (diff.row(up), diff.row(r), diff.row(down));
+            let (su, sd) = (smooth.row(up), smooth.row(down));
             for x in 0..w {
-                let mut s = 0f64;
-                for k in 0..block_size {
-                    s += src[x + k];
+                gx[x] = fma32(du[x] + dd[x], k.0, dm[x] * k.1);
+                gy[x] = sd[x] - su[x];
+            }
+            let [c0, c1, c2] = &mut cov;
+            for (((c0, c1), c2), (&a, &b)) in c0[lo..lo + w].iter_mut().zip(&mut c1[lo..lo + w]).zip(&mut c2[lo..lo + w]).zip(gx.iter().zip(&gy)) {
+                *c0 = (a * a) as f64;
+                *c1 = (a * b) as f64;
+                *c2 = (b * b) as f64;
+            }
+            for i in (0..lo).chain(lo + w..w + block_size - 1) {
+                let x = reflect101(i as isize - lo as isize, w);
+                for c in cov.iter_mut() {
+                    c[i] = c[lo + x];
                 }
-                dst[x] = s;
+            }
+            for (c, ring) in cov.iter().zip(hsum.iter_mut()) {
+                let slots = ring.rows.len();
+                let dst = &mut ring.rows[r % slots];
+                dst.copy_from_slice(&c[..w]);
+                for o in 1..block_size {
+                    for (d, &v) in dst.iter_mut().zip(&c[o..o + w]) {
+                        *d += v;
+                    }
+                }
+                ring.done += 1;
             }
         }
-    };
-    let mut done = 0usize; // rows 0..done have been summed horizontally
-    let mut eig = vec![0f32; w * h];
-    let mut acc = [vec![0f64; w], vec![0f64; w], vec![0f64; w]];
-    for y in 0..h {
-        while done <= (y + hi).min(h - 1) {
-            make_row(done, &mut hsum[done % ring]);
-            done += 1;
-        }
-        for a in acc.iter_mut() {
-            a.fill(0.0);
-        }
-        for o in 0..block_size {
-            let r = reflect101(y as isize + o as isize - lo as isize, h);
-            let src = &hsum[r % ring];
-            for c in 0..3 {
-                for (a, &v) in acc[c].iter_mut().zip(&src[c]) {
+        for (a, ring) in acc.iter_mut().zip(&hsum) {
+            a.copy_from_slice(ring.row(rows[0]));
+            for &r in &rows[1..] {
+                for (a, &v) in a.iter_mut().zip(ring.row(r)) {
                     *a += v;
                 }
             }
         }
         let out = &mut eig[y * w..(y + 1) * w];
-        for x in 0..w {
-            let a = acc[0][x] as f32 * 0.5;
-            let b = acc[1][x] as f32;
-            let c = acc[2][x] as f32 * 0.5;
-            out[x] = (a + c) - ((a - c) * (a - c) + b * b).sqrt();
+        for (o, ((&s0, &s1), &s2)) in out.iter_mut().zip(acc[0].iter().zip(&acc[1]).zip(&acc[2])) {
+            let (a, b, c) = (s0 as f32 * 0.5, s1 as f32, s2 as f32 * 0.5);
+            *o = (a + c) - ((a - c) * (a - c) + b * b).sqrt();
         }
     }
     eig
