@@ -1,0 +1,76 @@
+//! Colours: the perceptual viridis map (matplotlib's, from a 17-entry table) for values, and a
+//! colour-blind-safe qualitative palette (Okabe and Ito) for curves.
+
+use plotters::style::RGBColor;
+
+/// Viridis sampled at entries 0, 16, ..., 240, 255 of matplotlib's 256-entry table.
+const VIRIDIS: [(f64, [u8; 3]); 17] = [
+    (0.0 / 255.0, [68, 1, 84]),
+    (16.0 / 255.0, [72, 24, 106]),
+    (32.0 / 255.0, [71, 45, 123]),
+    (48.0 / 255.0, [66, 64, 134]),
+    (64.0 / 255.0, [59, 82, 139]),
+    (80.0 / 255.0, [51, 99, 141]),
+    (96.0 / 255.0, [44, 114, 142]),
+    (112.0 / 255.0, [38, 130, 142]),
+    (128.0 / 255.0, [33, 145, 140]),
+    (144.0 / 255.0, [31, 160, 136]),
+    (160.0 / 255.0, [40, 174, 128]),
+    (176.0 / 255.0, [63, 188, 115]),
+    (192.0 / 255.0, [94, 201, 98]),
+    (208.0 / 255.0, [132, 212, 75]),
+    (224.0 / 255.0, [173, 220, 48]),
+    (240.0 / 255.0, [216, 226, 25]),
+    (255.0 / 255.0, [253, 231, 37]),
+];
+
+/// Viridis at `t` in [0, 1] (clamped; NaN gives the low end), linearly interpolated.
+pub fn viridis(t: f64) -> RGBColor {
+    let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
+    let i = VIRIDIS.iter().position(|&(p, _)| p >= t).unwrap_or(VIRIDIS.len() - 1).max(1);
+    let ((p0, c0), (p1, c1)) = (VIRIDIS[i - 1], VIRIDIS[i]);
+    let f = (t - p0) / (p1 - p0);
+    let mix = |a: u8, b: u8| (f64::from(a) + f * (f64::from(b) - f64::from(a))).round() as u8;
+    RGBColor(mix(c0[0], c1[0]), mix(c0[1], c1[1]), mix(c0[2], c1[2]))
+}
+
+/// Okabe-Ito qualitative colours (black, which would hide error bars, last).
+const CATEGORY: [RGBColor; 8] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(240, 228, 66),
+    RGBColor(0, 0, 0),
+];
+
+/// The `i`-th curve colour, cycling after eight.
+pub fn category(i: usize) -> RGBColor {
+    CATEGORY[i % CATEGORY.len()]
+}
+
+/// A linear map of values in `[lo, hi]` onto viridis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scale {
+    pub lo: f64,
+    pub hi: f64,
+}
+
+impl Scale {
+    /// The colour of `v`; values outside the range take the nearest end. `v` must be finite.
+    pub fn colour(&self, v: f64) -> RGBColor {
+        viridis((v - self.lo) / (self.hi - self.lo))
+    }
+}
+
+/// Black or white, whichever reads better on `c` (by its relative luminance).
+pub(crate) fn text_on(c: RGBColor) -> RGBColor {
+    let lum = 0.2126 * f64::from(c.0) + 0.7152 * f64::from(c.1) + 0.0722 * f64::from(c.2);
+    if lum > 140.0 {
+        RGBColor(0, 0, 0)
+    } else {
+        RGBColor(255, 255, 255)
+    }
+}
