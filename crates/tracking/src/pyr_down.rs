@@ -5,23 +5,31 @@
 /// row-major; the result is `((w + 1) / 2) x ((h + 1) / 2)`.
 pub fn pyr_down(src: &[u8], w: usize, h: usize) -> (Vec<u8>, usize, usize) {
     assert_eq!(src.len(), w * h, "pyr_down: buffer does not hold {w} x {h} pixels");
+    pyr_down_strided(src, w, w, h)
+}
+
+/// [`pyr_down`] of the `w x h` image whose rows start every `stride` bytes of `src`.
+pub(crate) fn pyr_down_strided(src: &[u8], stride: usize, w: usize, h: usize) -> (Vec<u8>, usize, usize) {
     let (dw, dh) = ((w + 1) / 2, (h + 1) / 2);
-    // Column indices 2x-2 ..= 2x+2 for every output column, reflected.
-    let cols: Vec<[usize; 5]> = (0..dw)
-        .map(|x| std::array::from_fn(|k| crate::image::reflect101(2 * x as isize + k as isize - 2, w)))
-        .collect();
     let mut dst = vec![0u8; dw * dh];
-    let mut rowsum = vec![0u32; w];
+    // Column sums of one output row over the columns -2 ..= w + 1 (reflected at the ends),
+    // so the row pass needs no border logic.
+    let mut rowsum = vec![0u32; w + 4];
     for y in 0..dh {
-        let r: [usize; 5] = std::array::from_fn(|k| crate::image::reflect101(2 * y as isize + k as isize - 2, h));
-        let (r0, r1, r2, r3, r4) = (&src[r[0] * w..][..w], &src[r[1] * w..][..w], &src[r[2] * w..][..w], &src[r[3] * w..][..w], &src[r[4] * w..][..w]);
-        for x in 0..w {
-            rowsum[x] = r0[x] as u32 + r4[x] as u32 + 4 * (r1[x] as u32 + r3[x] as u32) + 6 * r2[x] as u32;
+        let r: [usize; 5] = std::array::from_fn(|k| crate::image::reflect101(2 * y as isize + k as isize - 2, h) * stride);
+        let row = |k: usize| &src[r[k]..r[k] + w];
+        let (r0, r1, r2, r3, r4) = (row(0), row(1), row(2), row(3), row(4));
+        let inner = &mut rowsum[2..w + 2];
+        for (x, s) in inner.iter_mut().enumerate() {
+            *s = r0[x] as u32 + r4[x] as u32 + 4 * (r1[x] as u32 + r3[x] as u32) + 6 * r2[x] as u32;
+        }
+        for i in [0, 1, w + 2, w + 3] {
+            rowsum[i] = rowsum[2 + crate::image::reflect101(i as isize - 2, w)];
         }
         let out = &mut dst[y * dw..(y + 1) * dw];
-        for (x, c) in cols.iter().enumerate() {
-            let s = rowsum[c[0]] + rowsum[c[4]] + 4 * (rowsum[c[1]] + rowsum[c[3]]) + 6 * rowsum[c[2]];
-            out[x] = ((s + 128) >> 8) as u8;
+        for (o, c) in out.iter_mut().zip(rowsum.windows(5).step_by(2)) {
+            let s = c[0] + c[4] + 4 * (c[1] + c[3]) + 6 * c[2];
+            *o = ((s + 128) >> 8) as u8;
         }
     }
     (dst, dw, dh)

@@ -2,7 +2,7 @@
 //! cv::buildOpticalFlowPyramid does inside cv2.calcOpticalFlowPyrLK.
 
 use crate::image::{reflect101, GrayImage};
-use crate::pyr_down::pyr_down;
+use crate::pyr_down::pyr_down_strided;
 use crate::scharr::scharr_deriv;
 
 /// One pyramid level: the image padded by `pad` pixels on every side (reflect-101) and,
@@ -79,10 +79,7 @@ impl Pyramid {
                 break;
             }
             let prev = levels.last().unwrap();
-            let unpadded: Vec<u8> = (0..h)
-                .flat_map(|y| prev.img[(y + window) * prev.stride() + window..][..w].iter().copied())
-                .collect();
-            let (down, dw, dh) = pyr_down(&unpadded, w, h);
+            let (down, dw, dh) = pyr_down_strided(&prev.img[window * prev.stride() + window..], prev.stride(), w, h);
             levels.push(Level::new(&down, dw, dh, window, with_derivatives));
             (w, h) = (dw, dh);
         }
