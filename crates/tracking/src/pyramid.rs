@@ -3,7 +3,7 @@
 
 use crate::image::{reflect101, GrayImage};
 use crate::pyr_down::pyr_down_strided;
-use crate::scharr::scharr_deriv;
+use crate::scharr::scharr_planar;
 
 /// One pyramid level: the image padded by `pad` pixels on every side (reflect-101) and,
 /// when asked for, its Scharr derivatives (x and y planes) padded by `pad` zeros. Same
@@ -37,16 +37,9 @@ impl Level {
         }
         let (mut dx, mut dy) = (Vec::new(), Vec::new());
         if with_deriv {
-            let d = scharr_deriv(src, width, height);
             dx = vec![0i16; stride * rows];
             dy = vec![0i16; stride * rows];
-            for y in 0..height {
-                let o = (y + pad) * stride + pad;
-                for (x, g) in d[y * width..(y + 1) * width].iter().enumerate() {
-                    dx[o + x] = g[0];
-                    dy[o + x] = g[1];
-                }
-            }
+            scharr_planar(src, width, height, &mut dx, &mut dy, stride, pad * stride + pad);
         }
         Level { width, height, pad, img, dx, dy }
     }

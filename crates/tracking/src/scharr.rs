@@ -7,29 +7,39 @@ use crate::image::reflect101;
 /// kernels (`[3 10 3]` smoothing, `[-1 0 1]` difference), reflect-101 border.
 pub fn scharr_deriv(src: &[u8], w: usize, h: usize) -> Vec<[i16; 2]> {
     assert_eq!(src.len(), w * h, "scharr_deriv: buffer does not hold {w} x {h} pixels");
-    let mut dst = vec![[0i16; 2]; w * h];
+    let (mut dx, mut dy) = (vec![0i16; w * h], vec![0i16; w * h]);
+    scharr_planar(src, w, h, &mut dx, &mut dy, w, 0);
+    dx.into_iter().zip(dy).map(|(a, b)| [a, b]).collect()
+}
+
+/// [`scharr_deriv`] into separate x and y planes: pixel `(x, y)` goes to index
+/// `offset + y * stride + x` of `dx` and `dy` (e.g. the inside of a padded level).
+pub(crate) fn scharr_planar(src: &[u8], w: usize, h: usize, dx: &mut [i16], dy: &mut [i16], stride: usize, offset: usize) {
     // Vertical pass into rows padded by one column on each side.
     let mut smooth = vec![0i16; w + 2];
     let mut diff = vec![0i16; w + 2];
+    let (l, r) = (reflect101(-1, w), reflect101(w as isize, w));
     for y in 0..h {
         let up = &src[reflect101(y as isize - 1, h) * w..][..w];
         let mid = &src[y * w..][..w];
         let down = &src[reflect101(y as isize + 1, h) * w..][..w];
-        for x in 0..w {
-            smooth[x + 1] = 3 * (up[x] as i16 + down[x] as i16) + 10 * mid[x] as i16;
-            diff[x + 1] = down[x] as i16 - up[x] as i16;
+        for ((((s, d), &u), &m), &dn) in smooth[1..=w].iter_mut().zip(&mut diff[1..=w]).zip(up).zip(mid).zip(down) {
+            *s = 3 * (u as i16 + dn as i16) + 10 * m as i16;
+            *d = dn as i16 - u as i16;
         }
-        let (l, r) = (reflect101(-1, w), reflect101(w as isize, w));
         smooth[0] = smooth[l + 1];
         diff[0] = diff[l + 1];
         smooth[w + 1] = smooth[r + 1];
         diff[w + 1] = diff[r + 1];
-        let out = &mut dst[y * w..(y + 1) * w];
-        for x in 0..w {
-            out[x] = [smooth[x + 2] - smooth[x], 3 * (diff[x] + diff[x + 2]) + 10 * diff[x + 1]];
+        let o = offset + y * stride;
+        let (ox, oy) = (&mut dx[o..o + w], &mut dy[o..o + w]);
+        let (s0, s2) = (&smooth[..w], &smooth[2..]);
+        let (d0, d1, d2) = (&diff[..w], &diff[1..=w], &diff[2..]);
+        for (((gx, &a), &b), ((gy, &c), (&e, &f))) in ox.iter_mut().zip(s0).zip(s2).zip(oy.iter_mut().zip(d0).zip(d1.iter().zip(d2))) {
+            *gx = b - a;
+            *gy = 3 * (c + f) + 10 * e;
         }
     }
-    dst
 }
 
 #[cfg(test)]
