@@ -135,3 +135,27 @@ fn draw(root: &Root, plot: &HeatmapPlot, scale: Scale, best: Option<(usize, usiz
     }
     draw_colorbar(&bar, scale, &plot.value_label, yr)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn best_cell_is_the_first_lowest_finite_value() {
+        let v = vec![vec![0.3, f64::NAN, 0.1], vec![0.1, 0.2, -f64::INFINITY]];
+        assert_eq!(best_cell(&v), Some((0, 2)));
+        assert_eq!(best_cell(&[vec![f64::NAN]]), None);
+    }
+
+    #[test]
+    fn numbers() {
+        assert_eq!(number(0.0512), "0.051");
+        assert_eq!(number(2.345), "2.35");
+        assert_eq!(number(12.34), "12.3");
+        assert_eq!(number(123.4), "123");
+        assert_eq!(number(12345.0), "1.23e4");
+        assert_eq!(number(0.0001234), "1.23e-4");
+        assert_eq!(number(0.0), "0.000");
+        assert_eq!(number(f64::NAN), "–");
+    }
+}

@@ -99,3 +99,30 @@ pub(crate) fn tick(v: f64) -> String {
 pub(crate) fn titled<'a>(root: &Root<'a>, title: &str, size: f64) -> Result<Root<'a>, Box<dyn std::error::Error>> {
     Ok(root.margin(8, 0, 0, 0).titled(title, text(size))?)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_are_short() {
+        assert_eq!(tick(-25.0), "-25");
+        assert_eq!(tick(2.5), "2.5");
+        assert_eq!(tick(0.1 + 0.2), "0.3");
+        assert_eq!(tick(-0.0), "0");
+    }
+
+    #[test]
+    fn finite_range_skips_nan_and_widens_constants() {
+        assert_eq!(finite_range([3.0, f64::NAN, -1.0, f64::INFINITY]), Some((-1.0, 3.0)));
+        assert_eq!(finite_range([f64::NAN]), None);
+        assert_eq!(finite_range([0.0, 0.0]), Some((-1.0, 1.0)));
+        assert_eq!(finite_range([2.0]), Some((1.9, 2.1)));
+    }
+
+    #[test]
+    fn too_small_figure_is_rejected() {
+        let err = render_png(Path::new("/nonexistent/x.png"), (10, 500), |_| Ok(())).unwrap_err();
+        assert!(err.to_string().contains("/nonexistent/x.png: figure size 10 x 500"), "{err}");
+    }
+}

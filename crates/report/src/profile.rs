@@ -71,6 +71,8 @@ impl ProfilePlot {
 
 /// Marker radius in pixels.
 const MARKER: i32 = 4;
+/// An axis range (low, high).
+type Span = (f64, f64);
 /// Sideways spacing of marker curves in pixels.
 const DODGE: i32 = 5;
 
@@ -82,7 +84,7 @@ pub fn profile_figure(path: &Path, plot: &ProfilePlot) -> Result<(), Error> {
 
 /// Check the curves and find the axis ranges: x spans the data with a 2% margin, y includes 0 for non-negative
 /// data and the error bars, with a margin on top.
-fn ranges(path: &Path, plot: &ProfilePlot) -> Result<((f64, f64), (f64, f64)), Error> {
+fn ranges(path: &Path, plot: &ProfilePlot) -> Result<(Span, Span), Error> {
     if plot.curves.is_empty() {
         return Err(Error::invalid(path, "a profile figure needs at least one curve"));
     }
@@ -138,16 +140,16 @@ fn marker_outline(k: usize) -> Vec<(i32, i32)> {
     }
 }
 
-fn draw(root: &Root, plot: &ProfilePlot, x: (f64, f64), y: (f64, f64)) -> DrawResult {
+fn draw(root: &Root, plot: &ProfilePlot, x: Span, y: Span) -> DrawResult {
     let body = titled(root, &plot.title, 24.0)?;
     let label_style = text(14.0);
-    let legend_w = plot
+    // plotters' text-size estimate for this font runs about a fifth short: leave room.
+    let widest = plot
         .curves
         .iter()
         .map(|c| root.estimate_text_size(&c.label, &label_style).map(|(w, _)| w))
-        .try_fold(0, |m, w| w.map(|w| m.max(w)))?
-        .saturating_add(60)
-        .min(plot.size.0 * 2 / 5);
+        .try_fold(0, |m, w| w.map(|w| m.max(w)))?;
+    let legend_w = (widest * 13 / 10 + 60).min(plot.size.0 * 2 / 5);
     let (chart_area, legend_area) = body.split_horizontally(plot.size.0 - legend_w);
     let mut chart = ChartBuilder::on(&chart_area)
         .margin(10)

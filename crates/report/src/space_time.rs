@@ -181,3 +181,23 @@ fn draw(root: &Root, plot: &SpaceTimePlot, g: &Geometry) -> DrawResult {
     }
     draw_colorbar(&bar, g.scale, &plot.value_label, plot_rows)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cell_edges_are_midpoints_and_half_spacings() {
+        assert_eq!(cell_edges(&[0.0, 1.0, 3.0]), vec![-0.5, 0.5, 2.0, 4.0]);
+        assert_eq!(cell_edges(&[2.0]), vec![1.5, 2.5]);
+    }
+
+    #[test]
+    fn x_range_covers_pistons() {
+        let mut plot = SpaceTimePlot::new("t", vec![-1.0, 0.0, 1.0], vec![Panel { title: "p".into(), values: vec![vec![0.0; 3]; 2] }], "v");
+        plot.pistons_mm = Some(vec![[-3.0, 2.0], [-2.0, 4.0]]);
+        let g = Geometry::new(Path::new("st.png"), &plot).unwrap();
+        assert_eq!(g.x_range, (-4.0, 5.0));
+        assert_eq!(g.scale, Scale { lo: -1.0, hi: 1.0 });
+    }
+}

@@ -124,3 +124,18 @@ fn draw(root: &Root, frame: &Frame, p0: &[[f32; 2]], p1: &[[f32; 2]], lengths: &
     }))?;
     draw_colorbar(&bar, scale, "displacement (px/frame)", yr)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn magnification_makes_typical_lines_visible() {
+        assert_eq!(magnification(&[3.0; 10], 1.0), 4);
+        assert_eq!(magnification(&[3.0; 10], 0.5), 8);
+        assert_eq!(magnification(&[30.0, f64::NAN], 1.0), 1);
+        assert_eq!(magnification(&[0.01; 5], 1.0), 20);
+        assert_eq!(magnification(&[0.0, 0.0], 1.0), 1);
+        assert_eq!(magnification(&[], 1.0), 1);
+    }
+}

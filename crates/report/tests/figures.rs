@@ -74,6 +74,8 @@ fn profile_figure_draws_title_curves_and_legend() {
         // and the legend, right of the plot, shows that colour too.
         assert!(count(&img, (w * 3 / 4, 0, w, h), |p| p == c) > 10, "legend entry {k} missing");
     }
+    // Nothing (a long legend label) runs into the right edge.
+    assert_eq!(count(&img, (w - 6, 0, w, h), |p| p != Rgb([255, 255, 255])), 0);
 }
 
 #[test]
