@@ -19,6 +19,7 @@
 //! order, with bounded memory.
 
 pub mod capsule;
+mod dirty;
 mod dispatch;
 pub mod frame;
 pub mod motion;

@@ -1,6 +1,8 @@
 //! The camera's optics and response: back-light with a radial fall-off, separable Gaussian
 //! blur of the irradiance, and the grey-level response (gamma).
 
+use std::ops::Range;
+
 /// The back-light: `background` at the image centre, falling off quadratically with radius
 /// to (1 − `falloff`)·`background` at the corners, a smooth vignetting profile. Stored
 /// separably, B(col, row) = `row_term[row]` − `col_term[col]`.
@@ -62,59 +64,83 @@ impl Gaussian {
         let r = self.radius() as isize;
         let source = image.to_vec();
         let mut slots = Vec::new();
-        let (mut column_pass, mut padded) = (vec![0.0; width], Vec::new());
+        let mut padded = vec![0.0; width + 2 * self.radius()];
         for (row, out) in image.chunks_exact_mut(width).enumerate() {
             slots.clear();
             slots.extend((-r..=r).map(|k| (row as isize + k).clamp(0, height as isize - 1) as usize));
-            self.vertical(&source, width, &slots, &mut column_pass);
-            self.horizontal(&column_pass, &mut padded, out);
+            self.vertical(&source, width, &slots, 0..width, &mut padded);
+            self.horizontal(&padded, 0..width, out);
         }
     }
 
-    /// One output row of the vertical pass: Σ_k w_k · row `slots[k]` of `rows` (a row-major
-    /// `width`-wide buffer), the slots being the kernel's rows after border clamping.
+    /// The vertical pass for columns `cols` of one output row: Σ_k w_k · row `slots[k]` of
+    /// `rows` (row-major, `width` wide; the slots are the kernel's rows after border
+    /// clamping), written to `padded[radius + c]`. Where `cols` reaches an image border the
+    /// pads beyond it are filled with the border value, as [`Gaussian::horizontal`] expects.
+    /// The kernel is symmetric, so rows r ± k are added before their weight is applied.
     #[inline(always)]
-    pub fn vertical(&self, rows: &[f32], width: usize, slots: &[usize], out: &mut [f32]) {
-        let out = &mut out[..width];
-        let full = width / LANES * LANES;
-        for c in (0..full).step_by(LANES) {
-            let mut acc = [0f32; LANES];
-            for (&w, &s) in self.weights.iter().zip(slots) {
-                let start = s * width + c;
-                let src: &[f32; LANES] = rows[start..start + LANES].try_into().unwrap();
+    pub fn vertical(&self, rows: &[f32], width: usize, slots: &[usize], cols: Range<usize>, padded: &mut [f32]) {
+        let r = self.radius();
+        let at = |k: usize, c: usize| slots[k] * width + c;
+        let mut c = cols.start;
+        while c + LANES <= cols.end {
+            let centre: &[f32; LANES] = rows[at(r, c)..at(r, c) + LANES].try_into().unwrap();
+            let mut acc = centre.map(|v| self.weights[r] * v);
+            for k in 1..=r {
+                let w = self.weights[r + k];
+                let above: &[f32; LANES] = rows[at(r - k, c)..at(r - k, c) + LANES].try_into().unwrap();
+                let below: &[f32; LANES] = rows[at(r + k, c)..at(r + k, c) + LANES].try_into().unwrap();
                 for j in 0..LANES {
-                    acc[j] += w * src[j];
+                    acc[j] += w * (above[j] + below[j]);
                 }
             }
-            out[c..c + LANES].copy_from_slice(&acc);
+            padded[r + c..r + c + LANES].copy_from_slice(&acc);
+            c += LANES;
         }
-        for c in full..width {
-            out[c] = self.weights.iter().zip(slots).map(|(&w, &s)| w * rows[s * width + c]).sum();
+        for c in c..cols.end {
+            let mut acc = self.weights[r] * rows[at(r, c)];
+            for k in 1..=r {
+                acc += self.weights[r + k] * (rows[at(r - k, c)] + rows[at(r + k, c)]);
+            }
+            padded[r + c] = acc;
+        }
+        if cols.start == 0 && !cols.is_empty() {
+            let v = padded[r];
+            padded[..r].fill(v);
+        }
+        if cols.end == width && !cols.is_empty() {
+            let v = padded[r + width - 1];
+            padded[r + width..].fill(v);
         }
     }
 
-    /// The horizontal pass of one row, `line` → `out`, clamping at the ends; `padded` is
-    /// scratch space.
+    /// The horizontal pass for columns `cols` of one row: `out[c]` = Σ_k w_k ·
+    /// `padded[c + k]`, `padded` holding the row at offset `radius` (from
+    /// [`Gaussian::vertical`], valid over `cols` widened by the radius). Symmetric likewise.
     #[inline(always)]
-    pub fn horizontal(&self, line: &[f32], padded: &mut Vec<f32>, out: &mut [f32]) {
-        let (r, width) = (self.radius(), line.len());
-        padded.clear();
-        padded.extend(std::iter::repeat_n(line[0], r));
-        padded.extend_from_slice(line);
-        padded.extend(std::iter::repeat_n(line[width - 1], r));
-        let full = width / LANES * LANES;
-        for c in (0..full).step_by(LANES) {
-            let mut acc = [0f32; LANES];
-            for (k, &w) in self.weights.iter().enumerate() {
-                let src: &[f32; LANES] = padded[c + k..c + k + LANES].try_into().unwrap();
+    pub fn horizontal(&self, padded: &[f32], cols: Range<usize>, out: &mut [f32]) {
+        let r = self.radius();
+        let mut c = cols.start;
+        while c + LANES <= cols.end {
+            let centre: &[f32; LANES] = padded[c + r..c + r + LANES].try_into().unwrap();
+            let mut acc = centre.map(|v| self.weights[r] * v);
+            for k in 1..=r {
+                let w = self.weights[r + k];
+                let left: &[f32; LANES] = padded[c + r - k..c + r - k + LANES].try_into().unwrap();
+                let right: &[f32; LANES] = padded[c + r + k..c + r + k + LANES].try_into().unwrap();
                 for j in 0..LANES {
-                    acc[j] += w * src[j];
+                    acc[j] += w * (left[j] + right[j]);
                 }
             }
             out[c..c + LANES].copy_from_slice(&acc);
+            c += LANES;
         }
-        for c in full..width {
-            out[c] = self.weights.iter().enumerate().map(|(k, &w)| w * padded[c + k]).sum();
+        for c in c..cols.end {
+            let mut acc = self.weights[r] * padded[c + r];
+            for k in 1..=r {
+                acc += self.weights[r + k] * (padded[c + r - k] + padded[c + r + k]);
+            }
+            out[c] = acc;
         }
     }
 }

@@ -2,6 +2,7 @@
 //! docs to produce a frame.
 
 use crate::capsule::Capsule;
+use crate::dirty::Dirty;
 use crate::dispatch::dispatch;
 use crate::frame::{Frame, Pixel};
 use crate::motion;
@@ -46,9 +47,10 @@ struct Scratch {
     /// The last 2R + 1 irradiance rows, R the blur radius (row i in slot i mod 2R + 1).
     ring: Vec<f32>,
     slots: Vec<usize>,
-    column_pass: Vec<f32>,
     padded: Vec<f32>,
     line: Vec<f32>,
+    dirty: Dirty,
+    runs: Vec<std::ops::Range<usize>>,
 }
 
 thread_local! {
@@ -127,9 +129,10 @@ impl Renderer {
     /// before illumination, blur and noise; pistons and walls are not included.
     pub fn shadow_coverage(&self, snapshot: &Snapshot) -> Vec<f32> {
         let mut coverage = vec![0.0; self.width() * self.height()];
-        let mut sub = Vec::new();
         let mut columns = vec![0.0; self.width()];
-        self.draw_coverage(snapshot, &mut coverage, &mut sub, &mut columns);
+        let mut dirty = Dirty::default();
+        dirty.reset(self.width(), self.height());
+        self.draw_coverage(snapshot, &mut coverage, &mut Vec::new(), &mut columns, &mut dirty);
         coverage
     }
 
@@ -156,13 +159,22 @@ impl Renderer {
         s.coverage.resize(w * h, 0.0);
         s.columns.clear();
         s.columns.resize(w, 0.0);
-        self.draw_coverage(snapshot, &mut s.coverage, &mut s.sub_exposure, &mut s.columns);
+        s.dirty.reset(w, h);
+        self.draw_coverage(snapshot, &mut s.coverage, &mut s.sub_exposure, &mut s.columns, &mut s.dirty);
         dispatch!(compose_rows_avx2::<P>, compose_rows::<P>, self, s, frame_index)
     }
 
     /// Rod coverage (union per instant, averaged over the sub-exposures) into `coverage`,
-    /// and the pistons' column coverage into `columns`; both start at zero.
-    fn draw_coverage(&self, snap: &Snapshot, coverage: &mut [f32], sub: &mut Vec<f32>, columns: &mut [f32]) {
+    /// and the pistons' column coverage into `columns`; both start at zero. `dirty` gets the
+    /// blocks where the image is not the smooth back-light.
+    fn draw_coverage(
+        &self,
+        snap: &Snapshot,
+        coverage: &mut [f32],
+        sub: &mut Vec<f32>,
+        columns: &mut [f32],
+        dirty: &mut Dirty,
+    ) {
         let exposure_s = self.camera.exposure_us * 1e-6;
         let moving = snap.velocity.len() == snap.len() && snap.angular_velocity.len() == snap.len();
         let n = if exposure_s > 0.0 && moving {
@@ -175,11 +187,21 @@ impl Renderer {
             1
         };
         let cx = self.center[0];
+        if let Some(rows) = &self.wall_rows {
+            for (row, _) in rows.iter().enumerate().filter(|(_, &e)| e > 0.0) {
+                dirty.mark_rect(0.0, self.width() as f64, row as f64, row as f64);
+            }
+        }
         if n == 1 {
-            dispatch!(rasterise_rods_avx2, rasterise_rods, self, &snap.position, &snap.axis, coverage);
+            dispatch!(rasterise_rods_avx2, rasterise_rods, self, &snap.position, &snap.axis, coverage, dirty);
             pistons::add_piston_columns(columns, cx, self.px_per_m, snap.piston_x, 1.0);
+            for face in snap.piston_x {
+                let col = cx + face * self.px_per_m;
+                dirty.mark_rect(col - 1.0, col + 1.0, 0.0, self.height() as f64);
+            }
             return;
         }
+        dirty.mark_all();
         let piston_velocity = self.geometry.pistons(snap.time).1;
         let weight = 1.0 / n as f32;
         sub.resize(coverage.len(), 0.0);
@@ -191,7 +213,7 @@ impl Renderer {
                     motion::advance(p, a, v, o, dt)
                 })
                 .unzip();
-            dispatch!(rasterise_rods_avx2, rasterise_rods, self, &positions, &axes, sub);
+            dispatch!(rasterise_rods_avx2, rasterise_rods, self, &positions, &axes, sub, dirty);
             for (c, &v) in coverage.iter_mut().zip(sub.iter()) {
                 *c += weight * v;
             }
@@ -223,7 +245,7 @@ fn compose_rows<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Fr
     let ring_rows = 2 * radius + 1;
     s.ring.resize(ring_rows * w, 0.0);
     s.line.resize(w, 0.0);
-    s.column_pass.resize(w, 0.0);
+    s.padded.resize(w + 2 * radius, 0.0);
 
     let noise = Noise {
         read_sigma: (r.camera.noise_sigma as f32) * scale,
@@ -248,16 +270,17 @@ fn compose_rows<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Fr
             next += 1;
         }
         let line = &mut s.line;
-        match &r.blur {
-            Some(g) => {
-                s.slots.clear();
-                s.slots.extend(
-                    (0..ring_rows).map(|k| (row + k).saturating_sub(radius).min(h - 1) % ring_rows),
-                );
-                g.vertical(&s.ring, w, &s.slots, &mut s.column_pass);
-                g.horizontal(&s.column_pass, &mut s.padded, line);
+        let here = (row % ring_rows) * w;
+        line.copy_from_slice(&s.ring[here..here + w]);
+        if let Some(g) = &r.blur {
+            s.slots.clear();
+            s.slots.extend((0..ring_rows).map(|k| (row + k).saturating_sub(radius).min(h - 1) % ring_rows));
+            s.dirty.runs(row, radius, w, &mut s.runs);
+            for run in &s.runs {
+                let wide = run.start.saturating_sub(radius)..(run.end + radius).min(w);
+                g.vertical(&s.ring, w, &s.slots, wide, &mut s.padded);
+                g.horizontal(&s.padded, run.clone(), line);
             }
-            None => line.copy_from_slice(&s.ring[..w]),
         }
         if !noise.is_off() {
             noise.add_to_row(key, row, line);
@@ -282,17 +305,26 @@ unsafe fn compose_rows_avx2<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index
     compose_rows(r, s, frame_index)
 }
 
-/// The union of the rods' shadows at the given poses.
+/// The union of the rods' shadows at the given poses; their bounding boxes go to `dirty`.
 #[inline(always)]
-fn rasterise_rods(r: &Renderer, positions: &[[f64; 3]], axes: &[[f64; 3]], coverage: &mut [f32]) {
+fn rasterise_rods(r: &Renderer, positions: &[[f64; 3]], axes: &[[f64; 3]], coverage: &mut [f32], dirty: &mut Dirty) {
     let w = r.width();
     for (&p, &a) in positions.iter().zip(axes) {
-        r.capsule(p, a).rasterise_union(coverage, w);
+        let c = r.capsule(p, a);
+        let reach = c.radius + 0.5;
+        dirty.mark_rect(c.a[0].min(c.b[0]) - reach, c.a[0].max(c.b[0]) + reach, c.a[1].min(c.b[1]) - reach, c.a[1].max(c.b[1]) + reach);
+        c.rasterise_union(coverage, w);
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn rasterise_rods_avx2(r: &Renderer, positions: &[[f64; 3]], axes: &[[f64; 3]], coverage: &mut [f32]) {
-    rasterise_rods(r, positions, axes, coverage)
+unsafe fn rasterise_rods_avx2(
+    r: &Renderer,
+    positions: &[[f64; 3]],
+    axes: &[[f64; 3]],
+    coverage: &mut [f32],
+    dirty: &mut Dirty,
+) {
+    rasterise_rods(r, positions, axes, coverage, dirty)
 }

@@ -147,16 +147,33 @@ fn blurring_an_impulse_gives_the_kernel_outer_product() {
 
 #[test]
 fn rendered_blur_matches_blurring_the_sharp_frame() {
-    // The renderer blurs row by row in a ring; the whole-image filter must agree, borders
-    // (a piston and a rod across the top edge) included.
-    let mut snap = rods(&[([0.0, -22.4e-3, 0.0], [1.0, 0.0, 0.0]), ([3e-3, 4e-3, 0.0], normalise([1.0, 2.0, 0.5]))]);
-    snap.piston_x = [-24.3e-3, 30.0e-3];
+    // The renderer blurs row by row in a ring, only near rods, pistons and walls; the
+    // whole-image filter must agree everywhere, borders (a piston, a rod across the top edge,
+    // a rod at the right edge) and the fall-off included.
+    let mut snap = rods(&[
+        ([0.0, -22.4e-3, 0.0], [1.0, 0.0, 0.0]),
+        ([3e-3, 4e-3, 0.0], normalise([1.0, 2.0, 0.5])),
+        ([25.5e-3, 10e-3, 0.0], [0.0, 1.0, 0.0]),
+    ]);
+    snap.piston_x = [-24.3e-3, 20.01e-3];
+    for (sigma, edges) in [(1.7, false), (1.0, true), (4.0, true)] {
+        let base = Camera { falloff: 0.3, container_edges: edges, ..clean_camera() };
+        let sharp = renderer(&base, View::Bottom).render_u16(&snap, 0);
+        let camera = Camera { blur_sigma_px: sigma, ..base };
+        let blurred = renderer(&camera, View::Bottom).render_u16(&snap, 0);
+        let mut reference: Vec<f32> = sharp.data.iter().map(|&v| v as f32).collect();
+        Gaussian::new(sigma).unwrap().blur(&mut reference, 1024);
+        // Away from the image border they agree to ~1 16-bit level. On the border the
+        // reference's clamped padding bends the sloped fall-off (the renderer leaves the smooth
+        // back-light unblurred, as if it went on beyond the frame): < 0.25 8-bit levels.
+        let diff = |i: usize| (reference[i] - blurred.data[i] as f32).abs();
+        let inner = |i: &usize| (16..884).contains(&(i / 1024)) && (16..1008).contains(&(i % 1024));
+        let worst_inner = (0..reference.len()).filter(inner).map(diff).fold(0.0, f32::max);
+        let worst = (0..reference.len()).map(diff).fold(0.0, f32::max);
+        assert!(worst_inner <= 2.0, "σ {sigma}: worst difference {worst_inner} (16-bit levels)");
+        assert!(worst <= 0.25 * 257.0, "σ {sigma}: worst difference on the border {worst}");
+    }
     let sharp = renderer(&clean_camera(), View::Bottom).render_u16(&snap, 0);
-    let camera = Camera { blur_sigma_px: 1.7, ..clean_camera() };
-    let blurred = renderer(&camera, View::Bottom).render_u16(&snap, 0);
-    let mut reference: Vec<f32> = sharp.data.iter().map(|&v| v as f32).collect();
-    Gaussian::new(1.7).unwrap().blur(&mut reference, 1024);
-    let worst = reference.iter().zip(&blurred.data).map(|(a, &b)| (a - b as f32).abs()).fold(0.0, f32::max);
-    assert!(worst <= 1.5, "worst difference {worst} (16-bit levels)");
+    let blurred = renderer(&Camera { blur_sigma_px: 1.7, ..clean_camera() }, View::Bottom).render_u16(&snap, 0);
     assert!(blurred.get(511, 12) + 1000 < sharp.get(511, 12), "the rod on the border is blurred");
 }
