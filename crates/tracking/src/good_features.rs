@@ -25,6 +25,19 @@ impl Default for CornerParams {
     }
 }
 
+/// The largest value, or 0 for an all-negative slice (8 lanes so that it vectorises).
+fn max_f32(v: &[f32]) -> f32 {
+    let mut m = [0f32; 8];
+    let chunks = v.chunks_exact(8);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for k in 0..8 {
+            m[k] = if c[k] > m[k] { c[k] } else { m[k] };
+        }
+    }
+    rest.iter().chain(&m).fold(0f32, |a, &b| if b > a { b } else { a })
+}
+
 /// cv2.goodFeaturesToTrack(img, max_corners, quality, min_distance, mask, block_size,
 /// useHarrisDetector=False): [`min_eigen_val`], threshold at `quality` times its maximum
 /// (over the mask), 3x3 dilation non-maximum suppression on the interior pixels, sort by
@@ -45,29 +58,28 @@ pub fn good_features(
         img.check_same_size(m, "mask")?;
     }
     let (w, h) = (img.width(), img.height());
-    let mut eig = min_eigen_val(img, params.block_size);
-    let in_mask = |i: usize| mask.map_or(true, |m| m.data()[i] != 0);
-
-    let max_val = (0..w * h).filter(|&i| in_mask(i)).map(|i| eig[i]).fold(0f32, f32::max);
+    let eig = min_eigen_val(img, params.block_size);
+    let max_val = match mask {
+        None => max_f32(&eig),
+        Some(m) => eig.iter().zip(m.data()).filter(|(_, &m)| m != 0).map(|(&v, _)| v).fold(0f32, f32::max),
+    };
     let thresh = (max_val as f64 * params.quality) as f32;
-    for v in eig.iter_mut() {
-        if !(*v > thresh) {
-            *v = 0.0;
-        }
-    }
 
-    // Candidates: non-zero interior pixels equal to the maximum of their 3x3 neighbourhood.
+    // Candidates: interior pixels above the threshold that equal the maximum of their 3x3
+    // neighbourhood in the thresholded response (OpenCV's dilate). With `v > thresh` a
+    // neighbour zeroed by the threshold is below `v` anyway, so raw neighbours compare the
+    // same way and the thresholded image is never built.
     let mut cand: Vec<(f32, u32)> = Vec::new();
     for y in 1..h.saturating_sub(1) {
+        let (up, row, down) = (&eig[(y - 1) * w..y * w], &eig[y * w..(y + 1) * w], &eig[(y + 1) * w..(y + 2) * w]);
         for x in 1..w - 1 {
-            let i = y * w + x;
-            let v = eig[i];
-            if v == 0.0 || !in_mask(i) {
+            let v = row[x];
+            if !(v > thresh) || mask.is_some_and(|m| m.data()[y * w + x] == 0) {
                 continue;
             }
-            let is_max = (y - 1..=y + 1).all(|yy| (x - 1..=x + 1).all(|xx| eig[yy * w + xx] <= v));
+            let is_max = [&up[x - 1..x + 2], &row[x - 1..x + 2], &down[x - 1..x + 2]].iter().all(|r| r.iter().all(|&n| n <= v));
             if is_max {
-                cand.push((v, i as u32));
+                cand.push((v, (y * w + x) as u32));
             }
         }
     }

@@ -12,6 +12,7 @@ fn fma32(a: f32, b: f32, c: f32) -> f32 {
 
 /// Sobel's row pass over image row `src`: the horizontal difference `c - a` and the
 /// horizontal smoothing as successive FMAs `fma(c, k1, fma(b, k2, a * k1))` (reflect-101).
+#[inline(always)]
 fn row_pass(src: &[u8], k: (f32, f32), padded: &mut [f32], diff: &mut [f32], smooth: &mut [f32]) {
     let w = src.len();
     for (p, &v) in padded[1..=w].iter_mut().zip(src) {
@@ -54,6 +55,24 @@ impl<T: Copy + Default> RowRing<T> {
 /// no whole-image temporaries.
 pub fn min_eigen_val(img: GrayImage, block_size: usize) -> Vec<f32> {
     assert!(block_size >= 1, "block_size must be at least 1");
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        return unsafe { min_eigen_val_avx2(img, block_size) };
+    }
+    min_eigen_val_any(img, block_size)
+}
+
+/// [`min_eigen_val_any`] compiled with AVX2: wider vectors, the same operations and
+/// roundings (Rust never contracts a multiply and an add into an FMA).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn min_eigen_val_avx2(img: GrayImage, block_size: usize) -> Vec<f32> {
+    min_eigen_val_any(img, block_size)
+}
+
+#[inline(always)]
+fn min_eigen_val_any(img: GrayImage, block_size: usize) -> Vec<f32> {
     let (w, h) = (img.width(), img.height());
     let scale = 1.0 / (4.0 * block_size as f64 * 255.0);
     let k = (scale as f32, (2.0 * scale) as f32);
