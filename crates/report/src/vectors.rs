@@ -86,7 +86,7 @@ fn draw(root: &Root, frame: &Frame, p0: &[[f32; 2]], p1: &[[f32; 2]], lengths: &
     let m = magnification(lengths, s);
     let title = match m {
         1 => format!("tracked displacements: {} features", p0.len()),
-        _ => format!("tracked displacements: {} features (lines magnified x{m})", p0.len()),
+        _ => format!("tracked displacements: {} features (lines magnified ×{m})", p0.len()),
     };
     let body = titled(root, &title, 20.0)?;
     let (w, _) = body.dim_in_pixel();
