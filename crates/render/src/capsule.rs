@@ -36,7 +36,11 @@ impl Capsule {
         let (dx, dy) = (self.b[0] - self.a[0], self.b[1] - self.a[1]);
         let (px, py) = (p[0] - self.a[0], p[1] - self.a[1]);
         let len2 = dx * dx + dy * dy;
-        let t = if len2 > 0.0 { ((px * dx + py * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+        let t = if len2 > 0.0 {
+            ((px * dx + py * dy) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         (px - t * dx).hypot(py - t * dy)
     }
 
@@ -64,11 +68,18 @@ impl Capsule {
         let reach = self.radius + 0.5;
         let inner = self.radius - 0.5;
         let r0 = (self.a[1].min(self.b[1]) - reach).ceil().max(0.0);
-        let r1 = (self.a[1].max(self.b[1]) + reach).floor().min(height as f64 - 1.0);
+        let r1 = (self.a[1].max(self.b[1]) + reach)
+            .floor()
+            .min(height as f64 - 1.0);
         if r0 > r1 {
             return;
         }
-        let ramp = Ramp { len: len as f32, reach: reach as f32, ux: ux as f32, nx: nx as f32 };
+        let ramp = Ramp {
+            len: len as f32,
+            reach: reach as f32,
+            ux: ux as f32,
+            nx: nx as f32,
+        };
         let last_col = width as f64 - 1.0;
         for row in r0 as usize..=r1 as usize {
             let qy = row as f64 - self.a[1];
@@ -85,7 +96,10 @@ impl Capsule {
             }
             // Columns with |across| ≤ r − 0.5 and 0 ≤ along ≤ len have coverage 1.
             let full = (inner > 0.0)
-                .then(|| clip((c0, c1), nx, inv_nx, kn, -inner, inner).and_then(|s| clip(s, ux, inv_ux, ku, 0.0, len)))
+                .then(|| {
+                    clip((c0, c1), nx, inv_nx, kn, -inner, inner)
+                        .and_then(|s| clip(s, ux, inv_ux, ku, 0.0, len))
+                })
                 .flatten()
                 .map(|(a, b)| (a.ceil(), b.floor()))
                 .filter(|(a, b)| a <= b);
@@ -95,11 +109,26 @@ impl Capsule {
             match full {
                 Some((f0, f1)) => {
                     let (f0, f1) = (f0 as usize, f1 as usize);
-                    ramp.draw(&mut line[c0..f0], (c0 as f64 - self.a[0]) as f32, along0, across0);
+                    ramp.draw(
+                        &mut line[c0..f0],
+                        (c0 as f64 - self.a[0]) as f32,
+                        along0,
+                        across0,
+                    );
                     line[f0..=f1].fill(1.0);
-                    ramp.draw(&mut line[f1 + 1..=c1], (f1 as f64 + 1.0 - self.a[0]) as f32, along0, across0);
+                    ramp.draw(
+                        &mut line[f1 + 1..=c1],
+                        (f1 as f64 + 1.0 - self.a[0]) as f32,
+                        along0,
+                        across0,
+                    );
                 }
-                None => ramp.draw(&mut line[c0..=c1], (c0 as f64 - self.a[0]) as f32, along0, across0),
+                None => ramp.draw(
+                    &mut line[c0..=c1],
+                    (c0 as f64 - self.a[0]) as f32,
+                    along0,
+                    across0,
+                ),
             }
         }
     }
@@ -117,6 +146,7 @@ impl Ramp {
     /// Coverage clamp(r + 0.5 − distance to the axis segment, 0, 1) into `run` as a union;
     /// `qx0` is the first pixel's column minus a's, `along0` and `across0` the row's offsets.
     #[inline(always)]
+    #[allow(clippy::manual_clamp)] // max/min: the form that vectorises
     fn draw(&self, run: &mut [f32], qx0: f32, along0: f32, across0: f32) {
         for (i, dst) in run.iter_mut().enumerate() {
             let qx = qx0 + i as f32;

@@ -16,6 +16,7 @@ impl Pixel for u8 {
     const FULL: f32 = 255.0;
 
     #[inline(always)]
+    #[allow(clippy::manual_clamp)] // max/min maps NaN to 0, where clamp keeps it
     fn quantise(v: f32) -> u8 {
         // In range after max/min (NaN → 0), so the truncation is exact and vectorises.
         unsafe { (v.max(0.0).min(255.0) + 0.5).to_int_unchecked::<i32>() as u8 }
@@ -26,6 +27,7 @@ impl Pixel for u16 {
     const FULL: f32 = 65535.0;
 
     #[inline(always)]
+    #[allow(clippy::manual_clamp)] // max/min maps NaN to 0, where clamp keeps it
     fn quantise(v: f32) -> u16 {
         // In range after max/min (NaN → 0), so the truncation is exact and vectorises.
         unsafe { (v.max(0.0).min(65535.0) + 0.5).to_int_unchecked::<i32>() as u16 }
@@ -76,6 +78,8 @@ impl Frame<u16> {
             image::ImageBuffer::from_raw(self.width as u32, self.height as u32, &self.data[..])
                 .expect("frame data matches its size");
         img.save_with_format(path, image::ImageFormat::Png)
-            .map_err(|e| std::io::Error::other(format!("{}: cannot write PNG: {e}", path.display())))
+            .map_err(|e| {
+                std::io::Error::other(format!("{}: cannot write PNG: {e}", path.display()))
+            })
     }
 }

@@ -34,12 +34,24 @@ pub fn add_piston_columns(
 /// Coverage of each image row by the fixed walls' outline: two lines `line_px` wide centred
 /// on rows `center_row` ∓ `half_extent_m`·`px_per_m` (the walls y = ±w/2 in the bottom view,
 /// z = ±h/2 in the front view).
-pub fn wall_rows(rows: usize, center_row: f64, px_per_m: f64, half_extent_m: f64, line_px: f64) -> Vec<f32> {
+pub fn wall_rows(
+    rows: usize,
+    center_row: f64,
+    px_per_m: f64,
+    half_extent_m: f64,
+    line_px: f64,
+) -> Vec<f32> {
     let half = 0.5 * line_px;
-    let walls = [center_row - half_extent_m * px_per_m, center_row + half_extent_m * px_per_m];
+    let walls = [
+        center_row - half_extent_m * px_per_m,
+        center_row + half_extent_m * px_per_m,
+    ];
     (0..rows)
         .map(|r| {
-            let cover: f64 = walls.iter().map(|&w| interval_coverage(r, w - half, w + half)).sum();
+            let cover: f64 = walls
+                .iter()
+                .map(|&w| interval_coverage(r, w - half, w + half))
+                .sum();
             cover.min(1.0) as f32
         })
         .collect()

@@ -47,7 +47,13 @@ where
 {
     fn new(renderer: R, input: I) -> Self {
         let batch = 2 * rayon::current_num_threads();
-        Stream { renderer, input, batch, ready: VecDeque::new(), pixel: PhantomData }
+        Stream {
+            renderer,
+            input,
+            batch,
+            ready: VecDeque::new(),
+            pixel: PhantomData,
+        }
     }
 
     /// Sets how many frames are rendered (and held) at once; at least 1.

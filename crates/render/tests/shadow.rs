@@ -24,10 +24,19 @@ fn expected(view: View, p: [f64; 3], a: [f64; 3]) -> (f64, [f64; 2]) {
     let r = 0.5 * 1.0 * ppmm;
     let h = 0.5 * (3.0 - 1.0) * ppmm;
     let (in_plane, centre) = match view {
-        View::Bottom => (a[0].hypot(a[1]), [cx + p[0] * 1e3 * ppmm, cy + p[1] * 1e3 * ppmm]),
-        View::Front => (a[0].hypot(a[2]), [cx + p[0] * 1e3 * ppmm, cy - p[2] * 1e3 * ppmm]),
+        View::Bottom => (
+            a[0].hypot(a[1]),
+            [cx + p[0] * 1e3 * ppmm, cy + p[1] * 1e3 * ppmm],
+        ),
+        View::Front => (
+            a[0].hypot(a[2]),
+            [cx + p[0] * 1e3 * ppmm, cy - p[2] * 1e3 * ppmm],
+        ),
     };
-    (std::f64::consts::PI * r * r + 2.0 * r * 2.0 * h * in_plane, centre)
+    (
+        std::f64::consts::PI * r * r + 2.0 * r * 2.0 * h * in_plane,
+        centre,
+    )
 }
 
 fn area_and_centroid(cov: &[f32], width: usize) -> (f64, [f64; 2]) {
@@ -54,17 +63,26 @@ fn single_rod_coverage_has_the_analytic_area_and_centre() {
             let rel = (got - area).abs() / area;
             let off = (centroid[0] - centre[0]).hypot(centroid[1] - centre[1]);
             assert!(rel < 0.005, "{view} {p:?} {a:?}: area {got} vs {area}");
-            assert!(off < 0.05, "{view} {p:?} {a:?}: centroid {centroid:?} vs {centre:?}");
+            assert!(
+                off < 0.05,
+                "{view} {p:?} {a:?}: centroid {centroid:?} vs {centre:?}"
+            );
             worst = (worst.0.max(rel), worst.1.max(off));
         }
     }
-    println!("worst relative area error {:.2e}, worst centroid offset {:.2e} px", worst.0, worst.1);
+    println!(
+        "worst relative area error {:.2e}, worst centroid offset {:.2e} px",
+        worst.0, worst.1
+    );
 }
 
 #[test]
 fn single_rod_darkness_in_the_rendered_frame_is_its_area() {
     // Blur on, noise and fall-off off: the integrated darkness of the 16-bit frame.
-    let camera = Camera { blur_sigma_px: 1.0, ..clean_camera() };
+    let camera = Camera {
+        blur_sigma_px: 1.0,
+        ..clean_camera()
+    };
     let (bg, sh) = (220.0 * 257.0, 30.0 * 257.0);
     for view in View::ALL {
         let r = renderer(&camera, view);
@@ -73,7 +91,10 @@ fn single_rod_darkness_in_the_rendered_frame_is_its_area() {
             let (area, _) = expected(view, p, a);
             let frame = r.render_u16(&rods(&[(p, a)]), 0);
             let got = darkness(&frame.data, bg, sh);
-            assert!((got - area).abs() / area < 0.005, "{view} {p:?}: darkness {got} vs area {area}");
+            assert!(
+                (got - area).abs() / area < 0.005,
+                "{view} {p:?}: darkness {got} vs area {area}"
+            );
         }
     }
 }
@@ -98,15 +119,28 @@ fn coverage_is_one_inside_zero_outside_and_a_ramp_on_the_edge() {
 #[test]
 fn overlapping_rods_shadow_their_union() {
     let pairs = [
-        (([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]), ([0.3e-3, 0.2e-3, 0.0], [0.0, 1.0, 0.0])),
-        (([1.1e-3, -0.4e-3, 0.7e-3], [1.0, 0.3, 0.2]), ([1.6e-3, 0.1e-3, 0.3e-3], [0.2, 1.0, -0.6])),
-        (([-2.0e-3, 1.0e-3, 0.0], [1.0, 0.0, 0.0]), ([-1.5e-3, 1.3e-3, 0.6e-3], [1.0, 0.1, 0.0])),
+        (
+            ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
+            ([0.3e-3, 0.2e-3, 0.0], [0.0, 1.0, 0.0]),
+        ),
+        (
+            ([1.1e-3, -0.4e-3, 0.7e-3], [1.0, 0.3, 0.2]),
+            ([1.6e-3, 0.1e-3, 0.3e-3], [0.2, 1.0, -0.6]),
+        ),
+        (
+            ([-2.0e-3, 1.0e-3, 0.0], [1.0, 0.0, 0.0]),
+            ([-1.5e-3, 1.3e-3, 0.6e-3], [1.0, 0.1, 0.0]),
+        ),
     ];
     for view in View::ALL {
         let r = renderer(&clean_camera(), view);
         for ((p1, a1), (p2, a2)) in pairs {
             let (c1, c2) = (r.capsule(p1, normalise(a1)), r.capsule(p2, normalise(a2)));
-            let got: f64 = r.shadow_coverage(&rods(&[(p1, a1), (p2, a2)])).iter().map(|&c| c as f64).sum();
+            let got: f64 = r
+                .shadow_coverage(&rods(&[(p1, a1), (p2, a2)]))
+                .iter()
+                .map(|&c| c as f64)
+                .sum();
             // Reference: 24 x 24 samples per pixel over the pair's bounding box.
             let n = 24;
             let lo = [0, 1].map(|k| c1.a[k].min(c1.b[k]).min(c2.a[k]).min(c2.b[k]) - 11.0);
@@ -126,8 +160,14 @@ fn overlapping_rods_shadow_their_union() {
             }
             let union = inside as f64 * step * step;
             let sum = c1.area() + c2.area();
-            assert!(sum - union > 0.1 * c1.area(), "{view} {p1:?} {p2:?}: the pair should overlap substantially");
-            assert!((got - union).abs() / union < 0.005, "{view}: union {got} vs reference {union} (sum {sum})");
+            assert!(
+                sum - union > 0.1 * c1.area(),
+                "{view} {p1:?} {p2:?}: the pair should overlap substantially"
+            );
+            assert!(
+                (got - union).abs() / union < 0.005,
+                "{view}: union {got} vs reference {union} (sum {sum})"
+            );
         }
     }
 }
@@ -143,5 +183,8 @@ fn shadows_clip_at_the_image_border() {
     // Column 0 is centred on the axis and reaches 0.5 px left of it: half the area plus a
     // 0.5 px strip of the rod's 60 px extent.
     let half_plus = area / 2.0 + 0.5 * 60.0;
-    assert!((got - half_plus).abs() / area < 0.01, "clipped {got} vs {half_plus}");
+    assert!(
+        (got - half_plus).abs() / area < 0.01,
+        "clipped {got} vs {half_plus}"
+    );
 }
