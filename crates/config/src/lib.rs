@@ -128,6 +128,14 @@ impl Config {
         Config::from_toml(&doc.to_string(), "--set")
     }
 
+    /// The part of the configuration that determines the simulation (the cameras and the
+    /// analysis set to their defaults), as TOML: two configs with the same text give the same
+    /// trajectory.
+    pub fn simulation_toml(&self) -> String {
+        Config { camera: Cameras::default(), density: DensityAnalysis::default(), velocity: VelocityAnalysis::default(), ..self.clone() }
+            .to_toml()
+    }
+
     /// The geometry (in metres and seconds) that every stage shares.
     pub fn geometry(&self) -> Geometry {
         Geometry::from_config(self)

@@ -145,7 +145,7 @@ pub fn density_of_source(
 fn write_profile(w: &mut ProfilesWriter, prefix: &str, p: &DensityProfiles) -> Result<()> {
     w.matrix(&format!("{prefix}/density"), &p.density)?;
     w.matrix(&format!("{prefix}/density_std"), &p.density_std)?;
-    w.matrix(&format!("{prefix}/count"), &p.count)?;
+    w.matrix(&format!("{prefix}/density_count"), &p.count)?;
     Ok(())
 }
 

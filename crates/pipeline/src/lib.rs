@@ -1,14 +1,21 @@
 //! vipgran's stages as library calls, shared by the `vipgran` binary and the Python module:
-//! simulate a configuration into trajectory.h5 (resumable), and the stages built on it.
+//! simulate a configuration into trajectory.h5 (resumable), render it, the density and
+//! velocity analyses, the ground truth, and the end-to-end run with figures and a report.
 //! Long stages show an indicatif progress bar unless asked to be quiet.
 
 pub mod progress;
 mod density_run;
+mod figures;
 mod render_frames;
+mod run;
 mod simulate;
 mod truth;
+mod velocity_run;
 
 pub use render_frames::{parse_range, parse_views, render_to_file, rendered_frames, renderers, RenderOptions, Rendered};
 pub use density_run::{density_of_source, l1_per_phase, slice_grid, write_density, write_density_csv, DensityResult, DensityStreams, ViewDensity};
+pub use figures::relative_l2;
+pub use run::{paper_phase, run_pipeline, RunOptions, RunPaths, VIEWS};
+pub use velocity_run::{container_mask, kinetic_energy, sparse_params, VelocityResult, VelocityStreams, ViewVelocity};
 pub use simulate::{simulate_to_file, SimulateOptions, SimulateReport};
 pub use truth::{truth_of_trajectory, write_truth, Truth, TruthAccumulators, VelocityTruth, VelocityTruthAccumulator};

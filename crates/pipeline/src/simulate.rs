@@ -45,7 +45,8 @@ pub fn simulate_to_file(cfg: &Config, out: &Path, opt: &SimulateOptions) -> Resu
     let resolved = cfg.to_toml();
     let (mut writer, mut sim) = if out.exists() && opt.resume {
         let (w, info, cp) = TrajectoryWriter::resume(out)?;
-        if info.config_toml != resolved {
+        let stored = Config::from_toml(&info.config_toml, &format!("{} (config_toml)", out.display()))?;
+        if stored.simulation_toml() != cfg.simulation_toml() {
             bail!("{}: was simulated with a different configuration; resume it with the same one", out.display());
         }
         let sim = Simulation::restore(cfg, &to_dem(cp)).with_context(|| format!("{}: checkpoint", out.display()))?;

@@ -6,6 +6,7 @@ mod bench;
 mod config_cmd;
 mod density_cmd;
 mod render_cmd;
+mod run_cmd;
 mod simulate;
 mod truth_cmd;
 
@@ -20,6 +21,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// The whole pipeline: simulate, render, analyse, compare with truth, figures and report.
+    Run(run_cmd::Args),
     /// Simulate rods in the vibrated box and write trajectory.h5.
     Simulate(simulate::Args),
     /// Render a trajectory as the bottom and front cameras see it, into frames.h5.
@@ -37,6 +40,7 @@ enum Command {
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Run(a) => run_cmd::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Render(a) => render_cmd::run(a),
         Command::Truth(a) => truth_cmd::run(a),

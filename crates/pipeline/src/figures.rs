@@ -1,0 +1,283 @@
+//! The last stage of `vipgran run`: figures (the paper's Figs. 3–6 and 8) from profiles.h5,
+//! metrics.json (errors against truth, stage times, parameters, versions) and report.html.
+
+use crate::run::{paper_phase, RunOptions, RunPaths, StageTimes};
+use anyhow::{anyhow, Context, Result};
+use config::Config;
+use formats::{read_profiles, Profiles};
+use report::{Curve, Figure, Panel, ProfilePlot, Report, Section, SpaceTimePlot, Table};
+use serde_json::{json, Value};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// A [P][S] matrix or [S] vector of profiles.h5 by name.
+fn matrix(p: &Profiles, name: &str) -> Result<Vec<Vec<f64>>> {
+    let (shape, v) = p.arrays.get(name).ok_or_else(|| anyhow!("profiles.h5 has no /{name}"))?;
+    let cols = *shape.last().unwrap_or(&0);
+    Ok(v.chunks(cols.max(1)).map(|c| c.to_vec()).collect())
+}
+
+fn vector(p: &Profiles, name: &str) -> Result<Vec<f64>> {
+    Ok(p.arrays.get(name).ok_or_else(|| anyhow!("profiles.h5 has no /{name}"))?.1.clone())
+}
+
+/// sqrt(Σ (a − t)²) / sqrt(Σ t²) over the slices where both are finite.
+pub fn relative_l2(a: &[f64], truth: &[f64]) -> f64 {
+    let (mut num, mut den) = (0.0, 0.0);
+    for (x, t) in a.iter().zip(truth) {
+        if x.is_finite() && t.is_finite() {
+            num += (x - t) * (x - t);
+            den += t * t;
+        }
+    }
+    if den > 0.0 {
+        (num / den).sqrt()
+    } else {
+        f64::NAN
+    }
+}
+
+/// Σ |a − t| dx over the slices where both are finite.
+fn l1(a: &[f64], t: &[f64], dx: &[f64]) -> f64 {
+    a.iter().zip(t).zip(dx).filter(|((a, t), _)| a.is_finite() && t.is_finite()).map(|((a, t), d)| (a - t).abs() * d).sum()
+}
+
+fn mean_finite(v: impl Iterator<Item = f64>) -> f64 {
+    let v: Vec<f64> = v.filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        f64::NAN
+    } else {
+        v.iter().sum::<f64>() / v.len() as f64
+    }
+}
+
+fn rounded(v: f64, digits: i32) -> Value {
+    if v.is_finite() {
+        let s = 10f64.powi(digits);
+        json!((v * s).round() / s)
+    } else {
+        Value::Null
+    }
+}
+
+/// Truth E_T = ⟨vx²⟩ + ⟨vy²⟩ + ⟨vz²⟩ per bin.
+fn truth_et(p: &Profiles) -> Result<Vec<Vec<f64>>> {
+    let (x, y, z) = (matrix(p, "truth/v2_x")?, matrix(p, "truth/v2_y")?, matrix(p, "truth/v2_z")?);
+    Ok(x.iter().zip(&y).zip(&z).map(|((a, b), c)| a.iter().zip(b).zip(c).map(|((a, b), c)| a + b + c).collect()).collect())
+}
+
+/// Density and velocity errors against truth.
+fn accuracy(p: &Profiles, fpp: usize) -> Result<Value> {
+    let edges = vector(p, "edges_mm")?;
+    let dx: Vec<f64> = edges.windows(2).map(|w| w[1] - w[0]).collect();
+    let truth = matrix(p, "truth/density")?;
+    let f45 = paper_phase(45, fpp);
+    let mut density = serde_json::Map::new();
+    for name in ["bottom/density_overlap", "bottom/density_linear", "front/density_overlap", "front/density_linear", "both/density"] {
+        let m = matrix(p, name)?;
+        density.insert(
+            name.replace('/', "_"),
+            json!({
+                "l1_frame45": rounded(l1(&m[f45], &truth[f45], &dx), 4),
+                "l1_mean_over_phases": rounded(mean_finite(m.iter().zip(&truth).map(|(a, t)| l1(a, t, &dx))), 4),
+            }),
+        );
+    }
+    let et = matrix(p, "et")?;
+    let et_truth = truth_et(p)?;
+    let mut velocity = serde_json::Map::new();
+    for n in [15, 35, 55] {
+        let k = paper_phase(n, fpp);
+        velocity.insert(format!("et_relative_l2_frame{n}"), rounded(relative_l2(&et[k], &et_truth[k]), 4));
+    }
+    velocity.insert(
+        "et_relative_l2_mean_over_phases".into(),
+        rounded(mean_finite(et.iter().zip(&et_truth).map(|(a, t)| relative_l2(a, t))), 4),
+    );
+    Ok(json!({ "density": density, "velocity": velocity }))
+}
+
+fn number_attr(p: &Profiles, name: &str) -> f64 {
+    match p.attrs.get(name) {
+        Some(formats::Attr::Number(v)) => *v,
+        _ => f64::NAN,
+    }
+}
+
+/// Piston inner faces (mm) per phase bin.
+fn pistons_mm(cfg: &Config, fpp: usize) -> Vec<[f64; 2]> {
+    let g = cfg.geometry();
+    (0..fpp).map(|k| g.pistons(k as f64 / cfg.run.fps).0.map(|x| x * 1e3)).collect()
+}
+
+fn figure(path: &Path, caption: &str) -> Figure {
+    Figure { path: path.to_path_buf(), caption: caption.to_string() }
+}
+
+/// Reads the sample tracks CSV written by the analysis.
+fn sample_tracks(path: &Path) -> Result<(Vec<[f32; 2]>, Vec<[f32; 2]>)> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let (mut p0, mut p1) = (Vec::new(), Vec::new());
+    for (i, line) in text.lines().enumerate().skip(1) {
+        let v: Vec<f32> = line.split(',').map(|s| s.parse()).collect::<Result<_, _>>().with_context(|| format!("{}:{}", path.display(), i + 1))?;
+        p0.push([v[0], v[1]]);
+        p1.push([v[2], v[3]]);
+    }
+    Ok((p0, p1))
+}
+
+/// Writes every figure, metrics.json and report.html; returns the metrics.
+pub fn write_figures_and_report(cfg: &Config, paths: &RunPaths, times: &mut StageTimes, started: Instant, opt: &RunOptions) -> Result<Value> {
+    let p = read_profiles(&paths.profiles)?;
+    let fpp = number_attr(&p, "frames_per_period") as usize;
+    let x = vector(&p, "x_mm")?;
+    let fig = |name: &str| -> PathBuf { paths.figures.join(name) };
+    let mut figures: Vec<(String, Figure)> = Vec::new();
+
+    // Fig. 3: density at frame 45 of 60 (L = 40 mm, pistons moving outward).
+    let f45 = paper_phase(45, fpp);
+    let mut plot = ProfilePlot::new(format!("Density at frame {f45} of {fpp}"), "x (mm)", "ρ (1/mm)");
+    for (i, view) in ["bottom", "front"].iter().enumerate() {
+        let d = matrix(&p, &format!("{view}/density"))?;
+        let s = matrix(&p, &format!("{view}/density_std"))?;
+        plot.curves.push(Curve::markers(format!("{view} view"), x.clone(), d[f45].clone(), Some(s[f45].clone()), i + 1));
+    }
+    plot.curves.push(Curve::markers("both views", x.clone(), matrix(&p, "both/density")?[f45].clone(), None, 3));
+    plot.curves.push(Curve::line("ground truth (centres)", x.clone(), matrix(&p, "truth/density")?[f45].clone(), 0));
+    plot.curves.push(Curve::line("ground truth (spread)", x.clone(), matrix(&p, "truth/density_spread")?[f45].clone(), 4));
+    let path = fig("density_profile.png");
+    report::profile_figure(&path, &plot)?;
+    figures.push(("density".into(), figure(&path, "Normalised density profiles, shadow analysis of both views with the std across periods, against the ground truth (paper Fig. 3).")));
+
+    // Fig. 4: density space-time maps.
+    let mut st = SpaceTimePlot::new(
+        "Density space-time map",
+        x.clone(),
+        vec![
+            Panel { title: "ground truth".into(), values: matrix(&p, "truth/density")? },
+            Panel { title: "synthetic images".into(), values: matrix(&p, "both/density")? },
+        ],
+        "ρ (1/mm)",
+    );
+    st.pistons_mm = Some(pistons_mm(cfg, fpp));
+    let path = fig("density_space_time.png");
+    report::space_time_figure(&path, &st)?;
+    figures.push(("density".into(), figure(&path, "Density over two periods, ground truth | synthetic images (paper Fig. 4).")));
+
+    // Fig. 6: E_T at frames 15, 35, 55.
+    let et = matrix(&p, "et")?;
+    let et_truth = truth_et(&p)?;
+    let mut plot = ProfilePlot::new("Mean squared velocity E_T", "x (mm)", "E_T ((cm/s)²)");
+    for (i, n) in [15, 35, 55].into_iter().enumerate() {
+        let k = paper_phase(n, fpp);
+        plot.curves.push(Curve::line(format!("frame {k}, truth"), x.clone(), et_truth[k].clone(), i + 1));
+        plot.curves.push(Curve::markers(format!("frame {k}, synthetic"), x.clone(), et[k].clone(), None, i + 1));
+    }
+    let path = fig("et_profiles.png");
+    report::profile_figure(&path, &plot)?;
+    figures.push(("velocity".into(), figure(&path, "E_T = ⟨Vx²⟩ + ⟨Vy²⟩ + ⟨Vz²⟩: truth lines and reconstruction from sparse tracking (paper Fig. 6).")));
+
+    // Fig. 8: E_T space-time maps.
+    let mut st = SpaceTimePlot::new(
+        "E_T space-time map",
+        x.clone(),
+        vec![Panel { title: "ground truth".into(), values: et_truth }, Panel { title: "synthetic images".into(), values: et }],
+        "E_T ((cm/s)²)",
+    );
+    st.pistons_mm = Some(pistons_mm(cfg, fpp));
+    let path = fig("et_space_time.png");
+    report::space_time_figure(&path, &st)?;
+    figures.push(("velocity".into(), figure(&path, "E_T over two periods, ground truth | synthetic images (paper Fig. 8).")));
+
+    // Fig. 5: tracked displacements over the sample frame.
+    let sample = paths.dir.join("sample-bottom.png");
+    if sample.exists() {
+        let img = image::open(&sample).with_context(|| format!("cannot read {}", sample.display()))?.to_luma8();
+        let (p0, p1) = sample_tracks(&paths.dir.join("sample-bottom-tracks.csv"))?;
+        let path = fig("displacements.png");
+        report::vectors_figure(&path, img.as_raw(), img.width(), img.height(), &p0, &p1)?;
+        figures.push(("velocity".into(), figure(&path, &format!("Feature displacements from frame {f45} to the next, bottom view (paper Fig. 5)."))));
+    }
+
+    let acc = accuracy(&p, fpp)?;
+    times.stages.push(("figures + report".into(), started.elapsed().as_secs_f64(), false));
+    let stages: Vec<Value> = times.stages.iter().map(|(n, s, r)| json!({"stage": n, "seconds": rounded(*s, 2), "reused": r})).collect();
+    let metrics = json!({
+        "software": formats::SOFTWARE,
+        "frames": number_attr(&p, "frames"),
+        "frames_per_period": fpp,
+        "particles": cfg.particles.count,
+        "accuracy": acc,
+        "stages": stages,
+        "tracked_pairs": number_attr(&p, "tracked_pairs"),
+        "tracked_features": number_attr(&p, "tracked_features"),
+        "parameters": {
+            "density": serde_json::to_value(&cfg.density)?,
+            "velocity": serde_json::to_value(&cfg.velocity)?,
+            "camera": serde_json::to_value(&cfg.camera)?,
+        },
+        "config_toml": cfg.to_toml(),
+    });
+    formats::write_then_rename(&paths.metrics, serde_json::to_string_pretty(&metrics)?.as_bytes())?;
+    write_report(cfg, paths, &metrics, figures, opt)?;
+    Ok(metrics)
+}
+
+fn write_report(cfg: &Config, paths: &RunPaths, m: &Value, figures: Vec<(String, Figure)>, _opt: &RunOptions) -> Result<()> {
+    let of = |s: &str| figures.iter().filter(|(k, _)| k == s).map(|(_, f)| f.clone()).collect::<Vec<_>>();
+    let cell = |v: &Value| match v {
+        Value::Number(n) => n.to_string(),
+        Value::Null => "–".into(),
+        o => o.to_string(),
+    };
+    let dens = &m["accuracy"]["density"];
+    let density_rows = dens
+        .as_object()
+        .map(|o| o.iter().map(|(k, v)| vec![k.clone(), cell(&v["l1_frame45"]), cell(&v["l1_mean_over_phases"])]).collect())
+        .unwrap_or_default();
+    let vel = &m["accuracy"]["velocity"];
+    let velocity_rows = vel.as_object().map(|o| o.iter().map(|(k, v)| vec![k.clone(), cell(v)]).collect()).unwrap_or_default();
+    let stage_rows = m["stages"]
+        .as_array()
+        .map(|a| a.iter().map(|s| vec![cell(&s["stage"]).trim_matches('"').to_string(), cell(&s["seconds"]), cell(&s["reused"])]).collect())
+        .unwrap_or_default();
+    let params: Vec<Vec<String>> = cfg.to_toml().lines().filter(|l| l.contains('=')).map(|l| {
+        let (k, v) = l.split_once('=').unwrap_or((l, ""));
+        vec![k.trim().to_string(), v.trim().to_string()]
+    }).collect();
+    let table = |caption: &str, header: &[&str], rows: Vec<Vec<String>>| Table {
+        caption: caption.into(),
+        header: header.iter().map(|s| s.to_string()).collect(),
+        rows,
+    };
+    let rep = Report {
+        title: format!("vipgran run: {} rods of {} mm", cfg.particles.count, cfg.particles.length_mm),
+        intro: format!(
+            "Simulated {} frames at {} fps ({} rods, {} mm x {} mm, seed {}), rendered as the bottom and front cameras see them, \
+             analysed as real footage would be, and compared with the simulation's ground truth. Software: {}.",
+            m["frames"], cfg.run.fps, cfg.particles.count, cfg.particles.length_mm, cfg.particles.diameter_mm, cfg.seed, formats::SOFTWARE
+        ),
+        sections: vec![
+            Section {
+                heading: "Density profiles".into(),
+                text: "Shadow density: Otsu threshold (or fixed), slices of d' px, overlap-aware and linear estimators; L1 distance to the ground-truth profile (1 = disjoint).".into(),
+                figures: of("density"),
+                tables: vec![table("L1 distance to ground truth", &["profile", "frame 45", "mean over phases"], density_rows)],
+            },
+            Section {
+                heading: "Velocity profiles".into(),
+                text: "Sparse tracking (Shi-Tomasi corners, pyramidal Lucas-Kanade, forward-backward check); relative L2 error of E_T against truth.".into(),
+                figures: of("velocity"),
+                tables: vec![table("E_T error", &["metric", "value"], velocity_rows)],
+            },
+            Section {
+                heading: "Run".into(),
+                text: String::new(),
+                figures: Vec::new(),
+                tables: vec![table("Stage times (s)", &["stage", "seconds", "reused"], stage_rows), table("Configuration", &["key", "value"], params)],
+            },
+        ],
+    };
+    report::write_report_html(&paths.report, &rep)?;
+    Ok(())
+}

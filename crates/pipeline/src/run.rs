@@ -1,0 +1,174 @@
+//! `vipgran run`: simulate, render both views, analyse the synthetic frames as real footage
+//! would be, bin the ground truth the same way, compare, and write profiles.h5, figures,
+//! metrics.json and report.html. Frames stream from the renderer into the analysis in memory;
+//! a stage is skipped when its inputs are unchanged, and an interrupted simulation resumes.
+
+use crate::figures::write_figures_and_report;
+use crate::progress;
+use crate::velocity_run::VelocityStreams;
+use crate::{renderers, simulate_to_file, write_density, DensityStreams, SimulateOptions, TruthAccumulators};
+use anyhow::{Context, Result};
+use config::Config;
+use formats::{Attr, CameraFile, FramesWriter, ProfilesWriter, TrajectoryReader};
+use render::View;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// What `vipgran run` was asked for.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Also store the rendered frames in DIR/frames.h5.
+    pub keep_frames: bool,
+    /// Also run the calibration grid search over the tracking parameters.
+    pub calibrate: bool,
+    pub quiet: bool,
+}
+
+/// Where a run puts its outputs.
+#[derive(Debug, Clone)]
+pub struct RunPaths {
+    pub dir: PathBuf,
+    pub trajectory: PathBuf,
+    pub profiles: PathBuf,
+    pub frames: PathBuf,
+    pub figures: PathBuf,
+    pub metrics: PathBuf,
+    pub report: PathBuf,
+}
+
+impl RunPaths {
+    pub fn new(dir: &Path) -> RunPaths {
+        RunPaths {
+            dir: dir.to_path_buf(),
+            trajectory: dir.join("trajectory.h5"),
+            profiles: dir.join("profiles.h5"),
+            frames: dir.join("frames.h5"),
+            figures: dir.join("figures"),
+            metrics: dir.join("metrics.json"),
+            report: dir.join("report.html"),
+        }
+    }
+}
+
+/// Seconds spent per stage (0 when a stage was reused).
+#[derive(Debug, Clone, Default)]
+pub struct StageTimes {
+    pub stages: Vec<(String, f64, bool)>,
+}
+
+impl StageTimes {
+    fn record(&mut self, name: &str, started: Instant, reused: bool) {
+        self.stages.push((name.to_string(), started.elapsed().as_secs_f64(), reused));
+    }
+}
+
+/// The two cameras' views, in the order the profiles store them.
+pub const VIEWS: [View; 2] = [View::Bottom, View::Front];
+
+/// Runs the whole pipeline for `cfg` into `dir`; returns the metrics written to metrics.json.
+pub fn run_pipeline(cfg: &Config, dir: &Path, opt: &RunOptions) -> Result<serde_json::Value> {
+    let paths = RunPaths::new(dir);
+    std::fs::create_dir_all(&paths.figures).with_context(|| format!("cannot create {}", paths.figures.display()))?;
+    let mut times = StageTimes::default();
+
+    let t = Instant::now();
+    let stored = TrajectoryReader::open(&paths.trajectory).ok().and_then(|r| r.config().ok());
+    let same_simulation = stored.as_ref().is_some_and(|s| s.simulation_toml() == cfg.simulation_toml());
+    let complete = same_simulation && TrajectoryReader::open(&paths.trajectory).is_ok_and(|r| r.is_complete());
+    if !complete {
+        let sim = SimulateOptions { resume: same_simulation, force: true, quiet: opt.quiet };
+        simulate_to_file(cfg, &paths.trajectory, &sim)?;
+    }
+    times.record("simulate", t, complete);
+
+    let t = Instant::now();
+    let analysed = analysis_is_current(&paths.profiles, cfg) && (!opt.keep_frames || paths.frames.exists());
+    if !analysed {
+        analyse(cfg, &paths, opt)?;
+    }
+    times.record("render + analyse", t, analysed);
+
+    let t = Instant::now();
+    let metrics = write_figures_and_report(cfg, &paths, &mut times, t, opt)?;
+    Ok(metrics)
+}
+
+/// Whether profiles.h5 was made from this very configuration.
+fn analysis_is_current(profiles: &Path, cfg: &Config) -> bool {
+    formats::read_profiles(profiles)
+        .ok()
+        .and_then(|p| match p.attrs.get("config_toml") {
+            Some(Attr::Text(t)) => Some(*t == cfg.to_toml()),
+            _ => None,
+        })
+        .unwrap_or(false)
+}
+
+/// The frame index of the paper's frame `n` of 60 (phase n/60 of a period) at `fpp` frames
+/// per period.
+pub fn paper_phase(n: usize, fpp: usize) -> usize {
+    ((n as f64 / 60.0) * fpp as f64).round() as usize % fpp
+}
+
+/// Renders every frame of the trajectory into the density, velocity and truth accumulators
+/// and writes profiles.h5 (and frames.h5 when asked).
+fn analyse(cfg: &Config, paths: &RunPaths, opt: &RunOptions) -> Result<()> {
+    let reader = TrajectoryReader::open(&paths.trajectory)?;
+    let views: Vec<String> = VIEWS.iter().map(|v| v.name().to_string()).collect();
+    let names: Vec<&str> = views.iter().map(|s| s.as_str()).collect();
+    let camera = CameraFile::from_config(cfg, &names);
+    let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
+    let p = &cfg.particles;
+    let mut density = DensityStreams::new(&camera, &views, &cfg.density, p.length_mm, p.diameter_mm)?;
+    let edges = density.edges_mm();
+    let mut truth = TruthAccumulators::new(edges.clone(), fpp, p.length_mm, p.diameter_mm)?;
+    let mut velocity = VelocityStreams::new(&camera, &views, &cfg.velocity, edges, reader.len())?;
+    let mut frames = if opt.keep_frames { Some(FramesWriter::create(&paths.frames, &camera)?) } else { None };
+    let renderers = renderers(cfg, &VIEWS);
+    let sample = paper_phase(45, fpp);
+
+    let pb = progress::bar(reader.len() as u64, "frames", opt.quiet);
+    pb.set_prefix("render + analyse");
+    let mut batch = Vec::new();
+    let batch_len = 2 * rayon::current_num_threads() + 1;
+    let mut stream = crate::rendered_frames(&reader, &renderers, 0..reader.len()).peekable();
+    while stream.peek().is_some() {
+        batch.clear();
+        for item in stream.by_ref().take(batch_len) {
+            batch.push(item?);
+        }
+        for (k, snap, imgs) in &batch {
+            truth.add(*k, snap)?;
+            for (i, f) in imgs.iter().enumerate() {
+                density.add(i, *k, &f.data, f.width, f.height)?;
+                if let Some(w) = frames.as_mut() {
+                    w.write(&views[i], *k, &f.data)?;
+                }
+            }
+            if let Some(w) = frames.as_mut() {
+                w.write_time(*k, snap.time, snap.piston_x)?;
+            }
+            if *k == sample {
+                imgs[0].save_png(paths.dir.join("sample-bottom.png")).context("cannot write sample-bottom.png")?;
+            }
+        }
+        velocity.add_batch(&batch)?;
+        pb.inc(batch.len() as u64);
+    }
+    pb.finish_and_clear();
+    if let Some(w) = frames {
+        w.finish()?;
+    }
+    let result = density.finish(Vec::new())?;
+    let truth = truth.finish()?;
+    let velocity = velocity.finish()?;
+    let mut w = ProfilesWriter::create(&paths.profiles, "vipgran.profiles")?;
+    write_density(&mut w, &result, Some(&truth))?;
+    velocity.write(&mut w)?;
+    velocity.write_sample(&paths.dir.join("sample-bottom-tracks.csv"))?;
+    w.attr("config_toml", Attr::Text(cfg.to_toml()))?;
+    w.attr("frames", Attr::Number(reader.len() as f64))?;
+    w.attr("frames_per_period", Attr::Number(fpp as f64))?;
+    w.finish()?;
+    Ok(())
+}
