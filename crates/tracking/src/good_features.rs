@@ -3,7 +3,7 @@
 //! `min_distance` apart.
 
 use crate::image::GrayImage;
-use crate::min_eigen_val::min_eigen_val;
+use crate::min_eigen_val::min_eigen_val_into;
 use crate::TrackingError;
 
 /// Parameters of [`good_features`]; the defaults are PyTrx calcSparseVelocity's.
@@ -49,6 +49,16 @@ pub fn good_features(
     params: &CornerParams,
     mask: Option<GrayImage>,
 ) -> Result<Vec<[f32; 2]>, TrackingError> {
+    good_features_with(img, params, mask, &mut Vec::new())
+}
+
+/// [`good_features`] with `eig` as the buffer of the corner response (reused memory).
+pub(crate) fn good_features_with(
+    img: GrayImage,
+    params: &CornerParams,
+    mask: Option<GrayImage>,
+    eig: &mut Vec<f32>,
+) -> Result<Vec<[f32; 2]>, TrackingError> {
     if !(params.quality > 0.0) || !(params.min_distance >= 0.0) || params.block_size == 0 {
         return Err(TrackingError::BadParameter(format!(
             "good_features needs quality > 0, min_distance >= 0 and block_size >= 1, got {params:?}"
@@ -58,9 +68,10 @@ pub fn good_features(
         img.check_same_size(m, "mask")?;
     }
     let (w, h) = (img.width(), img.height());
-    let eig = min_eigen_val(img, params.block_size);
+    min_eigen_val_into(img, params.block_size, eig);
+    let eig = &eig[..];
     let max_val = match mask {
-        None => max_f32(&eig),
+        None => max_f32(eig),
         Some(m) => eig.iter().zip(m.data()).filter(|(_, &m)| m != 0).map(|(&v, _)| v).fold(0f32, f32::max),
     };
     let thresh = (max_val as f64 * params.quality) as f32;

@@ -54,25 +54,33 @@ impl<T: Copy + Default> RowRing<T> {
 /// f64 (row sums then column sums), eigenvalue in f32. Streams over rows: a few row buffers,
 /// no whole-image temporaries.
 pub fn min_eigen_val(img: GrayImage, block_size: usize) -> Vec<f32> {
+    let mut eig = Vec::new();
+    min_eigen_val_into(img, block_size, &mut eig);
+    eig
+}
+
+/// [`min_eigen_val`] into `eig` (resized to `width * height`), reusing its memory.
+pub(crate) fn min_eigen_val_into(img: GrayImage, block_size: usize, eig: &mut Vec<f32>) {
     assert!(block_size >= 1, "block_size must be at least 1");
+    eig.resize(img.width() * img.height(), 0.0);
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe { min_eigen_val_avx2(img, block_size) };
+        return unsafe { min_eigen_val_avx2(img, block_size, eig) };
     }
-    min_eigen_val_any(img, block_size)
+    min_eigen_val_any(img, block_size, eig)
 }
 
 /// [`min_eigen_val_any`] compiled with AVX2: wider vectors, the same operations and
 /// roundings (Rust never contracts a multiply and an add into an FMA).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn min_eigen_val_avx2(img: GrayImage, block_size: usize) -> Vec<f32> {
-    min_eigen_val_any(img, block_size)
+unsafe fn min_eigen_val_avx2(img: GrayImage, block_size: usize, eig: &mut [f32]) {
+    min_eigen_val_any(img, block_size, eig)
 }
 
 #[inline(always)]
-fn min_eigen_val_any(img: GrayImage, block_size: usize) -> Vec<f32> {
+fn min_eigen_val_any(img: GrayImage, block_size: usize, eig: &mut [f32]) {
     let (w, h) = (img.width(), img.height());
     let scale = 1.0 / (4.0 * block_size as f64 * 255.0);
     let k = (scale as f32, (2.0 * scale) as f32);
@@ -87,7 +95,6 @@ fn min_eigen_val_any(img: GrayImage, block_size: usize) -> Vec<f32> {
     let mut cov = [vec![0f64; w + block_size - 1], vec![0f64; w + block_size - 1], vec![0f64; w + block_size - 1]];
     let (mut gx, mut gy) = (vec![0f32; w], vec![0f32; w]);
     let mut acc = [vec![0f64; w], vec![0f64; w], vec![0f64; w]];
-    let mut eig = vec![0f32; w * h];
     for y in 0..h {
         let rows = reflect_rows(y);
         let need = *rows.iter().max().unwrap();
@@ -144,5 +151,4 @@ fn min_eigen_val_any(img: GrayImage, block_size: usize) -> Vec<f32> {
             *o = (a + c) - ((a - c) * (a - c) + b * b).sqrt();
         }
     }
-    eig
 }

@@ -5,13 +5,16 @@
 /// row-major; the result is `((w + 1) / 2) x ((h + 1) / 2)`.
 pub fn pyr_down(src: &[u8], w: usize, h: usize) -> (Vec<u8>, usize, usize) {
     assert_eq!(src.len(), w * h, "pyr_down: buffer does not hold {w} x {h} pixels");
-    pyr_down_strided(src, w, w, h)
-}
-
-/// [`pyr_down`] of the `w x h` image whose rows start every `stride` bytes of `src`.
-pub(crate) fn pyr_down_strided(src: &[u8], stride: usize, w: usize, h: usize) -> (Vec<u8>, usize, usize) {
     let (dw, dh) = ((w + 1) / 2, (h + 1) / 2);
     let mut dst = vec![0u8; dw * dh];
+    pyr_down_into(src, w, w, h, &mut dst, dw);
+    (dst, dw, dh)
+}
+
+/// [`pyr_down`] of the `w x h` image whose rows start every `stride` bytes of `src`, into
+/// `dst` with rows every `dst_stride` bytes (e.g. the inside of the next padded level).
+pub(crate) fn pyr_down_into(src: &[u8], stride: usize, w: usize, h: usize, dst: &mut [u8], dst_stride: usize) {
+    let (dw, dh) = ((w + 1) / 2, (h + 1) / 2);
     // Column sums of one output row over the columns -2 ..= w + 1 (reflected at the ends),
     // so the row pass needs no border logic.
     let mut rowsum = vec![0u32; w + 4];
@@ -26,13 +29,12 @@ pub(crate) fn pyr_down_strided(src: &[u8], stride: usize, w: usize, h: usize) ->
         for i in [0, 1, w + 2, w + 3] {
             rowsum[i] = rowsum[2 + crate::image::reflect101(i as isize - 2, w)];
         }
-        let out = &mut dst[y * dw..(y + 1) * dw];
+        let out = &mut dst[y * dst_stride..][..dw];
         for (o, c) in out.iter_mut().zip(rowsum.windows(5).step_by(2)) {
             let s = c[0] + c[4] + 4 * (c[1] + c[3]) + 6 * c[2];
             *o = ((s + 128) >> 8) as u8;
         }
     }
-    (dst, dw, dh)
 }
 
 #[cfg(test)]

@@ -2,13 +2,13 @@
 //! cv::buildOpticalFlowPyramid does inside cv2.calcOpticalFlowPyrLK.
 
 use crate::image::{reflect101, GrayImage};
-use crate::pyr_down::pyr_down_strided;
+use crate::pyr_down::pyr_down_into;
 use crate::scharr::scharr_planar;
 
 /// One pyramid level: the image padded by `pad` pixels on every side (reflect-101) and,
 /// when asked for, its Scharr derivatives (x and y planes) padded by `pad` zeros. Same
 /// padded layout for all three: row stride `width + 2 * pad`.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub(crate) struct Level {
     pub width: usize,
     pub height: usize,
@@ -19,33 +19,48 @@ pub(crate) struct Level {
 }
 
 impl Level {
-    fn new(src: &[u8], width: usize, height: usize, pad: usize, with_deriv: bool) -> Level {
-        let stride = width + 2 * pad;
-        let rows = height + 2 * pad;
-        let left: Vec<usize> = (0..pad).map(|x| reflect101(x as isize - pad as isize, width)).collect();
-        let right: Vec<usize> = (0..pad).map(|x| reflect101((width + x) as isize, width)).collect();
-        let mut img = vec![0u8; stride * rows];
-        for y in 0..rows {
-            let sy = reflect101(y as isize - pad as isize, height);
-            let srow = &src[sy * width..(sy + 1) * width];
-            let drow = &mut img[y * stride..(y + 1) * stride];
-            drow[pad..pad + width].copy_from_slice(srow);
-            for x in 0..pad {
-                drow[x] = srow[left[x]];
-                drow[pad + width + x] = srow[right[x]];
-            }
-        }
-        let (mut dx, mut dy) = (Vec::new(), Vec::new());
-        if with_deriv {
-            dx = vec![0i16; stride * rows];
-            dy = vec![0i16; stride * rows];
-            scharr_planar(src, width, height, &mut dx, &mut dy, stride, pad * stride + pad);
-        }
-        Level { width, height, pad, img, dx, dy }
-    }
-
     pub fn stride(&self) -> usize {
         self.width + 2 * self.pad
+    }
+
+    /// Offset of pixel (0, 0) in the padded buffers.
+    fn origin(&self) -> usize {
+        self.pad * self.stride() + self.pad
+    }
+
+    /// Sizes the buffers for a `width x height` level, reusing their memory; the image
+    /// content is left to the caller.
+    fn resize(&mut self, width: usize, height: usize, pad: usize) {
+        (self.width, self.height, self.pad) = (width, height, pad);
+        let n = self.stride() * (height + 2 * pad);
+        self.img.resize(n, 0);
+        self.dx.clear();
+        self.dy.clear();
+    }
+
+    /// Fills the padding of the image from its inside, reflect-101.
+    fn reflect_padding(&mut self) {
+        let (w, h, pad, stride) = (self.width, self.height, self.pad, self.stride());
+        for y in pad..pad + h {
+            let row = &mut self.img[y * stride..(y + 1) * stride];
+            for x in 0..pad {
+                row[x] = row[pad + reflect101(x as isize - pad as isize, w)];
+                row[pad + w + x] = row[pad + reflect101((w + x) as isize, w)];
+            }
+        }
+        for y in (0..pad).chain(pad + h..h + 2 * pad) {
+            let src = pad + reflect101(y as isize - pad as isize, h);
+            self.img.copy_within(src * stride..(src + 1) * stride, y * stride);
+        }
+    }
+
+    /// Scharr derivatives of the inside, zero padding.
+    fn derivatives(&mut self) {
+        let n = self.img.len();
+        self.dx.resize(n, 0);
+        self.dy.resize(n, 0);
+        let (o, stride) = (self.origin(), self.stride());
+        scharr_planar(&self.img[o..], stride, self.width, self.height, &mut self.dx, &mut self.dy, stride, o);
     }
 }
 
@@ -63,20 +78,42 @@ impl Pyramid {
     /// height would be `<= window`. `with_derivatives`: needed when the pyramid is the
     /// *first* image of a tracking call.
     pub fn new(img: GrayImage, window: usize, max_level: usize, with_derivatives: bool) -> Pyramid {
+        let mut p = Pyramid { levels: Vec::new(), window };
+        p.rebuild(img, window, max_level, with_derivatives);
+        p
+    }
+
+    /// [`Pyramid::new`] in place, reusing this pyramid's memory (no page faults for the
+    /// big buffers when frames of one size are tracked one after another).
+    pub fn rebuild(&mut self, img: GrayImage, window: usize, max_level: usize, with_derivatives: bool) {
         assert!(window > 2, "the Lucas-Kanade window must be larger than 2 pixels");
+        self.window = window;
         let (mut w, mut h) = (img.width(), img.height());
-        let mut levels = vec![Level::new(img.data(), w, h, window, with_derivatives)];
-        for _ in 0..max_level {
-            let (nw, nh) = ((w + 1) / 2, (h + 1) / 2);
-            if nw <= window || nh <= window {
-                break;
-            }
-            let prev = levels.last().unwrap();
-            let (down, dw, dh) = pyr_down_strided(&prev.img[window * prev.stride() + window..], prev.stride(), w, h);
-            levels.push(Level::new(&down, dw, dh, window, with_derivatives));
-            (w, h) = (dw, dh);
+        let mut count = 1;
+        while count <= max_level && (w + 1) / 2 > window && (h + 1) / 2 > window {
+            (w, h) = ((w + 1) / 2, (h + 1) / 2);
+            count += 1;
         }
-        Pyramid { levels, window }
+        self.levels.resize_with(count, Level::default);
+        let first = &mut self.levels[0];
+        first.resize(img.width(), img.height(), window);
+        let (o, stride) = (first.origin(), first.stride());
+        for y in 0..img.height() {
+            first.img[o + y * stride..][..img.width()].copy_from_slice(img.row(y));
+        }
+        for k in 0..count {
+            let (done, rest) = self.levels.split_at_mut(k);
+            let level = &mut rest[0];
+            if let Some(prev) = done.last() {
+                level.resize((prev.width + 1) / 2, (prev.height + 1) / 2, window);
+                let (o, stride) = (level.origin(), level.stride());
+                pyr_down_into(&prev.img[prev.origin()..], prev.stride(), prev.width, prev.height, &mut level.img[o..], stride);
+            }
+            level.reflect_padding();
+            if with_derivatives {
+                level.derivatives();
+            }
+        }
     }
 
     /// The highest level built (0 = the image alone).

@@ -8,21 +8,23 @@ use crate::image::reflect101;
 pub fn scharr_deriv(src: &[u8], w: usize, h: usize) -> Vec<[i16; 2]> {
     assert_eq!(src.len(), w * h, "scharr_deriv: buffer does not hold {w} x {h} pixels");
     let (mut dx, mut dy) = (vec![0i16; w * h], vec![0i16; w * h]);
-    scharr_planar(src, w, h, &mut dx, &mut dy, w, 0);
+    scharr_planar(src, w, w, h, &mut dx, &mut dy, w, 0);
     dx.into_iter().zip(dy).map(|(a, b)| [a, b]).collect()
 }
 
-/// [`scharr_deriv`] into separate x and y planes: pixel `(x, y)` goes to index
+/// [`scharr_deriv`] of the `w x h` image whose rows start every `src_stride` bytes of
+/// `src`, into separate x and y planes: pixel `(x, y)` goes to index
 /// `offset + y * stride + x` of `dx` and `dy` (e.g. the inside of a padded level).
-pub(crate) fn scharr_planar(src: &[u8], w: usize, h: usize, dx: &mut [i16], dy: &mut [i16], stride: usize, offset: usize) {
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn scharr_planar(src: &[u8], src_stride: usize, w: usize, h: usize, dx: &mut [i16], dy: &mut [i16], stride: usize, offset: usize) {
     // Vertical pass into rows padded by one column on each side.
     let mut smooth = vec![0i16; w + 2];
     let mut diff = vec![0i16; w + 2];
     let (l, r) = (reflect101(-1, w), reflect101(w as isize, w));
     for y in 0..h {
-        let up = &src[reflect101(y as isize - 1, h) * w..][..w];
-        let mid = &src[y * w..][..w];
-        let down = &src[reflect101(y as isize + 1, h) * w..][..w];
+        let up = &src[reflect101(y as isize - 1, h) * src_stride..][..w];
+        let mid = &src[y * src_stride..][..w];
+        let down = &src[reflect101(y as isize + 1, h) * src_stride..][..w];
         for ((((s, d), &u), &m), &dn) in smooth[1..=w].iter_mut().zip(&mut diff[1..=w]).zip(up).zip(mid).zip(down) {
             *s = 3 * (u as i16 + dn as i16) + 10 * m as i16;
             *d = dn as i16 - u as i16;

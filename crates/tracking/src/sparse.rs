@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 
 use crate::equalize::{equalize, Equalization};
-use crate::good_features::{good_features, CornerParams};
+use crate::good_features::{good_features_with, CornerParams};
 use crate::image::GrayImage;
 use crate::lk::{track_all, LkParams};
 use crate::pyramid::Pyramid;
@@ -57,6 +57,28 @@ pub struct FramePair<'a> {
 /// once per frame and shared by both directions (the result is the same as two
 /// cv2.calcOpticalFlowPyrLK calls).
 pub fn track_sparse(img0: GrayImage, img1: GrayImage, mask: Option<GrayImage>, params: &SparseParams) -> Result<SparseTracks, TrackingError> {
+    // Taken out of the thread's slot for the call, so that a pair rayon runs on this
+    // thread meanwhile (work stealing inside `join`) gets its own buffers.
+    let mut s = SCRATCH.take();
+    let out = track_sparse_in(&mut s, img0, img1, mask, params);
+    SCRATCH.set(s);
+    out
+}
+
+/// The big buffers of [`track_sparse`] (two pyramids and the corner response, about 17 MB
+/// for 1024 x 900 frames), kept per thread so that consecutive pairs reuse the memory
+/// instead of faulting in fresh pages.
+#[derive(Default)]
+struct Scratch {
+    pyramids: Option<(Pyramid, Pyramid)>,
+    eig: Vec<f32>,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::Cell<Scratch> = std::cell::Cell::new(Scratch::default());
+}
+
+fn track_sparse_in(s: &mut Scratch, img0: GrayImage, img1: GrayImage, mask: Option<GrayImage>, params: &SparseParams) -> Result<SparseTracks, TrackingError> {
     img0.check_same_size(&img1, "img1")?;
     if params.lk.window_px <= 2 {
         return Err(TrackingError::BadParameter(format!("track_sparse: window_px must be > 2, got {}", params.lk.window_px)));
@@ -66,13 +88,22 @@ pub fn track_sparse(img0: GrayImage, img1: GrayImage, mask: Option<GrayImage>, p
         Some((a, b)) => (GrayImage::new(a, img0.width(), img0.height())?, GrayImage::new(b, img1.width(), img1.height())?),
         None => (img0, img1),
     };
-    let p0 = good_features(a, &params.corners, mask)?;
+    let p0 = good_features_with(a, &params.corners, mask, &mut s.eig)?;
     let (win, levels) = (params.lk.window_px, params.lk.max_level);
-    let (pa, pb) = rayon::join(|| Pyramid::new(a, win, levels, true), || Pyramid::new(b, win, levels, true));
+    let (pa, pb) = match &mut s.pyramids {
+        Some((pa, pb)) => {
+            rayon::join(|| pa.rebuild(a, win, levels, true), || pb.rebuild(b, win, levels, true));
+            (&*pa, &*pb)
+        }
+        none => {
+            let (pa, pb) = none.insert(rayon::join(|| Pyramid::new(a, win, levels, true), || Pyramid::new(b, win, levels, true)));
+            (&*pa, &*pb)
+        }
+    };
     // Same levels, window and derivatives as lk_pyramids checks; the error is not needed.
     let levels = pa.max_level().min(params.lk.max_level);
-    let fwd = track_all(&pa, &pb, levels, &p0, &params.lk, false);
-    let back = track_all(&pb, &pa, levels, &fwd.points, &params.lk, false);
+    let fwd = track_all(pa, pb, levels, &p0, &params.lk, false);
+    let back = track_all(pb, pa, levels, &fwd.points, &params.lk, false);
     let mut out = SparseTracks::default();
     for ((q0, q1), qb) in p0.iter().zip(&fwd.points).zip(&back.points) {
         let (dx, dy) = (q0[0] - qb[0], q0[1] - qb[1]);
