@@ -63,7 +63,7 @@ fn rounded(v: f64, digits: i32) -> Value {
 /// Truth E_T = ⟨vx²⟩ + ⟨vy²⟩ + ⟨vz²⟩ per bin.
 fn truth_et(p: &Profiles) -> Result<Vec<Vec<f64>>> {
     let (x, y, z) = (matrix(p, "truth/v2_x")?, matrix(p, "truth/v2_y")?, matrix(p, "truth/v2_z")?);
-    Ok(x.iter().zip(&y).zip(&z).map(|((a, b), c)| a.iter().zip(b).zip(c).map(|((a, b), c)| a + b + c).collect()).collect())
+    Ok(crate::truth::et_of([&x, &y, &z]))
 }
 
 /// Density and velocity errors against truth.
@@ -105,9 +105,8 @@ fn number_attr(p: &Profiles, name: &str) -> f64 {
 }
 
 /// Piston inner faces (mm) per phase bin.
-fn pistons_mm(cfg: &Config, fpp: usize) -> Vec<[f64; 2]> {
-    let g = cfg.geometry();
-    (0..fpp).map(|k| g.pistons(k as f64 / cfg.run.fps).0.map(|x| x * 1e3)).collect()
+pub fn pistons_mm(g: &config::Geometry, fps: f64, fpp: usize) -> Vec<[f64; 2]> {
+    (0..fpp).map(|k| g.pistons(k as f64 / fps).0.map(|x| x * 1e3)).collect()
 }
 
 fn figure(path: &Path, caption: &str) -> Figure {
@@ -126,6 +125,76 @@ fn sample_tracks(path: &Path) -> Result<(Vec<[f32; 2]>, Vec<[f32; 2]>)> {
     Ok((p0, p1))
 }
 
+/// Density profiles for the figures: per view (name, density, std) [P][S], the views'
+/// average, and the truth (centres, spread) when known.
+pub struct DensityFigureData {
+    pub x: Vec<f64>,
+    pub views: Vec<(String, Vec<Vec<f64>>, Vec<Vec<f64>>)>,
+    pub both: Option<Vec<Vec<f64>>>,
+    pub truth: Option<(Vec<Vec<f64>>, Vec<Vec<f64>>)>,
+}
+
+/// The density figures: profiles at frame 45 of 60 with error bars against the truth (paper
+/// Fig. 3) and space-time maps, truth | synthetic when the truth is known (Fig. 4).
+pub fn density_figures(dir: &Path, d: &DensityFigureData, pistons_mm: &[[f64; 2]], fpp: usize) -> Result<Vec<Figure>> {
+    let f45 = paper_phase(45, fpp);
+    let mut plot = ProfilePlot::new(format!("Density at frame {f45} of {fpp}"), "x (mm)", "ρ (1/mm)");
+    for (i, (view, m, s)) in d.views.iter().enumerate() {
+        plot.curves.push(Curve::markers(format!("{view} view"), d.x.clone(), m[f45].clone(), Some(s[f45].clone()), i + 1));
+    }
+    if let Some(b) = &d.both {
+        plot.curves.push(Curve::markers("both views", d.x.clone(), b[f45].clone(), None, 3));
+    }
+    if let Some((c, s)) = &d.truth {
+        plot.curves.push(Curve::line("ground truth (centres)", d.x.clone(), c[f45].clone(), 0));
+        plot.curves.push(Curve::line("ground truth (spread)", d.x.clone(), s[f45].clone(), 4));
+    }
+    let profile = dir.join("density_profile.png");
+    report::profile_figure(&profile, &plot)?;
+    let measured = d.both.clone().unwrap_or_else(|| d.views[0].1.clone());
+    let mut panels = Vec::new();
+    if let Some((c, _)) = &d.truth {
+        panels.push(Panel { title: "ground truth".into(), values: c.clone() });
+    }
+    panels.push(Panel { title: "shadow density".into(), values: measured });
+    let mut st = SpaceTimePlot::new("Density space-time map", d.x.clone(), panels, "ρ (1/mm)");
+    st.pistons_mm = Some(pistons_mm.to_vec());
+    let maps = dir.join("density_space_time.png");
+    report::space_time_figure(&maps, &st)?;
+    Ok(vec![
+        figure(&profile, "Normalised density profiles from the shadow analysis, error bars the std across periods, with the ground truth when known (paper Fig. 3)."),
+        figure(&maps, "Density over two periods (paper Fig. 4)."),
+    ])
+}
+
+/// The E_T figures: profiles at frames 15, 35, 55 (paper Fig. 6) and space-time maps
+/// truth | reconstruction (Fig. 8), from [P][S] matrices; `pistons_mm` per phase bin.
+pub fn et_figures(dir: &Path, x: &[f64], et: &[Vec<f64>], et_truth: Option<&[Vec<f64>]>, pistons_mm: &[[f64; 2]], fpp: usize) -> Result<Vec<Figure>> {
+    let mut plot = ProfilePlot::new("Mean squared velocity E_T", "x (mm)", "E_T ((cm/s)²)");
+    for (i, n) in [15, 35, 55].into_iter().enumerate() {
+        let k = paper_phase(n, fpp);
+        if let Some(t) = et_truth {
+            plot.curves.push(Curve::line(format!("frame {k}, truth"), x.to_vec(), t[k].clone(), i + 1));
+        }
+        plot.curves.push(Curve::markers(format!("frame {k}, tracked"), x.to_vec(), et[k].clone(), None, i + 1));
+    }
+    let profiles = dir.join("et_profiles.png");
+    report::profile_figure(&profiles, &plot)?;
+    let mut panels = Vec::new();
+    if let Some(t) = et_truth {
+        panels.push(Panel { title: "ground truth".into(), values: t.to_vec() });
+    }
+    panels.push(Panel { title: "feature tracking".into(), values: et.to_vec() });
+    let mut st = SpaceTimePlot::new("E_T space-time map", x.to_vec(), panels, "E_T ((cm/s)²)");
+    st.pistons_mm = Some(pistons_mm.to_vec());
+    let maps = dir.join("et_space_time.png");
+    report::space_time_figure(&maps, &st)?;
+    Ok(vec![
+        figure(&profiles, "E_T = ⟨Vx²⟩ + ⟨Vy²⟩ + ⟨Vz²⟩ from sparse tracking, with the truth as lines when known (paper Fig. 6)."),
+        figure(&maps, "E_T over two periods (paper Fig. 8)."),
+    ])
+}
+
 /// Writes every figure, metrics.json and report.html; returns the metrics.
 pub fn write_figures_and_report(cfg: &Config, paths: &RunPaths, times: &mut StageTimes, started: Instant, opt: &RunOptions) -> Result<Value> {
     let p = read_profiles(&paths.profiles)?;
@@ -134,60 +203,24 @@ pub fn write_figures_and_report(cfg: &Config, paths: &RunPaths, times: &mut Stag
     let fig = |name: &str| -> PathBuf { paths.figures.join(name) };
     let mut figures: Vec<(String, Figure)> = Vec::new();
 
-    // Fig. 3: density at frame 45 of 60 (L = 40 mm, pistons moving outward).
+    let views: Vec<(String, Vec<Vec<f64>>, Vec<Vec<f64>>)> = ["bottom", "front"]
+        .iter()
+        .map(|v| Ok((v.to_string(), matrix(&p, &format!("{v}/density"))?, matrix(&p, &format!("{v}/density_std"))?)))
+        .collect::<Result<_>>()?;
+    let data = DensityFigureData {
+        x: x.clone(),
+        views,
+        both: Some(matrix(&p, "both/density")?),
+        truth: Some((matrix(&p, "truth/density")?, matrix(&p, "truth/density_spread")?)),
+    };
+    for f in density_figures(&paths.figures, &data, &pistons_mm(&cfg.geometry(), cfg.run.fps, fpp), fpp)? {
+        figures.push(("density".into(), f));
+    }
     let f45 = paper_phase(45, fpp);
-    let mut plot = ProfilePlot::new(format!("Density at frame {f45} of {fpp}"), "x (mm)", "ρ (1/mm)");
-    for (i, view) in ["bottom", "front"].iter().enumerate() {
-        let d = matrix(&p, &format!("{view}/density"))?;
-        let s = matrix(&p, &format!("{view}/density_std"))?;
-        plot.curves.push(Curve::markers(format!("{view} view"), x.clone(), d[f45].clone(), Some(s[f45].clone()), i + 1));
+
+    for f in et_figures(&paths.figures, &x, &matrix(&p, "et")?, Some(&truth_et(&p)?), &pistons_mm(&cfg.geometry(), cfg.run.fps, fpp), fpp)? {
+        figures.push(("velocity".into(), f));
     }
-    plot.curves.push(Curve::markers("both views", x.clone(), matrix(&p, "both/density")?[f45].clone(), None, 3));
-    plot.curves.push(Curve::line("ground truth (centres)", x.clone(), matrix(&p, "truth/density")?[f45].clone(), 0));
-    plot.curves.push(Curve::line("ground truth (spread)", x.clone(), matrix(&p, "truth/density_spread")?[f45].clone(), 4));
-    let path = fig("density_profile.png");
-    report::profile_figure(&path, &plot)?;
-    figures.push(("density".into(), figure(&path, "Normalised density profiles, shadow analysis of both views with the std across periods, against the ground truth (paper Fig. 3).")));
-
-    // Fig. 4: density space-time maps.
-    let mut st = SpaceTimePlot::new(
-        "Density space-time map",
-        x.clone(),
-        vec![
-            Panel { title: "ground truth".into(), values: matrix(&p, "truth/density")? },
-            Panel { title: "synthetic images".into(), values: matrix(&p, "both/density")? },
-        ],
-        "ρ (1/mm)",
-    );
-    st.pistons_mm = Some(pistons_mm(cfg, fpp));
-    let path = fig("density_space_time.png");
-    report::space_time_figure(&path, &st)?;
-    figures.push(("density".into(), figure(&path, "Density over two periods, ground truth | synthetic images (paper Fig. 4).")));
-
-    // Fig. 6: E_T at frames 15, 35, 55.
-    let et = matrix(&p, "et")?;
-    let et_truth = truth_et(&p)?;
-    let mut plot = ProfilePlot::new("Mean squared velocity E_T", "x (mm)", "E_T ((cm/s)²)");
-    for (i, n) in [15, 35, 55].into_iter().enumerate() {
-        let k = paper_phase(n, fpp);
-        plot.curves.push(Curve::line(format!("frame {k}, truth"), x.clone(), et_truth[k].clone(), i + 1));
-        plot.curves.push(Curve::markers(format!("frame {k}, synthetic"), x.clone(), et[k].clone(), None, i + 1));
-    }
-    let path = fig("et_profiles.png");
-    report::profile_figure(&path, &plot)?;
-    figures.push(("velocity".into(), figure(&path, "E_T = ⟨Vx²⟩ + ⟨Vy²⟩ + ⟨Vz²⟩: truth lines and reconstruction from sparse tracking (paper Fig. 6).")));
-
-    // Fig. 8: E_T space-time maps.
-    let mut st = SpaceTimePlot::new(
-        "E_T space-time map",
-        x.clone(),
-        vec![Panel { title: "ground truth".into(), values: et_truth }, Panel { title: "synthetic images".into(), values: et }],
-        "E_T ((cm/s)²)",
-    );
-    st.pistons_mm = Some(pistons_mm(cfg, fpp));
-    let path = fig("et_space_time.png");
-    report::space_time_figure(&path, &st)?;
-    figures.push(("velocity".into(), figure(&path, "E_T over two periods, ground truth | synthetic images (paper Fig. 8).")));
 
     // Fig. 5: tracked displacements over the sample frame.
     let sample = paths.dir.join("sample-bottom.png");

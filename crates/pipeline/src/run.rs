@@ -5,7 +5,7 @@
 
 use crate::figures::write_figures_and_report;
 use crate::progress;
-use crate::velocity_run::VelocityStreams;
+use crate::velocity_run::{FrameViews, VelocityStreams};
 use crate::{renderers, simulate_to_file, write_density, DensityStreams, SimulateOptions, TruthAccumulators};
 use anyhow::{Context, Result};
 use config::Config;
@@ -152,7 +152,8 @@ fn analyse(cfg: &Config, paths: &RunPaths, opt: &RunOptions) -> Result<()> {
                 imgs[0].save_png(paths.dir.join("sample-bottom.png")).context("cannot write sample-bottom.png")?;
             }
         }
-        velocity.add_batch(&batch)?;
+        let views_of: Vec<FrameViews> = batch.iter().map(|(k, _, imgs)| (*k, imgs.iter().map(|f| f.data.as_slice()).collect())).collect();
+        velocity.add_batch(&views_of)?;
         pb.inc(batch.len() as u64);
     }
     pb.finish_and_clear();

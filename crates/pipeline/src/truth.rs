@@ -18,6 +18,23 @@ pub struct VelocityTruth {
     pub v2: [Vec<Vec<f64>>; 3],
 }
 
+/// E_T = ⟨vx²⟩ + ⟨vy²⟩ + ⟨vz²⟩ per bin, from the three [P][S] matrices.
+pub fn et_of(v2: [&[Vec<f64>]; 3]) -> Vec<Vec<f64>> {
+    v2[0]
+        .iter()
+        .zip(v2[1])
+        .zip(v2[2])
+        .map(|((a, b), c)| a.iter().zip(b).zip(c).map(|((a, b), c)| a + b + c).collect())
+        .collect()
+}
+
+impl VelocityTruth {
+    /// The true E_T per bin, (cm/s)².
+    pub fn et(&self) -> Vec<Vec<f64>> {
+        et_of([&self.v2[0], &self.v2[1], &self.v2[2]])
+    }
+}
+
 /// Accumulates [`VelocityTruth`] frame by frame.
 #[derive(Debug, Clone)]
 pub struct VelocityTruthAccumulator {

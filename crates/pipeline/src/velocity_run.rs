@@ -3,7 +3,6 @@
 //! displacements become velocities in cm/s, binned by phase (k mod frames per period) and x
 //! slice, averaged over periods; features outside the momentary container are dropped.
 
-use crate::render_frames::Rendered;
 use anyhow::Result;
 use config::VelocityAnalysis;
 use formats::{CameraFile, ProfilesWriter, ViewCamera};
@@ -11,12 +10,94 @@ use rayon::prelude::*;
 use std::path::Path;
 use tracking::{CornerParams, Equalization, GrayImage, LkParams, SparseParams, SparseTracks};
 
-/// Sums of one view's features per phase bin and slice.
+/// Per-view sums of feature velocities per phase bin and x slice: the velocity profiles of
+/// one set of tracks, fed pair by pair.
 #[derive(Debug, Clone)]
-struct Sums {
-    count: Vec<Vec<f64>>,
-    /// Σv and Σv² along x and across (the image-row axis: y for bottom, z for front).
-    sum: [Vec<Vec<f64>>; 4],
+pub struct VelocityBins {
+    camera: CameraFile,
+    views: Vec<(String, ViewCamera)>,
+    edges_mm: Vec<f64>,
+    fpp: usize,
+    count: Vec<Vec<Vec<f64>>>,
+    /// Per view: Σv_x, Σv_x², Σv_perp, Σv_perp² [4][P][S].
+    sum: Vec<[Vec<Vec<f64>>; 4]>,
+    pairs: usize,
+    features: usize,
+}
+
+impl VelocityBins {
+    pub fn new(camera: &CameraFile, views: &[String], edges_mm: Vec<f64>) -> Result<Self> {
+        let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
+        let zeros = vec![vec![0.0; edges_mm.len() - 1]; fpp];
+        let views: Vec<(String, ViewCamera)> = views
+            .iter()
+            .map(|n| Ok((n.clone(), camera.view(n).ok_or_else(|| anyhow::anyhow!("the camera has no {n} view"))?.clone())))
+            .collect::<Result<_>>()?;
+        Ok(VelocityBins {
+            camera: camera.clone(),
+            count: vec![zeros.clone(); views.len()],
+            sum: vec![[zeros.clone(), zeros.clone(), zeros.clone(), zeros]; views.len()],
+            views,
+            edges_mm,
+            fpp,
+            pairs: 0,
+            features: 0,
+        })
+    }
+
+    /// Bins the features of pair k → k+1 of view number `v` by their position at frame k;
+    /// those outside the container at frame k (beyond a piston face) are dropped.
+    pub fn add(&mut self, k: usize, v: usize, t: &SparseTracks) {
+        self.add_filtered(k, v, t, f32::INFINITY)
+    }
+
+    /// As [`VelocityBins::add`], keeping only features with backtrack error < `backtrack_px`.
+    pub fn add_filtered(&mut self, k: usize, v: usize, t: &SparseTracks, backtrack_px: f32) {
+        let fps = self.camera.fps;
+        let faces = self.camera.geometry().pistons(k as f64 / fps).0;
+        let (name, cam) = &self.views[v];
+        let sign = if name == "bottom" { 1.0 } else { -1.0 };
+        let scale = fps / cam.px_per_mm / 10.0; // px/frame → cm/s
+        let p = k % self.fpp;
+        let last = self.edges_mm.len() - 1;
+        let (lo, hi) = (self.edges_mm[0].max(faces[0] * 1e3), self.edges_mm[last].min(faces[1] * 1e3));
+        self.pairs += 1;
+        for ((a, b), e) in t.p0.iter().zip(&t.p1).zip(&t.backtrack_error) {
+            let x = (a[0] as f64 - cam.center_px[0]) / cam.px_per_mm;
+            if !(x > lo && x < hi && *e < backtrack_px) {
+                continue;
+            }
+            let s = self.edges_mm.partition_point(|&e| e <= x) - 1;
+            let vx = (b[0] - a[0]) as f64 * scale;
+            let vp = sign * (b[1] - a[1]) as f64 * scale;
+            self.count[v][p][s] += 1.0;
+            for (i, val) in [vx, vx * vx, vp, vp * vp].into_iter().enumerate() {
+                self.sum[v][i][p][s] += val;
+            }
+            self.features += 1;
+        }
+    }
+
+    /// Means per bin (NaN without features).
+    pub fn finish(self, params: SparseParams, sample: Option<SparseTracks>) -> VelocityResult {
+        let views = self
+            .views
+            .into_iter()
+            .zip(self.count)
+            .zip(self.sum)
+            .map(|(((view, _), count), sum)| {
+                let mean = |i: usize| -> Vec<Vec<f64>> {
+                    sum[i]
+                        .iter()
+                        .zip(&count)
+                        .map(|(r, c)| r.iter().zip(c).map(|(v, n)| if *n > 0.0 { v / n } else { f64::NAN }).collect())
+                        .collect()
+                };
+                ViewVelocity { vx: mean(0), v2_x: mean(1), v_perp: mean(2), v2_perp: mean(3), count, view }
+            })
+            .collect();
+        VelocityResult { views, sample, pairs: self.pairs, features: self.features, params }
+    }
 }
 
 /// One view's velocity profiles, P phase bins x S slices.
@@ -69,13 +150,15 @@ pub fn container_mask(camera: &CameraFile, v: &ViewCamera, view: &str, t: f64) -
     mask
 }
 
-/// Streams rendered frames into per-view velocity sums.
+/// One frame of every view: its index and its images (in the views' order).
+pub type FrameViews<'a> = (usize, Vec<&'a [u8]>);
+
+/// Tracks consecutive frames as they stream past and bins their features.
 pub struct VelocityStreams {
     camera: CameraFile,
-    views: Vec<(String, ViewCamera, Sums)>,
+    views: Vec<(String, ViewCamera)>,
     params: SparseParams,
-    edges_mm: Vec<f64>,
-    fpp: usize,
+    bins: VelocityBins,
     /// Pairs k → k+1 are tracked for k < this.
     last_pair: usize,
     /// The previous batch's last frame: index and one image per view.
@@ -83,120 +166,67 @@ pub struct VelocityStreams {
     /// Tracks of the bottom view at the sample frame (the paper's Fig. 5).
     sample_frame: usize,
     sample: Option<SparseTracks>,
-    pairs: usize,
-    features: usize,
 }
 
 impl VelocityStreams {
-    /// For `views` of `camera`, binned with slice edges `edges_mm`, over a trajectory of
+    /// For `views` of `camera`, binned with slice edges `edges_mm`, over a recording of
     /// `frames` frames (only the first `v.periods` periods when that is not 0).
     pub fn new(camera: &CameraFile, views: &[String], v: &VelocityAnalysis, edges_mm: Vec<f64>, frames: usize) -> Result<Self> {
-        let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
-        let s = edges_mm.len() - 1;
-        let zeros = vec![vec![0.0; s]; fpp];
-        let sums = Sums { count: zeros.clone(), sum: [zeros.clone(), zeros.clone(), zeros.clone(), zeros] };
-        let views = views
-            .iter()
-            .map(|n| {
-                let vc = camera.view(n).ok_or_else(|| anyhow::anyhow!("the camera has no {n} view"))?.clone();
-                Ok((n.clone(), vc, sums.clone()))
-            })
-            .collect::<Result<_>>()?;
+        let bins = VelocityBins::new(camera, views, edges_mm)?;
+        let fpp = bins.fpp;
         let last_pair = if v.periods == 0 { frames.saturating_sub(1) } else { (v.periods * fpp).min(frames.saturating_sub(1)) };
         Ok(VelocityStreams {
             camera: camera.clone(),
-            views,
+            views: bins.views.clone(),
             params: sparse_params(v),
-            edges_mm,
-            fpp,
+            bins,
             last_pair,
             prev: None,
             sample_frame: crate::run::paper_phase(45, fpp),
             sample: None,
-            pairs: 0,
-            features: 0,
         })
     }
 
     /// Tracks every pair ending in `batch` (consecutive frames; the first pairs with the
     /// previous batch's last frame), in parallel over pairs and views, and bins the features.
-    pub fn add_batch(&mut self, batch: &[Rendered]) -> Result<()> {
+    pub fn add_batch(&mut self, batch: &[FrameViews]) -> Result<()> {
         let Some(last) = batch.last() else { return Ok(()) };
-        let mut frames: Vec<(usize, Vec<&[u8]>)> = Vec::with_capacity(batch.len() + 1);
+        let mut frames: Vec<FrameViews> = Vec::with_capacity(batch.len() + 1);
         if let Some((k, imgs)) = &self.prev {
             frames.push((*k, imgs.iter().map(|v| v.as_slice()).collect()));
         }
-        frames.extend(batch.iter().map(|(k, _, imgs)| (*k, imgs.iter().map(|f| f.data.as_slice()).collect())));
+        frames.extend(batch.iter().cloned());
         let jobs: Vec<(usize, usize)> = frames
             .windows(2)
-            .filter(|w| w[1].0 == w[0].0 + 1 && w[0].0 < self.last_pair)
-            .flat_map(|w| (0..self.views.len()).map(move |v| (w[0].0, v)))
+            .enumerate()
+            .filter(|(_, w)| w[1].0 == w[0].0 + 1 && w[0].0 < self.last_pair)
+            .flat_map(|(i, _)| (0..self.views.len()).map(move |v| (i, v)))
             .collect();
-        let index = |k: usize| frames.iter().position(|(i, _)| *i == k).expect("frame in batch");
         let tracked: Vec<(usize, usize, SparseTracks)> = jobs
             .par_iter()
-            .map(|&(k, v)| {
-                let (_, cam, _) = &self.views[v];
+            .map(|&(i, v)| {
+                let k = frames[i].0;
+                let cam = &self.views[v].1;
                 let (w, h) = (cam.width_px, cam.height_px);
                 let mask = container_mask(&self.camera, cam, &self.views[v].0, k as f64 / self.camera.fps);
-                let a = GrayImage::new(frames[index(k)].1[v], w, h)?;
-                let b = GrayImage::new(frames[index(k + 1)].1[v], w, h)?;
+                let a = GrayImage::new(frames[i].1[v], w, h)?;
+                let b = GrayImage::new(frames[i + 1].1[v], w, h)?;
                 let m = GrayImage::new(&mask, w, h)?;
                 Ok((k, v, tracking::track_sparse(a, b, Some(m), &self.params)?))
             })
             .collect::<Result<_, tracking::TrackingError>>()?;
         for (k, v, t) in tracked {
-            self.bin(k, v, &t);
+            self.bins.add(k, v, &t);
             if k == self.sample_frame && v == 0 {
                 self.sample = Some(t);
             }
         }
-        self.prev = Some((last.0, last.2.iter().map(|f| f.data.clone()).collect()));
+        self.prev = Some((last.0, last.1.iter().map(|f| f.to_vec()).collect()));
         Ok(())
     }
 
-    /// Bins the features of pair k → k+1 of view `v` by their position at frame k.
-    fn bin(&mut self, k: usize, v: usize, t: &SparseTracks) {
-        let fps = self.camera.fps;
-        let faces = self.camera.geometry().pistons(k as f64 / fps).0;
-        let (name, cam, sums) = &mut self.views[v];
-        let sign = if name == "bottom" { 1.0 } else { -1.0 };
-        let scale = fps / cam.px_per_mm / 10.0; // px/frame → cm/s
-        let p = k % self.fpp;
-        let (lo, hi) = (self.edges_mm[0].max(faces[0] * 1e3), self.edges_mm[self.edges_mm.len() - 1].min(faces[1] * 1e3));
-        self.pairs += 1;
-        for (a, b) in t.p0.iter().zip(&t.p1) {
-            let x = (a[0] as f64 - cam.center_px[0]) / cam.px_per_mm;
-            if !(x > lo && x < hi) {
-                continue;
-            }
-            let s = self.edges_mm.partition_point(|&e| e <= x) - 1;
-            let vx = (b[0] - a[0]) as f64 * scale;
-            let vp = sign * (b[1] - a[1]) as f64 * scale;
-            sums.count[p][s] += 1.0;
-            for (i, val) in [vx, vx * vx, vp, vp * vp].into_iter().enumerate() {
-                sums.sum[i][p][s] += val;
-            }
-            self.features += 1;
-        }
-    }
-
     pub fn finish(self) -> Result<VelocityResult> {
-        let views = self
-            .views
-            .into_iter()
-            .map(|(view, _, s)| {
-                let mean = |i: usize| -> Vec<Vec<f64>> {
-                    s.sum[i]
-                        .iter()
-                        .zip(&s.count)
-                        .map(|(r, c)| r.iter().zip(c).map(|(v, n)| if *n > 0.0 { v / n } else { f64::NAN }).collect())
-                        .collect()
-                };
-                ViewVelocity { vx: mean(0), v2_x: mean(1), v_perp: mean(2), v2_perp: mean(3), count: s.count, view }
-            })
-            .collect();
-        Ok(VelocityResult { views, sample: self.sample, pairs: self.pairs, features: self.features, params: self.params })
+        Ok(self.bins.finish(self.params, self.sample))
     }
 }
 
@@ -267,4 +297,25 @@ impl VelocityResult {
         formats::write_then_rename(path, out.as_bytes())?;
         Ok(())
     }
+}
+
+/// Velocity profiles of every consecutive frame pair of `source` (the first `v.periods`
+/// periods when not 0), binned with slice edges `edges_mm`.
+pub fn velocity_of_source(source: &dyn formats::FrameSource, v: &VelocityAnalysis, edges_mm: Vec<f64>, quiet: bool) -> Result<VelocityResult> {
+    let views = source.views();
+    let mut streams = VelocityStreams::new(source.camera(), &views, v, edges_mm, source.len())?;
+    let n = streams.last_pair + 1;
+    let pb = crate::progress::bar(n as u64, "frames", quiet);
+    pb.set_prefix("track");
+    let batch = 2 * rayon::current_num_threads() + 1;
+    for start in (0..n).step_by(batch) {
+        let frames: Vec<(usize, Vec<formats::GrayFrame>)> = (start..(start + batch).min(n))
+            .map(|k| Ok((k, views.iter().map(|view| source.read(view, k)).collect::<formats::Result<Vec<_>>>()?)))
+            .collect::<Result<_>>()?;
+        let refs: Vec<FrameViews> = frames.iter().map(|(k, f)| (*k, f.iter().map(|g| g.data.as_slice()).collect())).collect();
+        streams.add_batch(&refs)?;
+        pb.inc(refs.len() as u64);
+    }
+    pb.finish_and_clear();
+    streams.finish()
 }

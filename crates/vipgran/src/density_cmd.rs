@@ -4,7 +4,7 @@
 use anyhow::Result;
 use config::Config;
 use formats::{open_frames, ProfilesWriter, TrajectoryReader};
-use pipeline::{density_of_source, truth_of_trajectory, write_density, write_density_csv};
+use pipeline::{density_figures, density_of_source, pistons_mm, truth_of_trajectory, write_density, write_density_csv, DensityFigureData};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -27,7 +27,7 @@ pub struct Args {
     /// Skip frames that cannot be read (and report how many) instead of stopping.
     #[arg(long)]
     skip_bad: bool,
-    /// Output density.h5 (density.csv is written beside it).
+    /// Output density.h5 (density.csv and figures/ are written beside it).
     #[arg(short, long)]
     output: PathBuf,
     #[arg(short, long)]
@@ -53,6 +53,17 @@ pub fn run(a: Args) -> Result<()> {
     write_density(&mut w, &result, truth.as_ref())?;
     w.finish()?;
     write_density_csv(&a.output.with_extension("csv"), &result, truth.as_ref())?;
+    let camera = source.camera();
+    let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
+    let data = DensityFigureData {
+        x: result.views[0].density.x_mm.clone(),
+        views: result.views.iter().map(|v| (v.view.clone(), v.density.density.clone(), v.density.density_std.clone())).collect(),
+        both: result.both.as_ref().map(|b| b.density.clone()),
+        truth: truth.as_ref().map(|t| (t.density.density.clone(), t.density_spread.density.clone())),
+    };
+    let dir = a.output.parent().map(|p| p.join("figures")).unwrap_or_else(|| "figures".into());
+    std::fs::create_dir_all(&dir)?;
+    density_figures(&dir, &data, &pistons_mm(&camera.geometry(), camera.fps, fpp), fpp)?;
     if !result.skipped.is_empty() {
         eprintln!("skipped {} unreadable frames:", result.skipped.len());
         for s in result.skipped.iter().take(10) {

@@ -8,6 +8,7 @@ mod density_cmd;
 mod render_cmd;
 mod run_cmd;
 mod simulate;
+mod track_cmd;
 mod truth_cmd;
 
 use clap::{Parser, Subcommand};
@@ -31,6 +32,8 @@ enum Command {
     Truth(truth_cmd::Args),
     /// Shadow-density profiles of footage (synthetic or real).
     Density(density_cmd::Args),
+    /// Velocity profiles of footage by sparse feature tracking.
+    Track(track_cmd::Args),
     /// Print the embedded default configuration, or check a configuration file.
     Config(config_cmd::Args),
     /// Measure the simulation's speed in particle-steps per second.
@@ -45,6 +48,7 @@ fn main() {
         Command::Render(a) => render_cmd::run(a),
         Command::Truth(a) => truth_cmd::run(a),
         Command::Density(a) => density_cmd::run(a),
+        Command::Track(a) => track_cmd::run(a),
         Command::Config(a) => config_cmd::run(a),
         Command::Bench(a) => bench::run(a),
     };
