@@ -166,6 +166,8 @@ pub struct VelocityStreams {
     /// Tracks of the bottom view at the sample frame (the paper's Fig. 5).
     sample_frame: usize,
     sample: Option<SparseTracks>,
+    /// Every pair's tracks, when asked to keep them (calibration re-bins them).
+    kept: Option<Vec<(usize, usize, SparseTracks)>>,
 }
 
 impl VelocityStreams {
@@ -184,7 +186,14 @@ impl VelocityStreams {
             prev: None,
             sample_frame: crate::run::paper_phase(45, fpp),
             sample: None,
+            kept: None,
         })
+    }
+
+    /// Keeps every pair's tracks for [`VelocityStreams::finish_with_tracks`].
+    pub fn keep_tracks(mut self) -> Self {
+        self.kept = Some(Vec::new());
+        self
     }
 
     /// Tracks every pair ending in `batch` (consecutive frames; the first pairs with the
@@ -218,7 +227,10 @@ impl VelocityStreams {
         for (k, v, t) in tracked {
             self.bins.add(k, v, &t);
             if k == self.sample_frame && v == 0 {
-                self.sample = Some(t);
+                self.sample = Some(t.clone());
+            }
+            if let Some(kept) = self.kept.as_mut() {
+                kept.push((k, v, t));
             }
         }
         self.prev = Some((last.0, last.1.iter().map(|f| f.to_vec()).collect()));
@@ -227,6 +239,12 @@ impl VelocityStreams {
 
     pub fn finish(self) -> Result<VelocityResult> {
         Ok(self.bins.finish(self.params, self.sample))
+    }
+
+    /// The profiles and every pair's tracks as (frame k, view, tracks of k → k+1).
+    pub fn finish_with_tracks(mut self) -> Result<(VelocityResult, Vec<(usize, usize, SparseTracks)>)> {
+        let kept = self.kept.take().unwrap_or_default();
+        Ok((self.finish()?, kept))
     }
 }
 
@@ -302,8 +320,24 @@ impl VelocityResult {
 /// Velocity profiles of every consecutive frame pair of `source` (the first `v.periods`
 /// periods when not 0), binned with slice edges `edges_mm`.
 pub fn velocity_of_source(source: &dyn formats::FrameSource, v: &VelocityAnalysis, edges_mm: Vec<f64>, quiet: bool) -> Result<VelocityResult> {
+    let streams = VelocityStreams::new(source.camera(), &source.views(), v, edges_mm, source.len())?;
+    stream_source(source, streams, quiet)?.finish()
+}
+
+/// As [`velocity_of_source`], also returning every pair's tracks (frame k, view, tracks).
+pub fn tracks_of_source(
+    source: &dyn formats::FrameSource,
+    v: &VelocityAnalysis,
+    edges_mm: Vec<f64>,
+    quiet: bool,
+) -> Result<(VelocityResult, Vec<(usize, usize, SparseTracks)>)> {
+    let streams = VelocityStreams::new(source.camera(), &source.views(), v, edges_mm, source.len())?.keep_tracks();
+    stream_source(source, streams, quiet)?.finish_with_tracks()
+}
+
+/// Feeds every frame `streams` needs from `source`, in parallel batches.
+fn stream_source(source: &dyn formats::FrameSource, mut streams: VelocityStreams, quiet: bool) -> Result<VelocityStreams> {
     let views = source.views();
-    let mut streams = VelocityStreams::new(source.camera(), &views, v, edges_mm, source.len())?;
     let n = streams.last_pair + 1;
     let pb = crate::progress::bar(n as u64, "frames", quiet);
     pb.set_prefix("track");
@@ -317,5 +351,5 @@ pub fn velocity_of_source(source: &dyn formats::FrameSource, v: &VelocityAnalysi
         pb.inc(refs.len() as u64);
     }
     pb.finish_and_clear();
-    streams.finish()
+    Ok(streams)
 }

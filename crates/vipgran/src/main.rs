@@ -3,6 +3,7 @@
 //! (`dem-core`, `render`, `density`, `tracking`, `formats`) do the work.
 
 mod bench;
+mod calibrate_cmd;
 mod config_cmd;
 mod density_cmd;
 mod render_cmd;
@@ -34,6 +35,8 @@ enum Command {
     Density(density_cmd::Args),
     /// Velocity profiles of footage by sparse feature tracking.
     Track(track_cmd::Args),
+    /// Grid search of the tracking parameters against ground truth.
+    Calibrate(calibrate_cmd::Args),
     /// Print the embedded default configuration, or check a configuration file.
     Config(config_cmd::Args),
     /// Measure the simulation's speed in particle-steps per second.
@@ -49,6 +52,7 @@ fn main() {
         Command::Truth(a) => truth_cmd::run(a),
         Command::Density(a) => density_cmd::run(a),
         Command::Track(a) => track_cmd::run(a),
+        Command::Calibrate(a) => calibrate_cmd::run(a),
         Command::Config(a) => config_cmd::run(a),
         Command::Bench(a) => bench::run(a),
     };

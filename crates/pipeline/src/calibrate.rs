@@ -1,0 +1,153 @@
+//! Calibration of the tracker against ground truth (paper: "a comprehensive search for the
+//! best combination of ... window size and backtracking threshold"): every window size and
+//! equalisation is tracked once with the largest threshold; each smaller threshold re-bins
+//! the same tracks (a point kept at threshold t is one whose backtrack error is below t).
+
+use crate::figures::{et_figures, pistons_mm, relative_l2};
+use crate::run::paper_phase;
+use crate::{kinetic_energy, tracks_of_source, truth_of_trajectory, VelocityBins};
+use anyhow::{bail, Result};
+use config::{Config, VelocityAnalysis};
+use formats::{FrameSource, TrajectoryReader};
+use std::path::{Path, PathBuf};
+
+/// The parameter grid.
+#[derive(Debug, Clone)]
+pub struct CalibrationGrid {
+    pub windows_px: Vec<usize>,
+    pub backtracks_px: Vec<f64>,
+    pub equalize: Vec<bool>,
+}
+
+/// One grid point's error against truth.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CalibrationRow {
+    pub window_px: usize,
+    pub backtrack_px: f64,
+    pub equalize: bool,
+    /// Relative L2 error of E_T at the paper's frames 15, 35, 55 of 60, and their mean.
+    pub errors: [f64; 3],
+    pub mean_error: f64,
+    pub features: usize,
+}
+
+/// What the calibration found and wrote.
+#[derive(Debug, Clone)]
+pub struct Calibration {
+    pub rows: Vec<CalibrationRow>,
+    pub best: CalibrationRow,
+    pub files: Vec<PathBuf>,
+}
+
+/// Runs the grid over the frames of `source` (the first `periods` periods, 0 = all) against
+/// the trajectory's truth and writes calibration.csv, calibration_heatmap.png, best.toml and
+/// the best point's E_T figures into `dir`.
+pub fn calibrate(
+    source: &dyn FrameSource,
+    truth: &TrajectoryReader,
+    cfg: &Config,
+    grid: &CalibrationGrid,
+    periods: usize,
+    dir: &Path,
+    quiet: bool,
+) -> Result<Calibration> {
+    if grid.windows_px.is_empty() || grid.backtracks_px.is_empty() || grid.equalize.is_empty() {
+        bail!("the calibration grid is empty: give at least one window, backtracking threshold and equalisation");
+    }
+    std::fs::create_dir_all(dir)?;
+    let camera = source.camera().clone();
+    let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
+    let edges = crate::slice_grid(&camera, &source.views()[0], &cfg.density)?.edges_mm();
+    let n = if periods == 0 { source.len() } else { (periods * fpp + 1).min(source.len()) };
+    let et_truth = truth_of_trajectory(truth, edges.clone(), 0..n.min(truth.len()), quiet)?.velocity.et();
+    let max_bt = grid.backtracks_px.iter().cloned().fold(f64::MIN, f64::max);
+    let mut rows = Vec::new();
+    let mut best_et: Option<(f64, Vec<Vec<f64>>)> = None;
+    for &window in &grid.windows_px {
+        for &eq in &grid.equalize {
+            let v = VelocityAnalysis { window_px: window, backtrack_px: max_bt, equalize: eq, periods, ..cfg.velocity.clone() };
+            if !quiet {
+                eprintln!("calibration: window {window} px, equalisation {}", if eq { "on" } else { "off" });
+            }
+            let (_, tracks) = tracks_of_source(source, &v, edges.clone(), quiet)?;
+            for &bt in &grid.backtracks_px {
+                let mut bins = VelocityBins::new(&camera, &source.views(), edges.clone())?;
+                for (k, view, t) in &tracks {
+                    bins.add_filtered(*k, *view, t, bt as f32);
+                }
+                let r = bins.finish(crate::sparse_params(&v), None);
+                let et = kinetic_energy(&r.views);
+                let errors = [15, 35, 55].map(|f| relative_l2(&et[paper_phase(f, fpp)], &et_truth[paper_phase(f, fpp)]));
+                let mean_error = errors.iter().sum::<f64>() / 3.0;
+                if best_et.as_ref().is_none_or(|(e, _)| mean_error < *e) {
+                    best_et = Some((mean_error, et));
+                }
+                rows.push(CalibrationRow { window_px: window, backtrack_px: bt, equalize: eq, errors, mean_error, features: r.features });
+            }
+        }
+    }
+    let best = rows
+        .iter()
+        .filter(|r| r.mean_error.is_finite())
+        .min_by(|a, b| a.mean_error.total_cmp(&b.mean_error))
+        .cloned()
+        .ok_or_else(|| anyhow::anyhow!("no grid point gave an E_T profile (no features tracked?)"))?;
+    let mut files = write_table(dir, &rows)?;
+    files.push(write_heatmap(dir, grid, &rows, best.equalize)?);
+    let best_toml = dir.join("best.toml");
+    let text = format!(
+        "# Best tracking parameters against ground truth (mean relative L2 error of E_T at frames 15, 35, 55: {:.4})\n[velocity]\nwindow_px = {}\nbacktrack_px = {:?}\nequalize = {}\n",
+        best.mean_error, best.window_px, best.backtrack_px, best.equalize
+    );
+    formats::write_then_rename(&best_toml, text.as_bytes())?;
+    files.push(best_toml);
+    let x: Vec<f64> = edges.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+    let et = best_et.expect("a best point exists").1;
+    for f in et_figures(dir, &x, &et, Some(&et_truth), &pistons_mm(&camera.geometry(), camera.fps, fpp), fpp)? {
+        files.push(f.path);
+    }
+    Ok(Calibration { rows, best, files })
+}
+
+fn write_table(dir: &Path, rows: &[CalibrationRow]) -> Result<Vec<PathBuf>> {
+    let mut csv = String::from("window_px,backtrack_px,equalize,mode,err_frame15,err_frame35,err_frame55,mean_error,features\n");
+    for r in rows {
+        csv += &format!(
+            "{},{},{},sparse,{:.5},{:.5},{:.5},{:.5},{}\n",
+            r.window_px, r.backtrack_px, r.equalize, r.errors[0], r.errors[1], r.errors[2], r.mean_error, r.features
+        );
+    }
+    let path = dir.join("calibration.csv");
+    formats::write_then_rename(&path, csv.as_bytes())?;
+    Ok(vec![path])
+}
+
+fn write_heatmap(dir: &Path, grid: &CalibrationGrid, rows: &[CalibrationRow], equalize: bool) -> Result<PathBuf> {
+    let values: Vec<Vec<f64>> = grid
+        .backtracks_px
+        .iter()
+        .map(|&bt| {
+            grid.windows_px
+                .iter()
+                .map(|&w| {
+                    rows.iter()
+                        .find(|r| r.window_px == w && r.backtrack_px == bt && r.equalize == equalize)
+                        .map_or(f64::NAN, |r| r.mean_error)
+                })
+                .collect()
+        })
+        .collect();
+    let plot = report::HeatmapPlot {
+        title: format!("Calibration: E_T error against truth (equalisation {})", if equalize { "on" } else { "off" }),
+        x_name: "window size (px)".into(),
+        y_name: "backtracking threshold (px)".into(),
+        x_labels: grid.windows_px.iter().map(|w| w.to_string()).collect(),
+        y_labels: grid.backtracks_px.iter().map(|b| format!("{b}")).collect(),
+        values,
+        value_label: "relative L2 error of E_T".into(),
+        size: report::HeatmapPlot::SIZE,
+    };
+    let path = dir.join("calibration_heatmap.png");
+    report::heatmap_figure(&path, &plot)?;
+    Ok(path)
+}
