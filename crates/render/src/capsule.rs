@@ -1,15 +1,19 @@
 //! Exact rasterisation of a 2-D capsule (the orthographic shadow of a spherocylinder) with
 //! analytic anti-aliasing from its signed distance.
 //!
-//! Pixel (col, row) has its centre at (col, row). A pixel's coverage is
-//! clamp(0.5 − sd, 0, 1), sd being the signed distance from its centre to the capsule's
-//! boundary: a one-pixel ramp that integrates to the exact area across a straight edge at any
-//! offset (the residue on a curved edge of radius R is 2π/24 px² per full turn, independent of
-//! R). Work is limited to the capsule's rows and, per row, to the span of its oriented
-//! bounding rectangle widened by half a pixel; there each pixel evaluates sd branch-free in
-//! f32 (the distance to the axis segment from its projections along and across the axis), a
-//! loop the compiler vectorises. Overlapping shadows combine by maximum coverage (opaque
-//! rods: a union).
+//! Pixel (col, row) spans [col ± 0.5] x [row ± 0.5]. Its coverage is the exact area of the
+//! pixel square on the inner side of the boundary's tangent line, from the signed distance sd
+//! of its centre and the boundary normal n (the distance's gradient): with a ≥ b the absolute
+//! components of n, the square's extent along n is a trapezoid, so coverage is linear,
+//! 0.5 − sd/a, for |sd| ≤ (a − b)/2 and quadratic in the corners out to |sd| = (a + b)/2
+//! (Gupta & Sproull's area sampling of a line, in closed form). It is exact for straight edges
+//! at any angle and offset, and on the 10 px caps of the paper's rods the tangent-line error is
+//! O(1/R²) per pixel. Work is limited to the capsule's rows and, per row, to the span of its
+//! oriented bounding rectangle widened by √2/2 px; the part of the span that lies √2/2 px
+//! inside the rectangle is filled without evaluation, and the rest evaluates branch-free in
+//! f32 (distance to the axis segment from the projections along and across the axis), loops
+//! the compiler vectorises. Overlapping shadows combine by maximum coverage (opaque rods: a
+//! union).
 
 /// A capsule in pixel coordinates: the segment `a`–`b` widened by `radius`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,8 +69,8 @@ impl Capsule {
         };
         let (nx, ny) = (-uy, ux);
         let (inv_ux, inv_nx) = (1.0 / ux, 1.0 / nx);
-        let reach = self.radius + 0.5;
-        let inner = self.radius - 0.5;
+        let reach = self.radius + std::f64::consts::FRAC_1_SQRT_2;
+        let inner = self.radius - std::f64::consts::FRAC_1_SQRT_2;
         let r0 = (self.a[1].min(self.b[1]) - reach).ceil().max(0.0);
         let r1 = (self.a[1].max(self.b[1]) + reach)
             .floor()
@@ -74,11 +78,11 @@ impl Capsule {
         if r0 > r1 {
             return;
         }
-        let ramp = Ramp {
+        let ramp = Edge {
             len: len as f32,
-            reach: reach as f32,
+            radius: self.radius as f32,
             ux: ux as f32,
-            nx: nx as f32,
+            uy: uy as f32,
         };
         let last_col = width as f64 - 1.0;
         for row in r0 as usize..=r1 as usize {
@@ -94,7 +98,7 @@ impl Capsule {
             if c0 > c1 {
                 continue;
             }
-            // Columns with |across| ≤ r − 0.5 and 0 ≤ along ≤ len have coverage 1.
+            // Columns with |across| ≤ r − √2/2 and 0 ≤ along ≤ len have coverage 1.
             let full = (inner > 0.0)
                 .then(|| {
                     clip((c0, c1), nx, inv_nx, kn, -inner, inner)
@@ -135,29 +139,64 @@ impl Capsule {
 }
 
 /// The anti-aliased boundary of one capsule along a row, in f32 relative to the end `a`.
-struct Ramp {
+struct Edge {
     len: f32,
-    reach: f32,
+    radius: f32,
     ux: f32,
-    nx: f32,
+    uy: f32,
 }
 
-impl Ramp {
-    /// Coverage clamp(r + 0.5 − distance to the axis segment, 0, 1) into `run` as a union;
-    /// `qx0` is the first pixel's column minus a's, `along0` and `across0` the row's offsets.
+impl Edge {
+    /// Exact box-filter coverage of each pixel of `run` by the half-plane tangent to the
+    /// capsule at its nearest boundary point, drawn as a union; `qx0` is the first pixel's
+    /// column minus a's, `along0` and `across0` the row's offsets along and across the axis.
+    /// Runs are short (a pixel or two each side of a row), so they are computed 8 lanes at a
+    /// time whatever their length and only the run's pixels are stored.
     #[inline(always)]
-    #[allow(clippy::manual_clamp)] // max/min: the form that vectorises
     fn draw(&self, run: &mut [f32], qx0: f32, along0: f32, across0: f32) {
-        for (i, dst) in run.iter_mut().enumerate() {
-            let qx = qx0 + i as f32;
-            let along = qx * self.ux + along0;
-            let across = qx * self.nx + across0;
-            let beyond = along - along.max(0.0).min(self.len);
-            let d = (across * across + beyond * beyond).sqrt();
-            *dst = dst.max((self.reach - d).max(0.0).min(1.0));
+        for (k, chunk) in run.chunks_mut(EDGE_LANES).enumerate() {
+            let first = qx0 + (k * EDGE_LANES) as f32;
+            let mut c = [0f32; EDGE_LANES];
+            for (j, v) in c.iter_mut().enumerate() {
+                *v = self.coverage(first + j as f32, along0, across0);
+            }
+            for (dst, &v) in chunk.iter_mut().zip(&c) {
+                *dst = dst.max(v);
+            }
         }
     }
+
+    /// The coverage of the pixel at `qx` columns from a, on the row with offsets `along0`
+    /// and `across0`.
+    #[inline(always)]
+    #[allow(clippy::manual_clamp)] // max/min: the form that vectorises
+    fn coverage(&self, qx: f32, along0: f32, across0: f32) -> f32 {
+        let (ux, uy) = (self.ux, self.uy);
+        let along = qx * ux + along0;
+        let across = qx * -uy + across0;
+        let beyond = along - along.max(0.0).min(self.len);
+        let d = (across * across + beyond * beyond).sqrt();
+        let t = self.radius - d;
+        // The boundary normal in image axes, |components| sorted: a ≥ b, a² + b² = 1.
+        let inv_d = 1.0 / d.max(1e-6);
+        let gx = ((beyond * ux - across * uy) * inv_d).abs();
+        let gy = ((beyond * uy + across * ux) * inv_d).abs();
+        let (a, b) = (gx.max(gy), gx.min(gy));
+        let (half, flat) = (0.5 * (a + b), 0.5 * (a - b));
+        let at = t.abs();
+        let corner = (half - at).max(0.0);
+        let inside = if at <= flat {
+            0.5 + at / a
+        } else {
+            1.0 - corner * corner / (2.0 * a * b).max(1e-12)
+        };
+        let c = if t >= 0.0 { inside } else { 1.0 - inside };
+        c.max(0.0).min(1.0)
+    }
 }
+
+/// Pixels of an edge run evaluated together.
+const EDGE_LANES: usize = 8;
 
 /// Narrows `span` to the x where lo ≤ coef·x + k ≤ hi (`inv` = 1/coef), or None when that is
 /// empty.

@@ -64,7 +64,7 @@ fn single_rod_coverage_has_the_analytic_area_and_centre() {
             let off = (centroid[0] - centre[0]).hypot(centroid[1] - centre[1]);
             assert!(rel < 0.005, "{view} {p:?} {a:?}: area {got} vs {area}");
             assert!(
-                off < 0.05,
+                off < 0.005,
                 "{view} {p:?} {a:?}: centroid {centroid:?} vs {centre:?}"
             );
             worst = (worst.0.max(rel), worst.1.max(off));
@@ -111,9 +111,81 @@ fn coverage_is_one_inside_zero_outside_and_a_ramp_on_the_edge() {
     // Row 439 is 10.5 px from the axis: sd = 0.5, coverage 0; row 440 is 9.5 px: coverage 1.
     assert_eq!(at(511, 439), 0.0);
     assert_eq!(at(511, 440), 1.0);
-    // Off the end: col 542 is 10.5 px beyond the tip centre.
-    assert_eq!(at(542, 449), 0.0);
+    // Off the end: pixel (542, 449) only touches the cap at a corner (the tangent line
+    // clips a sliver of 0.0013); col 541 is mostly inside.
+    assert!(at(542, 449) < 0.002);
+    assert!(at(543, 449) == 0.0);
     assert!(at(541, 449) > 0.9 && at(541, 449) <= 1.0);
+}
+
+/// Area of the unit pixel square centred on `p` on the side n·x ≤ k of a line, by clipping
+/// the square (Sutherland–Hodgman) and the shoelace formula.
+fn square_under_line(p: [f64; 2], n: [f64; 2], k: f64) -> f64 {
+    let sq =
+        [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]].map(|c| [p[0] + c[0], p[1] + c[1]]);
+    let f = |q: [f64; 2]| n[0] * q[0] + n[1] * q[1] - k;
+    let mut poly = Vec::new();
+    for i in 0..4 {
+        let (a, b) = (sq[i], sq[(i + 1) % 4]);
+        let (fa, fb) = (f(a), f(b));
+        if fa <= 0.0 {
+            poly.push(a);
+        }
+        if (fa < 0.0) != (fb < 0.0) && fa != fb {
+            let t = fa / (fa - fb);
+            poly.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
+        }
+    }
+    let n = poly.len();
+    (0..n)
+        .map(|i| poly[i][0] * poly[(i + 1) % n][1] - poly[(i + 1) % n][0] * poly[i][1])
+        .sum::<f64>()
+        .abs()
+        / 2.0
+}
+
+#[test]
+fn straight_edges_have_the_exact_pixel_area_at_any_angle() {
+    // Along the straight sides, away from the caps, the shadow is a half-plane: every edge
+    // pixel's coverage must be the exact area of the pixel square inside it.
+    let r_long = render::Renderer::new(
+        &clean_camera(),
+        View::Bottom,
+        10e-3,
+        DIAMETER_M,
+        geometry(),
+        1,
+    );
+    let mut checked = 0;
+    for deg in [0.0f64, 7.0, 22.5, 30.0, 45.0, 61.0, 90.0, 133.0] {
+        let (s, c) = deg.to_radians().sin_cos();
+        let p = [0.123e-3, -0.377e-3, 0.0];
+        let cap = r_long.capsule(p, [c, s, 0.0]);
+        let cov = r_long.shadow_coverage(&rods(&[(p, [c, s, 0.0])]));
+        let (u, n) = ([c, s], [-s, c]);
+        let mid = [(cap.a[0] + cap.b[0]) / 2.0, (cap.a[1] + cap.b[1]) / 2.0];
+        for (i, &v) in cov.iter().enumerate() {
+            let q = [(i % 1024) as f64, (i / 1024) as f64];
+            let rel = [q[0] - mid[0], q[1] - mid[1]];
+            let along = rel[0] * u[0] + rel[1] * u[1];
+            let across = rel[0] * n[0] + rel[1] * n[1];
+            if along.abs() > 50.0 || across.abs() < 5.0 {
+                continue;
+            }
+            // The side facing the pixel: |across| ≤ radius.
+            let side = if across > 0.0 { n } else { [-n[0], -n[1]] };
+            let k = side[0] * mid[0] + side[1] * mid[1] + cap.radius;
+            let want = square_under_line(q, side, k);
+            assert!(
+                (v as f64 - want).abs() < 2e-5,
+                "{deg}°: pixel {q:?} coverage {v} vs {want}"
+            );
+            if v > 0.0 && v < 1.0 {
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 500, "only {checked} edge pixels");
 }
 
 #[test]
