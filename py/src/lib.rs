@@ -2,6 +2,7 @@
 //! in and out, releasing the GIL during long calls. The Python package `vipgran` wraps it.
 
 mod images;
+mod profiles;
 mod tracking;
 mod trajectory;
 
@@ -20,5 +21,6 @@ fn _vipgran(m: &Bound<'_, PyModule>) -> PyResult<()> {
     trajectory::register(m)?;
     tracking::register(m)?;
     images::register(m)?;
+    profiles::register(m)?;
     Ok(())
 }

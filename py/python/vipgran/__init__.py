@@ -205,3 +205,80 @@ def track_sparse(img0: np.ndarray, img1: np.ndarray, window_px: int = 30, backtr
 
 
 __all__ += ["render", "camera_toml", "shadow_density", "good_features", "lk", "track_sparse"]
+
+
+def run(config: Union[str, PathLike, None] = None, out: PathLike = "out", keep_frames: bool = False,
+        quiet: bool = True) -> dict:
+    """The end-to-end pipeline (``vipgran run``): simulate, render both views, analyse density
+    and velocity, compare with truth; writes trajectory.h5, profiles.h5, figures/, metrics.json
+    and report.html into ``out``. ``config``: a path or TOML text, None for the embedded default.
+
+    Returns the metrics (as in metrics.json).
+    """
+    import json
+    cfg = None if config is None else os.fspath(config)
+    return json.loads(_vipgran.run(cfg, os.fspath(out), keep_frames, quiet))
+
+
+@dataclass
+class Profiles:
+    """A profiles.h5 / density.h5 / velocity.h5 file: ``arrays`` by dataset path
+    (e.g. ``"bottom/density"`` [P, S], ``"x_mm"`` [S]) and the root ``attrs`` (every analysis
+    parameter). Index it like a dict: ``p["truth/density"]``."""
+
+    arrays: dict
+    attrs: dict
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.arrays[name]
+
+    def __contains__(self, name: str) -> bool:
+        return name in self.arrays
+
+    def keys(self):
+        return self.arrays.keys()
+
+
+def load_profiles(path: PathLike) -> Profiles:
+    """Reads profiles.h5 (or density.h5, velocity.h5, truth.h5) into numpy arrays."""
+    arrays, attrs = _vipgran.load_profiles(os.fspath(path))
+    return Profiles(arrays, attrs)
+
+
+def truth_profiles(trajectory: Union[Trajectory, PathLike], slice_px: float = 34.0) -> dict:
+    """Ground-truth profiles of a simulation with the analysis' slices (``slice_px`` at the
+    bottom camera's scale) and phase bins: ``density`` (rod centres), ``density_spread`` (rods
+    spread over their shadow's x-extent) [P, S] in 1/mm, ``vx``, ``vy``, ``vz`` (cm/s),
+    ``v2_x``, ``v2_y``, ``v2_z``, ``et`` ((cm/s)²), ``count``, ``x_mm``, ``edges_mm``.
+
+    ``trajectory``: a trajectory.h5 path, or a Trajectory loaded from (or simulated into) one.
+    """
+    path = trajectory.path if isinstance(trajectory, Trajectory) else os.fspath(trajectory)
+    if not path or not os.path.exists(path):
+        raise ValueError("truth_profiles needs a trajectory.h5 on disk: simulate(..., out=path) or load(path)")
+    return _vipgran.truth_profiles(path, [f"density.slice_px={float(slice_px)}"])
+
+
+def velocity_profiles(frames: np.ndarray, camera: Union[str, PathLike], view: str = "bottom",
+                      window_px: int = 30, backtrack_px: float = 10.0, equalize: bool = False,
+                      slice_px: float = 34.0, max_level: int = 2) -> dict:
+    """Velocity profiles of one view from consecutive frames (paper, Figs. 6 and 8): every pair
+    k → k+1 tracked with ``track_sparse``; features binned by phase (k mod frames per period)
+    and x slice; those outside the momentary container dropped.
+
+    Returns ``x_mm`` [S] and [P, S] arrays ``count``, ``vx``, ``v_perp`` (cm/s), ``v2_x``,
+    ``v2_perp`` ((cm/s)²; perp is y for the bottom view, z for the front view), with NaN where
+    a bin has no feature; and ``pairs``, ``features``.
+    """
+    frames = np.ascontiguousarray(frames, dtype=np.uint8)
+    if frames.ndim != 3:
+        raise ValueError(f"frames must be [F, H, W], got shape {frames.shape}")
+    camera = os.fspath(camera)
+    text = open(camera).read() if os.path.exists(camera) else camera
+    keys = _overrides("velocity.", {"window_px": int(window_px), "backtrack_px": float(backtrack_px),
+                                    "equalize": bool(equalize), "max_level": int(max_level)})
+    keys += _overrides("density.", {"slice_px": float(slice_px)})
+    return _vipgran.velocity_profiles(frames, text, view, keys)
+
+
+__all__ += ["run", "Profiles", "load_profiles", "truth_profiles", "velocity_profiles"]

@@ -1,0 +1,160 @@
+//! `run`, `load_profiles`, `truth_profiles`, `velocity_profiles`: whole analyses as dicts of
+//! numpy arrays.
+
+use crate::value_error;
+use config::Config;
+use formats::{CameraFile, FrameSource, GrayFrame};
+use numpy::ndarray::{ArrayD, IxDyn};
+use numpy::{IntoPyArray, PyReadonlyArray3};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::PathBuf;
+
+fn err(e: anyhow::Error) -> PyErr {
+    value_error(format!("{e:#}"))
+}
+
+/// [P][S] rows as a 2-D numpy array.
+fn matrix<'py>(py: Python<'py>, m: &[Vec<f64>]) -> PyResult<Bound<'py, PyAny>> {
+    let cols = m.first().map_or(0, |r| r.len());
+    Ok(ArrayD::from_shape_vec(IxDyn(&[m.len(), cols]), m.concat()).map_err(value_error)?.into_pyarray(py).into_any())
+}
+
+/// run(config, out, keep_frames, quiet) -> metrics JSON text: the end-to-end pipeline.
+#[pyfunction]
+#[pyo3(signature = (config, out, keep_frames=false, quiet=true))]
+fn run(py: Python<'_>, config: Option<&str>, out: PathBuf, keep_frames: bool, quiet: bool) -> PyResult<String> {
+    let cfg = match config {
+        Some(c) => Config::from_path_or_text(c).map_err(value_error)?,
+        None => Config::embedded_default(),
+    };
+    let opt = pipeline::RunOptions { keep_frames, calibrate: false, quiet };
+    let m = py.detach(|| pipeline::run_pipeline(&cfg, &out, &opt)).map_err(err)?;
+    Ok(m.to_string())
+}
+
+/// load_profiles(path) -> (arrays, attrs): every dataset of profiles.h5 / density.h5 /
+/// velocity.h5 by its path ("bottom/density"), and the root attributes.
+#[pyfunction]
+fn load_profiles<'py>(py: Python<'py>, path: PathBuf) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
+    let p = py.detach(|| formats::read_profiles(&path)).map_err(value_error)?;
+    let arrays = PyDict::new(py);
+    for (name, (shape, data)) in p.arrays {
+        arrays.set_item(name, ArrayD::from_shape_vec(IxDyn(&shape), data).map_err(value_error)?.into_pyarray(py))?;
+    }
+    let attrs = PyDict::new(py);
+    for (name, a) in p.attrs {
+        match a {
+            formats::Attr::Number(v) => attrs.set_item(name, v)?,
+            formats::Attr::Text(s) => attrs.set_item(name, s)?,
+        }
+    }
+    Ok((arrays, attrs))
+}
+
+/// truth_profiles(trajectory_path, overrides) -> dict: ground-truth density and velocity
+/// profiles with the analysis' slices (bottom camera) and phase bins.
+#[pyfunction]
+fn truth_profiles<'py>(py: Python<'py>, trajectory: PathBuf, overrides: Vec<String>) -> PyResult<Bound<'py, PyDict>> {
+    let t = py
+        .detach(|| -> anyhow::Result<pipeline::Truth> {
+            let r = formats::TrajectoryReader::open(&trajectory)?;
+            let cfg = r.config()?.with_overrides(&overrides)?;
+            let edges = pipeline::slice_grid(&CameraFile::from_config(&cfg, &["bottom"]), "bottom", &cfg.density)?.edges_mm();
+            pipeline::truth_of_trajectory(&r, edges, 0..r.len(), true)
+        })
+        .map_err(err)?;
+    let d = PyDict::new(py);
+    d.set_item("x_mm", t.density.x_mm.clone().into_pyarray(py))?;
+    d.set_item("edges_mm", t.density.edges_mm.clone().into_pyarray(py))?;
+    d.set_item("density", matrix(py, &t.density.density)?)?;
+    d.set_item("density_std", matrix(py, &t.density.density_std)?)?;
+    d.set_item("density_spread", matrix(py, &t.density_spread.density)?)?;
+    d.set_item("count", matrix(py, &t.velocity.count)?)?;
+    for (a, name) in ["x", "y", "z"].iter().enumerate() {
+        d.set_item(format!("v{name}"), matrix(py, &t.velocity.v[a])?)?;
+        d.set_item(format!("v2_{name}"), matrix(py, &t.velocity.v2[a])?)?;
+    }
+    d.set_item("et", matrix(py, &t.velocity.et())?)?;
+    Ok(d)
+}
+
+/// Frames of one view held in memory, as a frame source.
+struct ArrayFrames {
+    camera: CameraFile,
+    view: String,
+    data: Vec<u8>,
+    frames: usize,
+    width: usize,
+    height: usize,
+}
+
+impl FrameSource for ArrayFrames {
+    fn name(&self) -> String {
+        "numpy frames".into()
+    }
+    fn camera(&self) -> &CameraFile {
+        &self.camera
+    }
+    fn len(&self) -> usize {
+        self.frames
+    }
+    fn views(&self) -> Vec<String> {
+        vec![self.view.clone()]
+    }
+    fn read(&self, _view: &str, k: usize) -> formats::Result<GrayFrame> {
+        let n = self.width * self.height;
+        Ok(GrayFrame { width: self.width, height: self.height, data: self.data[k * n..(k + 1) * n].to_vec() })
+    }
+}
+
+/// velocity_profiles(frames [F, H, W] uint8, camera_toml, view, overrides) -> dict of [P, S]:
+/// sparse tracking of every consecutive pair, binned by phase and x slice.
+#[pyfunction]
+fn velocity_profiles<'py>(
+    py: Python<'py>,
+    frames: PyReadonlyArray3<'py, u8>,
+    camera_toml: &str,
+    view: &str,
+    overrides: Vec<String>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut camera: CameraFile = toml::from_str(camera_toml).map_err(|e| value_error(format!("camera: {e}")))?;
+    let cfg = Config::default().with_overrides(&overrides).map_err(value_error)?;
+    let (f, h, w) = frames.as_array().dim();
+    let v = camera.view(view).ok_or_else(|| value_error(format!("the camera has no [{view}] view")))?;
+    if (v.width_px, v.height_px) != (w, h) {
+        return Err(value_error(format!("frames are {w}x{h} px, the camera's {view} view {}x{}", v.width_px, v.height_px)));
+    }
+    if view == "bottom" {
+        camera.front = None;
+    } else {
+        camera.bottom = None;
+    }
+    let src = ArrayFrames { camera, view: view.into(), data: frames.as_array().iter().copied().collect(), frames: f, width: w, height: h };
+    let (x, r) = py
+        .detach(|| -> anyhow::Result<_> {
+            let edges = pipeline::slice_grid(&src.camera, view, &cfg.density)?.edges_mm();
+            let x: Vec<f64> = edges.windows(2).map(|e| 0.5 * (e[0] + e[1])).collect();
+            Ok((x, pipeline::velocity_of_source(&src, &cfg.velocity, edges, true)?))
+        })
+        .map_err(err)?;
+    let v = &r.views[0];
+    let d = PyDict::new(py);
+    d.set_item("x_mm", x.into_pyarray(py))?;
+    d.set_item("count", matrix(py, &v.count)?)?;
+    d.set_item("vx", matrix(py, &v.vx)?)?;
+    d.set_item("v2_x", matrix(py, &v.v2_x)?)?;
+    d.set_item("v_perp", matrix(py, &v.v_perp)?)?;
+    d.set_item("v2_perp", matrix(py, &v.v2_perp)?)?;
+    d.set_item("pairs", r.pairs)?;
+    d.set_item("features", r.features)?;
+    Ok(d)
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(load_profiles, m)?)?;
+    m.add_function(wrap_pyfunction!(truth_profiles, m)?)?;
+    m.add_function(wrap_pyfunction!(velocity_profiles, m)?)?;
+    Ok(())
+}
