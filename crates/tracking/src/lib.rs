@@ -9,6 +9,7 @@
 //! of a pixel. Images are [`GrayImage`] views: row-major `u8`, pixel `(col, row)` centred
 //! at `(col, row)` as in OpenCV.
 
+mod dense;
 mod equalize;
 mod good_features;
 mod image;
@@ -21,6 +22,7 @@ mod pyramid;
 mod scharr;
 mod sparse;
 
+pub use dense::{track_dense, DenseParams, DenseTracks};
 pub use equalize::{equalization_lut, equalize, Equalization};
 pub use good_features::{good_features, CornerParams};
 pub use image::GrayImage;
