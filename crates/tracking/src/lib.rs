@@ -17,6 +17,7 @@ mod lk;
 #[cfg(target_arch = "x86_64")]
 mod lk_sse2;
 mod min_eigen_val;
+mod profiles;
 mod pyr_down;
 mod pyramid;
 mod scharr;
@@ -28,6 +29,7 @@ pub use good_features::{good_features, CornerParams};
 pub use image::GrayImage;
 pub use lk::{lk, lk_pyramids, LkParams, LkResult};
 pub use min_eigen_val::min_eigen_val;
+pub use profiles::{Displacements, VelocityAccumulator, VelocityProfiles, View, ViewCamera};
 pub use pyr_down::pyr_down;
 pub use pyramid::Pyramid;
 pub use scharr::scharr_deriv;
