@@ -1,9 +1,13 @@
 //! Rendering speed of the paper's 367-rod case: 3 mm x 1 mm rods placed at random in the
 //! 40 x 30 x 30 mm box with random orientations, 1024 x 900 px at 20 px/mm, blur σ = 1 px
 //! and read noise σ = 3 (the default camera). One frame per iteration on one thread.
+//!
+//! Criterion measures wall time, which other processes on a shared machine inflate; on
+//! Linux the bench first prints frames/s per core from the rendering thread's own CPU time
+//! over 2000 frames of each view.
 
 use config::{Camera, Config, Snapshot};
-use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use criterion::{criterion_group, Criterion, Throughput};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use render::{Renderer, View};
@@ -60,5 +64,38 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
+/// CPU seconds (user + system) used by the calling thread so far, from /proc (10 ms ticks).
+fn thread_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/thread-self/stat").ok()?;
+    let fields: Vec<&str> = stat[stat.rfind(')')? + 2..].split(' ').collect();
+    let ticks = |i: usize| fields.get(i)?.parse::<f64>().ok();
+    Some((ticks(11)? + ticks(12)?) / 100.0)
+}
+
+fn cpu_time_report() {
+    let cfg = Config::embedded_default();
+    let snap = random_gas(&cfg, 7);
+    for view in View::ALL {
+        let r = Renderer::new(&Camera::default(), view, 3e-3, 1e-3, cfg.geometry(), 1);
+        let frames = 2000;
+        let Some(start) = thread_cpu_s() else { return };
+        for k in 0..frames {
+            std::hint::black_box(r.render(&snap, k));
+        }
+        let cpu = thread_cpu_s().unwrap_or(start) - start;
+        println!(
+            "{}: {:.3} ms CPU per frame, {:.0} frames/s per core ({frames} frames)",
+            view.name(),
+            cpu * 1e3 / frames as f64,
+            frames as f64 / cpu
+        );
+    }
+}
+
 criterion_group!(benches, bench);
-criterion_main!(benches);
+
+fn main() {
+    cpu_time_report();
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}
