@@ -6,14 +6,20 @@
 //! The camera model, in the order it is applied:
 //! 1. orthographic projection along z (bottom view) or y (front view), DESIGN.md
 //!    "Coordinates": col = cx + x·ppmm, row = cy + y·ppmm (bottom) or cy − z·ppmm (front);
-//! 2. each rod is an opaque spherocylinder whose shadow is a 2-D capsule, rasterised
-//!    exactly from its signed distance with analytic anti-aliasing ([`capsule`]); shadows
-//!    combine as a union; the pistons are dark bands outside their inner faces, and the
-//!    fixed walls optional thin lines ([`pistons`]);
-//! 3. a back-light with a smooth radial fall-off, a shadow level, optional motion blur over
-//!    the exposure ([`motion`]) and a Gaussian blur for the optics ([`optics`]);
-//! 4. read and shot noise seeded by (seed, view, frame) ([`noise`]), gamma, and 8- or 16-bit
-//!    quantisation ([`frame`]).
+//! 2. each rod is an opaque spherocylinder (tip-to-tip length ℓ, diameter d) whose shadow is
+//!    a 2-D capsule: the projected axis segment, half-length (ℓ − d)/2 times the axis' in-plane
+//!    component, widened by d/2. It is rasterised from its signed distance with exact
+//!    box-filter (area) anti-aliasing ([`capsule`]); shadows combine as a union; the pistons
+//!    are bands of grey `piston` outside their inner faces, and the fixed walls optional thin
+//!    lines ([`pistons`]);
+//! 3. a back-light `background` with a smooth radial fall-off, the shadow level `shadow`,
+//!    optional motion blur over `exposure_us` ([`motion`]) and a Gaussian blur of σ
+//!    `blur_sigma_px` for the optics ([`optics`]), applied where the image is not the smooth
+//!    back-light (`dirty.rs`);
+//! 4. read noise (σ `noise_sigma`) and shot noise (variance `shot_noise`·signal) seeded by
+//!    (seed, view, frame) ([`noise`]), the response curve (`gamma`), and 8- or 16-bit
+//!    quantisation ([`frame`]). Grey levels are given on the 8-bit scale and scaled by
+//!    65535/255 for 16-bit frames.
 //!
 //! [`Renderer`] draws one frame; [`stream()`] renders an iterator of snapshots in parallel, in
 //! order, with bounded memory.

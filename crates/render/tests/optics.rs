@@ -283,3 +283,37 @@ fn rendered_blur_matches_blurring_the_sharp_frame() {
         "the rod on the border is blurred"
     );
 }
+
+#[test]
+fn odd_sized_frames_blur_like_the_reference_up_to_their_borders() {
+    // 37 x 23 px at 2 px/mm: widths that are not multiples of the vector or block widths,
+    // and a kernel (σ = 2.5, radius 8) that reaches across most of the frame.
+    let base = Camera {
+        width_px: 37,
+        height_px: 23,
+        px_per_mm: 2.0,
+        ..clean_camera()
+    };
+    let snap = rods(&[
+        ([1.0e-3, 2.0e-3, 0.0], normalise([1.0, 0.4, 0.0])),
+        ([-6e-3, -4e-3, 0.0], [0.0, 1.0, 0.0]),
+    ]);
+    let sharp = renderer(&base, View::Bottom).render_u16(&snap, 0);
+    let blurred = renderer(
+        &Camera {
+            blur_sigma_px: 2.5,
+            ..base
+        },
+        View::Bottom,
+    )
+    .render_u16(&snap, 0);
+    let mut reference: Vec<f32> = sharp.data.iter().map(|&v| v as f32).collect();
+    Gaussian::new(2.5).unwrap().blur(&mut reference, 37);
+    let worst = reference
+        .iter()
+        .zip(&blurred.data)
+        .map(|(a, &b)| (a - b as f32).abs())
+        .fold(0.0, f32::max);
+    assert!(worst <= 1.5, "worst difference {worst} (16-bit levels)");
+    assert_ne!(sharp, blurred);
+}
