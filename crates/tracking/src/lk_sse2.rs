@@ -72,16 +72,21 @@ unsafe fn lanes(v: __m128) -> [f32; 4] {
 pub(crate) unsafe fn template(t: &mut Template, prev: &Level, base: usize, w: [i32; 4], win: usize) -> ([[f32; 4]; 3], [f32; 3]) {
     let stride = prev.stride();
     let simd = win / 8 * 8;
+    // Every read below is of rows 0..=win and columns 0..=win from `base`; checked once.
+    let end = base + win * stride + win + 1;
+    assert!(end <= prev.img.len() && end <= prev.dx.len() && end <= prev.dy.len() && t.ival.len() >= win * win);
+    assert!(t.ix.len() >= win * win && t.iy.len() >= win * win);
+    let (img, dxp, dyp) = (prev.img.as_ptr().add(base), prev.dx.as_ptr().add(base), prev.dy.as_ptr().add(base));
     let q = weight_pairs(w);
     let (mut l11, mut l12, mut l22) = (_mm_setzero_ps(), _mm_setzero_ps(), _mm_setzero_ps());
     let mut tail = [0f32; 3];
     for y in 0..win {
-        let (o0, o1) = (base + y * stride, base + (y + 1) * stride);
-        let (r0, r1) = (prev.img[o0..][..win + 1].as_ptr(), prev.img[o1..][..win + 1].as_ptr());
-        let (x0, x1) = (prev.dx[o0..][..win + 1].as_ptr(), prev.dx[o1..][..win + 1].as_ptr());
-        let (y0, y1) = (prev.dy[o0..][..win + 1].as_ptr(), prev.dy[o1..][..win + 1].as_ptr());
+        let (o0, o1) = (y * stride, (y + 1) * stride);
+        let (r0, r1) = (img.add(o0), img.add(o1));
+        let (x0, x1) = (dxp.add(o0), dxp.add(o1));
+        let (y0, y1) = (dyp.add(o0), dyp.add(o1));
         let row = y * win;
-        let (ti, tx, ty) = (t.ival[row..][..win].as_mut_ptr(), t.ix[row..][..win].as_mut_ptr(), t.iy[row..][..win].as_mut_ptr());
+        let (ti, tx, ty) = (t.ival.as_mut_ptr().add(row), t.ix.as_mut_ptr().add(row), t.iy.as_mut_ptr().add(row));
         let mut x = 0;
         while x < simd {
             let (lo, hi) = bilinear(load_u8x8(r0.add(x)), load_u8x8(r0.add(x + 1)), load_u8x8(r1.add(x)), load_u8x8(r1.add(x + 1)), q);
@@ -121,7 +126,7 @@ pub(crate) unsafe fn template(t: &mut Template, prev: &Level, base: usize, w: [i
                 tail[2] += b * b;
             }
         } else {
-            crate::lk::template_tail(t, prev, o0, o1, row, w, simd, win, &mut tail);
+            crate::lk::template_tail(t, prev, base + o0, base + o1, row, w, simd, win, &mut tail);
         }
     }
     ([lanes(l11), lanes(l12), lanes(l22)], tail)
@@ -132,14 +137,17 @@ pub(crate) unsafe fn template(t: &mut Template, prev: &Level, base: usize, w: [i
 pub(crate) unsafe fn mismatch(t: &Template, next: &Level, base: usize, w: [i32; 4], win: usize) -> ([[f32; 4]; 2], [f32; 2]) {
     let stride = next.stride();
     let simd = win / 8 * 8;
+    // As in `template`: one bounds check for every read.
+    assert!(base + win * stride + win < next.img.len() && t.ival.len() >= win * win && t.ix.len() >= win * win && t.iy.len() >= win * win);
+    let img = next.img.as_ptr().add(base);
     let q = weight_pairs(w);
     let (mut l1, mut l2) = (_mm_setzero_ps(), _mm_setzero_ps());
     let mut tail = [0f32; 2];
     for y in 0..win {
-        let (o0, o1) = (base + y * stride, base + (y + 1) * stride);
-        let (r0, r1) = (next.img[o0..][..win + 1].as_ptr(), next.img[o1..][..win + 1].as_ptr());
+        let (o0, o1) = (y * stride, (y + 1) * stride);
+        let (r0, r1) = (img.add(o0), img.add(o1));
         let row = y * win;
-        let (ti, tx, ty) = (t.ival[row..][..win].as_ptr(), t.ix[row..][..win].as_ptr(), t.iy[row..][..win].as_ptr());
+        let (ti, tx, ty) = (t.ival.as_ptr().add(row), t.ix.as_ptr().add(row), t.iy.as_ptr().add(row));
         let mut x = 0;
         while x < simd {
             let (lo, hi) = bilinear(load_u8x8(r0.add(x)), load_u8x8(r0.add(x + 1)), load_u8x8(r1.add(x)), load_u8x8(r1.add(x + 1)), q);
@@ -164,7 +172,7 @@ pub(crate) unsafe fn mismatch(t: &Template, next: &Level, base: usize, w: [i32; 
                 tail[1] += p2[k] as f32;
             }
         } else {
-            crate::lk::mismatch_tail(t, next, o0, o1, row, w, simd, win, &mut tail);
+            crate::lk::mismatch_tail(t, next, base + o0, base + o1, row, w, simd, win, &mut tail);
         }
     }
     ([lanes(l1), lanes(l2)], tail)
