@@ -38,9 +38,11 @@ pub struct Renderer {
 
 /// Per-thread buffers reused from frame to frame, so that rendering does not allocate
 /// (and fault in) a fresh image every time. `coverage` is all zero between frames: each row
-/// is cleared as soon as it has been read.
+/// is cleared as soon as it has been read (`clean` says a frame finished, so a frame
+/// interrupted by a panic cannot leak shadows into the next one).
 #[derive(Default)]
 struct Scratch {
+    clean: bool,
     coverage: Vec<f32>,
     sub_exposure: Vec<f32>,
     columns: Vec<f32>,
@@ -184,6 +186,10 @@ impl Renderer {
         s: &mut Scratch,
     ) -> Frame<P> {
         let (w, h) = (self.width(), self.height());
+        if !s.clean {
+            s.coverage.fill(0.0);
+        }
+        s.clean = false;
         s.coverage.resize(w * h, 0.0);
         s.columns.clear();
         s.columns.resize(w, 0.0);
@@ -195,13 +201,15 @@ impl Renderer {
             &mut s.columns,
             &mut s.dirty,
         );
-        dispatch!(
+        let frame = dispatch!(
             compose_rows_avx2::<P>,
             compose_rows::<P>,
             self,
             s,
             frame_index
-        )
+        );
+        s.clean = true;
+        frame
     }
 
     /// Rod coverage (union per instant, averaged over the sub-exposures) into `coverage`,
@@ -232,14 +240,14 @@ impl Renderer {
                 exposure_s,
                 self.px_per_m,
             );
-            let walls = motion::sub_exposures(
+            let pistons = motion::sub_exposures(
                 &[[piston_speed, 0.0, 0.0]],
                 &[[0.0; 3]],
                 0.0,
                 exposure_s,
                 self.px_per_m,
             );
-            rods.max(walls)
+            rods.max(pistons)
         } else {
             1
         };
@@ -272,16 +280,12 @@ impl Renderer {
         sub.resize(coverage.len(), 0.0);
         for dt in motion::offsets(exposure_s, n) {
             sub.fill(0.0);
-            let (positions, axes): (Vec<_>, Vec<_>) = (0..snap.len())
-                .map(|i| {
-                    let (p, v, a, o) = (
-                        snap.position[i],
-                        snap.velocity[i],
-                        snap.axis[i],
-                        snap.angular_velocity[i],
-                    );
-                    motion::advance(p, a, v, o, dt)
-                })
+            let (positions, axes): (Vec<_>, Vec<_>) = snap
+                .position
+                .iter()
+                .zip(&snap.axis)
+                .zip(snap.velocity.iter().zip(&snap.angular_velocity))
+                .map(|((&p, &a), (&v, &o))| motion::advance(p, a, v, o, dt))
                 .unzip();
             dispatch!(
                 rasterise_rods_avx2,
