@@ -66,6 +66,7 @@ pub struct FramesWriter {
 
 impl FramesWriter {
     pub fn create(path: &Path, camera: &CameraFile) -> Result<FramesWriter> {
+        crate::create_parent(path)?;
         let tmp = crate::partial_path(path);
         let file = File::create(&tmp).at(&tmp, "cannot create")?;
         let build = || -> hdf5::Result<FramesWriter> {

@@ -29,10 +29,20 @@ pub type Result<T> = std::result::Result<T, FormatError>;
 pub fn write_then_rename(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
     use error::Context;
     use std::io::Write;
+    create_parent(path)?;
     let tmp = partial_path(path);
     let mut f = std::fs::File::create(&tmp).at(&tmp, "cannot create")?;
     f.write_all(bytes).and_then(|_| f.sync_all()).at(&tmp, "cannot write")?;
     std::fs::rename(&tmp, path).at(path, "cannot rename into place")
+}
+
+/// Creates the folder `path` will be written in, if missing.
+pub(crate) fn create_parent(path: &std::path::Path) -> Result<()> {
+    use error::Context;
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => std::fs::create_dir_all(p).at(p, "cannot create folder"),
+        _ => Ok(()),
+    }
 }
 
 /// `name.ext` → `name.ext.partial`: where a file is written before it is complete.

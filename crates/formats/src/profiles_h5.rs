@@ -32,6 +32,7 @@ pub struct ProfilesWriter {
 
 impl ProfilesWriter {
     pub fn create(path: &Path, format: &str) -> Result<ProfilesWriter> {
+        crate::create_parent(path)?;
         let tmp = crate::partial_path(path);
         let file = File::create(&tmp).at(&tmp, "cannot create")?;
         set_attr_str(&file, "format", format).at(&tmp, "attribute")?;

@@ -1,6 +1,8 @@
-//! trajectory.h5 (DESIGN.md, "Contract: files"): written one frame at a time into
-//! extendable chunked datasets, flushed with a full-precision checkpoint so that a killed run
-//! leaves a readable file and `--resume` continues it.
+//! trajectory.h5 (DESIGN.md, "Contract: files"): frames appended to extendable chunked
+//! datasets with a full-precision checkpoint, so that a killed run leaves a readable file and
+//! `--resume` continues it. Frames are held in memory between checkpoints and the file is
+//! touched only at a checkpoint (frames, then the checkpoint, then a flush): a kill between
+//! checkpoints cannot leave HDF5's metadata half written.
 
 use crate::error::Context;
 use crate::h5util::*;
@@ -77,12 +79,16 @@ pub struct TrajectoryWriter {
     file: File,
     ds: Datasets,
     n: usize,
-    frames: usize,
+    /// Frames in the file.
+    written: usize,
+    /// Frames appended since the last checkpoint, not yet in the file.
+    pending: Vec<Snapshot>,
 }
 
 impl TrajectoryWriter {
     /// Creates a new file (replacing any file at `path`).
     pub fn create(path: &Path, info: &TrajectoryInfo) -> Result<TrajectoryWriter> {
+        crate::create_parent(path)?;
         let file = File::create(path).at(path, "cannot create")?;
         let n = info.n_particles;
         let build = || -> hdf5::Result<Datasets> {
@@ -105,7 +111,7 @@ impl TrajectoryWriter {
             })
         };
         let ds = build().at(path, "cannot lay out the trajectory")?;
-        Ok(TrajectoryWriter { path: path.to_path_buf(), file, ds, n, frames: 0 })
+        Ok(TrajectoryWriter { path: path.to_path_buf(), file, ds, n, written: 0, pending: Vec::new() })
     }
 
     /// Opens an interrupted file to continue it: frames after its last checkpoint are dropped.
@@ -127,38 +133,52 @@ impl TrajectoryWriter {
             set_rows(d, frames).at(path, "cannot truncate to the checkpoint")?;
         }
         let n = info.n_particles;
-        Ok((TrajectoryWriter { path: path.to_path_buf(), file, ds, n, frames }, info, cp))
+        Ok((TrajectoryWriter { path: path.to_path_buf(), file, ds, n, written: frames, pending: Vec::new() }, info, cp))
     }
 
-    /// Frames written so far.
+    /// Frames appended so far (written or pending).
     pub fn frames(&self) -> usize {
-        self.frames
+        self.written + self.pending.len()
     }
 
-    /// Appends one frame.
+    /// Bytes of frames held in memory until the next checkpoint.
+    pub fn pending_bytes(&self) -> usize {
+        self.pending.len() * (self.n * 12 + 3) * 8
+    }
+
+    /// Appends one frame; it reaches the file at the next [`TrajectoryWriter::checkpoint`].
     pub fn append(&mut self, s: &Snapshot) -> Result<()> {
         if s.len() != self.n {
             return Err(FormatError::new(
                 &self.path,
-                format!("frame {} has {} particles, the file {}", self.frames, s.len(), self.n),
+                format!("frame {} has {} particles, the file {}", self.frames(), s.len(), self.n),
             ));
         }
-        let k = self.frames;
-        let write = || -> hdf5::Result<()> {
-            write_row(&self.ds.position, k, flat(&s.position))?;
-            write_row(&self.ds.axis, k, flat(&s.axis))?;
-            write_row(&self.ds.velocity, k, flat(&s.velocity))?;
-            write_row(&self.ds.angular_velocity, k, flat(&s.angular_velocity))?;
-            write_row(&self.ds.piston_x, k, &s.piston_x)?;
-            write_row(&self.ds.time, k, &[s.time])
-        };
-        write().at(&self.path, &format!("cannot write frame {k}"))?;
-        self.frames += 1;
+        self.pending.push(s.clone());
         Ok(())
     }
 
-    /// Stores the checkpoint and flushes the file to disk.
+    fn write_pending(&mut self) -> Result<()> {
+        for s in std::mem::take(&mut self.pending) {
+            let k = self.written;
+            let write = || -> hdf5::Result<()> {
+                write_row(&self.ds.position, k, flat(&s.position))?;
+                write_row(&self.ds.axis, k, flat(&s.axis))?;
+                write_row(&self.ds.velocity, k, flat(&s.velocity))?;
+                write_row(&self.ds.angular_velocity, k, flat(&s.angular_velocity))?;
+                write_row(&self.ds.piston_x, k, &s.piston_x)?;
+                write_row(&self.ds.time, k, &[s.time])
+            };
+            write().at(&self.path, &format!("cannot write frame {k}"))?;
+            self.written += 1;
+        }
+        Ok(())
+    }
+
+    /// Writes the pending frames, stores the checkpoint (of the state after them) and
+    /// flushes the file to disk.
     pub fn checkpoint(&mut self, c: &Checkpoint) -> Result<()> {
+        self.write_pending()?;
         let write = || -> hdf5::Result<()> {
             let g = match self.file.group("checkpoint") {
                 Ok(g) => g,
@@ -176,8 +196,9 @@ impl TrajectoryWriter {
         write().at(&self.path, "cannot write the checkpoint")
     }
 
-    /// Marks the file complete and closes it.
-    pub fn finish(self) -> Result<()> {
+    /// Writes the pending frames, marks the file complete and closes it.
+    pub fn finish(mut self) -> Result<()> {
+        self.write_pending()?;
         set_attr_u64(&self.file, "complete", 1).at(&self.path, "cannot finish")?;
         self.file.flush().at(&self.path, "cannot flush")
     }

@@ -55,10 +55,11 @@ fn resume_drops_frames_after_the_checkpoint() {
     let cp = Checkpoint { time: 0.5, steps: 1234, frames_done: 3, state: vec![1.0, 2.0, 1.0 / 3.0] };
     w.checkpoint(&cp).unwrap();
     w.append(&snap(3, 3)).unwrap();
-    drop(w); // killed before the next checkpoint
+    assert_eq!(w.frames(), 4);
+    drop(w); // killed before the next checkpoint: frame 3 never reached the file
     let r = TrajectoryReader::open(&path).unwrap();
     assert!(!r.is_complete());
-    assert_eq!(r.len(), 4);
+    assert_eq!(r.len(), 3);
     drop(r);
     let (mut w, i, got) = TrajectoryWriter::resume(&path).unwrap();
     assert_eq!(got, cp);

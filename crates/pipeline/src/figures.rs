@@ -137,7 +137,9 @@ pub struct DensityFigureData {
 /// The density figures: profiles at frame 45 of 60 with error bars against the truth (paper
 /// Fig. 3) and space-time maps, truth | synthetic when the truth is known (Fig. 4).
 pub fn density_figures(dir: &Path, d: &DensityFigureData, pistons_mm: &[[f64; 2]], fpp: usize) -> Result<Vec<Figure>> {
-    let f45 = paper_phase(45, fpp);
+    // frame 45 of 60, or the first phase observed when a short recording never reached it
+    let has = |k: usize| d.views[0].1[k].iter().any(|v| v.is_finite());
+    let f45 = Some(paper_phase(45, fpp)).filter(|&k| has(k)).or_else(|| (0..fpp).find(|&k| has(k))).unwrap_or(0);
     let mut plot = ProfilePlot::new(format!("Density at frame {f45} of {fpp}"), "x (mm)", "ρ (1/mm)");
     for (i, (view, m, s)) in d.views.iter().enumerate() {
         plot.curves.push(Curve::markers(format!("{view} view"), d.x.clone(), m[f45].clone(), Some(s[f45].clone()), i + 1));
@@ -173,13 +175,20 @@ pub fn et_figures(dir: &Path, x: &[f64], et: &[Vec<f64>], et_truth: Option<&[Vec
     let mut plot = ProfilePlot::new("Mean squared velocity E_T", "x (mm)", "E_T ((cm/s)²)");
     for (i, n) in [15, 35, 55].into_iter().enumerate() {
         let k = paper_phase(n, fpp);
+        if !et[k].iter().any(|v| v.is_finite()) {
+            continue; // a short recording may not reach this phase
+        }
         if let Some(t) = et_truth {
             plot.curves.push(Curve::line(format!("frame {k}, truth"), x.to_vec(), t[k].clone(), i + 1));
         }
         plot.curves.push(Curve::markers(format!("frame {k}, tracked"), x.to_vec(), et[k].clone(), None, i + 1));
     }
     let profiles = dir.join("et_profiles.png");
-    report::profile_figure(&profiles, &plot)?;
+    let mut figures = Vec::new();
+    if !plot.curves.is_empty() {
+        report::profile_figure(&profiles, &plot)?;
+        figures.push(figure(&profiles, "E_T = ⟨Vx²⟩ + ⟨Vy²⟩ + ⟨Vz²⟩ from sparse tracking, with the truth as lines when known (paper Fig. 6)."));
+    }
     let mut panels = Vec::new();
     if let Some(t) = et_truth {
         panels.push(Panel { title: "ground truth".into(), values: t.to_vec() });
@@ -189,10 +198,8 @@ pub fn et_figures(dir: &Path, x: &[f64], et: &[Vec<f64>], et_truth: Option<&[Vec
     st.pistons_mm = Some(pistons_mm.to_vec());
     let maps = dir.join("et_space_time.png");
     report::space_time_figure(&maps, &st)?;
-    Ok(vec![
-        figure(&profiles, "E_T = ⟨Vx²⟩ + ⟨Vy²⟩ + ⟨Vz²⟩ from sparse tracking, with the truth as lines when known (paper Fig. 6)."),
-        figure(&maps, "E_T over two periods (paper Fig. 8)."),
-    ])
+    figures.push(figure(&maps, "E_T over two periods (paper Fig. 8)."));
+    Ok(figures)
 }
 
 /// Writes every figure, metrics.json and report.html; returns the metrics.

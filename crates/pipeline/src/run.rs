@@ -77,7 +77,13 @@ pub fn run_pipeline(cfg: &Config, dir: &Path, opt: &RunOptions) -> Result<serde_
     let complete = same_simulation && TrajectoryReader::open(&paths.trajectory).is_ok_and(|r| r.is_complete());
     if !complete {
         let sim = SimulateOptions { resume: same_simulation, force: true, quiet: opt.quiet };
-        simulate_to_file(cfg, &paths.trajectory, &sim)?;
+        if let Err(e) = simulate_to_file(cfg, &paths.trajectory, &sim) {
+            if !same_simulation {
+                return Err(e);
+            }
+            eprintln!("warning: cannot resume {} ({e:#}); simulating again from the start", paths.trajectory.display());
+            simulate_to_file(cfg, &paths.trajectory, &SimulateOptions { resume: false, ..sim })?;
+        }
     }
     times.record("simulate", t, complete);
 

@@ -9,6 +9,10 @@ use formats::{Checkpoint, TrajectoryInfo, TrajectoryWriter};
 use std::path::Path;
 use std::time::Instant;
 
+/// Frames held in memory between checkpoints at most (bytes): a checkpoint is taken early
+/// when they would exceed it.
+const MAX_PENDING_BYTES: usize = 64 << 20;
+
 /// How to run a simulation into a file.
 #[derive(Debug, Clone, Default)]
 pub struct SimulateOptions {
@@ -100,7 +104,7 @@ pub fn simulate_to_file(cfg: &Config, out: &Path, opt: &SimulateOptions) -> Resu
     while writer.frames() < cfg.run.frames {
         sim.advance_frame();
         writer.append(&sim.snapshot())?;
-        if last_flush.elapsed().as_secs_f64() >= cfg.run.flush_interval_s {
+        if last_flush.elapsed().as_secs_f64() >= cfg.run.flush_interval_s || writer.pending_bytes() > MAX_PENDING_BYTES {
             writer.checkpoint(&to_formats(sim.checkpoint()))?;
             last_flush = Instant::now();
         }

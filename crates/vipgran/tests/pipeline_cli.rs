@@ -1,0 +1,92 @@
+//! `vipgran run`, `render`, `density`, `track` as a user runs them: outputs, stage reuse,
+//! resume after kill -9, and errors that name the bad file.
+
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_vipgran");
+
+const SMALL: &str = "seed = 4\n[particles]\ncount = 60\n[run]\nwarmup_periods = 1\nframes = 121\nflush_interval_s = 0.05\n[velocity]\nwindow_px = 40\n";
+
+fn vipgran(dir: &Path, args: &[&str]) -> Output {
+    Command::new(BIN).args(args).arg("-q").current_dir(dir).output().unwrap()
+}
+
+fn ok(o: &Output) {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+#[test]
+fn run_writes_everything_reuses_stages_and_resumes_after_kill() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("c.toml"), SMALL).unwrap();
+    // kill -9 during the simulation, then run again: it resumes and completes
+    let mut child = Command::new(BIN).args(["run", "c.toml", "-o", "out", "-q"]).current_dir(d).stderr(Stdio::null()).spawn().unwrap();
+    let t = Instant::now();
+    while std::fs::metadata(d.join("out/trajectory.h5")).map_or(0, |m| m.len()) < 200_000 && t.elapsed() < Duration::from_secs(60) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let killed = formats::TrajectoryReader::open(&d.join("out/trajectory.h5")).expect("readable after kill -9");
+    assert!(!killed.is_complete() && killed.len() > 0 && killed.len() < 121, "killed at {} frames", killed.len());
+    drop(killed);
+    let o = vipgran(d, &["run", "c.toml", "-o", "out"]);
+    ok(&o);
+    assert!(!stderr(&o).contains("simulating again"), "resumed rather than restarted: {}", stderr(&o));
+    for f in ["trajectory.h5", "profiles.h5", "metrics.json", "report.html", "figures/density_profile.png", "figures/et_space_time.png", "figures/displacements.png"] {
+        assert!(d.join("out").join(f).metadata().unwrap().len() > 0, "{f}");
+    }
+    let m1 = std::fs::read_to_string(d.join("out/metrics.json")).unwrap();
+    // unchanged inputs: both stages reused
+    ok(&vipgran(d, &["run", "c.toml", "-o", "out"]));
+    let m2 = std::fs::read_to_string(d.join("out/metrics.json")).unwrap();
+    assert!(m2.matches("\"reused\": true").count() == 2, "{m2}");
+    assert!(m1.matches("\"reused\": true").count() < 2);
+    // an analysis change re-analyses without re-simulating
+    ok(&vipgran(d, &["run", "c.toml", "-o", "out", "--set", "density.slice_px=20"]));
+    let m3 = std::fs::read_to_string(d.join("out/metrics.json")).unwrap();
+    assert!(m3.contains("\"stage\": \"simulate\"") && m3.matches("\"reused\": true").count() == 1, "{m3}");
+}
+
+#[test]
+fn corrupt_or_wrong_inputs_name_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("bad.h5"), b"\x89HDF\r\n\x1a\n truncated garbage").unwrap();
+    let o = vipgran(d, &["render", "bad.h5", "-o", "frames.h5"]);
+    assert!(!o.status.success() && stderr(&o).contains("bad.h5"), "{}", stderr(&o));
+    assert!(!d.join("frames.h5").exists());
+    let o = vipgran(d, &["density", "missing-folder", "-o", "density.h5"]);
+    assert!(!o.status.success() && stderr(&o).contains("missing-folder"), "{}", stderr(&o));
+}
+
+#[test]
+fn image_folder_footage_gives_profiles_and_figures_and_bad_frames_are_named_or_skipped() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("c.toml"), SMALL.replace("frames = 121", "frames = 20")).unwrap();
+    ok(&vipgran(d, &["simulate", "c.toml", "-o", "t.h5"]));
+    ok(&vipgran(d, &["render", "t.h5", "-o", "frames.h5", "--views", "bottom", "--png", "footage"]));
+    std::fs::copy(d.join("camera.toml"), d.join("footage/camera.toml")).unwrap();
+    ok(&vipgran(d, &["density", "footage", "-o", "res/density.h5"]));
+    ok(&vipgran(d, &["track", "footage", "-o", "res/velocity.h5"]));
+    for f in ["res/density.h5", "res/density.csv", "res/figures/density_profile.png", "res/velocity.h5", "res/figures/et_profiles.png"] {
+        assert!(d.join(f).exists(), "{f}");
+    }
+    // the same frames from frames.h5 and from the folder give the same profiles
+    ok(&vipgran(d, &["density", "frames.h5", "-o", "h5/density.h5"]));
+    assert_eq!(std::fs::read_to_string(d.join("res/density.csv")).unwrap(), std::fs::read_to_string(d.join("h5/density.csv")).unwrap());
+    std::fs::write(d.join("footage/bottom-000003.png"), b"not a png").unwrap();
+    let o = vipgran(d, &["density", "footage", "-o", "res/d2.h5"]);
+    assert!(!o.status.success() && stderr(&o).contains("bottom-000003.png"), "{}", stderr(&o));
+    let o = vipgran(d, &["density", "footage", "-o", "res/d2.h5", "--skip-bad"]);
+    ok(&o);
+    assert!(stderr(&o).contains("skipped 1 unreadable frames"), "{}", stderr(&o));
+}
