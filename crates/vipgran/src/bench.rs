@@ -21,12 +21,10 @@ pub fn run(a: Args) -> Result<()> {
         None => config::Config::default(),
     };
     let rate = dem_core::throughput(&cfg, a.settle_periods, a.seconds)?;
+    let shape = if cfg.particles.length_mm == cfg.particles.diameter_mm { "spheres" } else { "rods" };
     println!(
-        "{} rods of {} mm, {} threads: {:.3e} particle-steps/s",
-        cfg.particles.count,
-        cfg.particles.length_mm,
-        rayon::current_num_threads(),
-        rate
+        "{} {shape} of {} mm, one simulation on one thread: {:.3e} particle-steps/s",
+        cfg.particles.count, cfg.particles.length_mm, rate
     );
     Ok(())
 }
