@@ -413,7 +413,7 @@ fn rasterise_rods(
     let w = r.width();
     for (&p, &a) in positions.iter().zip(axes) {
         let c = r.capsule(p, a);
-        let reach = c.radius + 0.5;
+        let reach = c.radius + std::f64::consts::FRAC_1_SQRT_2; // as far as coverage reaches
         dirty.mark_rect(
             c.a[0].min(c.b[0]) - reach,
             c.a[0].max(c.b[0]) + reach,
