@@ -42,22 +42,27 @@ unsafe fn pack_lane_order(lo: __m128i, hi: __m128i) -> __m128i {
     _mm_unpacklo_epi16(p, _mm_srli_si128(p, 8))
 }
 
-/// The eight i16 lanes of `v`.
+/// The i32 products of the i16 lanes of `a` and `b` (exact), as floats (rounded as
+/// `as f32`): lanes 0..4 and 4..8.
 #[inline(always)]
-unsafe fn i16s(v: __m128i) -> [i16; 8] {
-    let mut l = [0i16; 8];
-    _mm_storeu_si128(l.as_mut_ptr() as *mut __m128i, v);
-    l
+unsafe fn products(a: __m128i, b: __m128i) -> (__m128, __m128) {
+    let (lo, hi) = (_mm_mullo_epi16(a, b), _mm_mulhi_epi16(a, b));
+    (_mm_cvtepi32_ps(_mm_unpacklo_epi16(lo, hi)), _mm_cvtepi32_ps(_mm_unpackhi_epi16(lo, hi)))
 }
 
-/// The exact i32 products of the i16 lanes of `a` and `b`, lane by lane.
+/// Masks keeping lanes `skip..8` of a pair of 4-lane vectors.
 #[inline(always)]
-unsafe fn products(a: __m128i, b: __m128i) -> [i32; 8] {
-    let (lo, hi) = (_mm_mullo_epi16(a, b), _mm_mulhi_epi16(a, b));
-    let mut l = [0i32; 8];
-    _mm_storeu_si128(l.as_mut_ptr() as *mut __m128i, _mm_unpacklo_epi16(lo, hi));
-    _mm_storeu_si128(l.as_mut_ptr().add(4) as *mut __m128i, _mm_unpackhi_epi16(lo, hi));
-    l
+unsafe fn tail_masks(skip: usize) -> (__m128, __m128) {
+    let s = _mm_set1_epi32(skip as i32);
+    (_mm_castsi128_ps(_mm_cmpgt_epi32(_mm_setr_epi32(1, 2, 3, 4), s)), _mm_castsi128_ps(_mm_cmpgt_epi32(_mm_setr_epi32(5, 6, 7, 8), s)))
+}
+
+/// `t` plus the 8 lanes one after the other, as the scalar tail sums of OpenCV add them
+/// (masked lanes are +0.0 and leave the sum unchanged).
+#[inline(always)]
+unsafe fn add_in_order(t: f32, lo: __m128, hi: __m128) -> f32 {
+    let (a, b) = (lanes(lo), lanes(hi));
+    (((((((t + a[0]) + a[1]) + a[2]) + a[3]) + b[0]) + b[1]) + b[2]) + b[3]
 }
 
 #[inline(always)]
@@ -87,6 +92,25 @@ pub(crate) unsafe fn template(t: &mut Template, prev: &Level, base: usize, w: [i
         let (y0, y1) = (dyp.add(o0), dyp.add(o1));
         let row = y * win;
         let (ti, tx, ty) = (t.ival.as_mut_ptr().add(row), t.ix.as_mut_ptr().add(row), t.iy.as_mut_ptr().add(row));
+        if win >= 8 && simd < win {
+            // The tail pixels simd..win are the last lanes of the 8 pixels ending at win,
+            // stored in pixel order before the groups (which overwrite the overlap).
+            let x = win - 8;
+            let (lo, hi) = bilinear(load_u8x8(r0.add(x)), load_u8x8(r0.add(x + 1)), load_u8x8(r1.add(x)), load_u8x8(r1.add(x + 1)), q);
+            let ld = |p: *const i16| _mm_loadu_si128(p as *const __m128i);
+            let (gxl, gxh) = bilinear(ld(x0.add(x)), ld(x0.add(x + 1)), ld(x1.add(x)), ld(x1.add(x + 1)), q);
+            let (gyl, gyh) = bilinear(ld(y0.add(x)), ld(y0.add(x + 1)), ld(y1.add(x)), ld(y1.add(x + 1)), q);
+            let (gxl, gxh, gyl, gyh) = (descale(gxl, W_BITS), descale(gxh, W_BITS), descale(gyl, W_BITS), descale(gyh, W_BITS));
+            _mm_storeu_si128(ti.add(x) as *mut __m128i, _mm_packs_epi32(descale(lo, W_BITS - 5), descale(hi, W_BITS - 5)));
+            _mm_storeu_si128(tx.add(x) as *mut __m128i, _mm_packs_epi32(gxl, gxh));
+            _mm_storeu_si128(ty.add(x) as *mut __m128i, _mm_packs_epi32(gyl, gyh));
+            let (ml, mh) = tail_masks(simd - x);
+            let (al, ah) = (_mm_and_ps(_mm_cvtepi32_ps(gxl), ml), _mm_and_ps(_mm_cvtepi32_ps(gxh), mh));
+            let (bl, bh) = (_mm_and_ps(_mm_cvtepi32_ps(gyl), ml), _mm_and_ps(_mm_cvtepi32_ps(gyh), mh));
+            tail[0] = add_in_order(tail[0], _mm_mul_ps(al, al), _mm_mul_ps(ah, ah));
+            tail[1] = add_in_order(tail[1], _mm_mul_ps(al, bl), _mm_mul_ps(ah, bh));
+            tail[2] = add_in_order(tail[2], _mm_mul_ps(bl, bl), _mm_mul_ps(bh, bh));
+        }
         let mut x = 0;
         while x < simd {
             let (lo, hi) = bilinear(load_u8x8(r0.add(x)), load_u8x8(r0.add(x + 1)), load_u8x8(r1.add(x)), load_u8x8(r1.add(x + 1)), q);
@@ -105,27 +129,7 @@ pub(crate) unsafe fn template(t: &mut Template, prev: &Level, base: usize, w: [i
             }
             x += 8;
         }
-        if win >= 8 && simd < win {
-            // The tail pixels simd..win are the last lanes of the 8 pixels ending at win.
-            let x = win - 8;
-            let (lo, hi) = bilinear(load_u8x8(r0.add(x)), load_u8x8(r0.add(x + 1)), load_u8x8(r1.add(x)), load_u8x8(r1.add(x + 1)), q);
-            let ld = |p: *const i16| _mm_loadu_si128(p as *const __m128i);
-            let (gxl, gxh) = bilinear(ld(x0.add(x)), ld(x0.add(x + 1)), ld(x1.add(x)), ld(x1.add(x + 1)), q);
-            let (gyl, gyh) = bilinear(ld(y0.add(x)), ld(y0.add(x + 1)), ld(y1.add(x)), ld(y1.add(x + 1)), q);
-            let v = i16s(_mm_packs_epi32(descale(lo, W_BITS - 5), descale(hi, W_BITS - 5)));
-            let gx = i16s(_mm_packs_epi32(descale(gxl, W_BITS), descale(gxh, W_BITS)));
-            let gy = i16s(_mm_packs_epi32(descale(gyl, W_BITS), descale(gyh, W_BITS)));
-            for j in simd..win {
-                let k = j - x;
-                *ti.add(j) = v[k];
-                *tx.add(j) = gx[k];
-                *ty.add(j) = gy[k];
-                let (a, b) = (gx[k] as f32, gy[k] as f32);
-                tail[0] += a * a;
-                tail[1] += a * b;
-                tail[2] += b * b;
-            }
-        } else {
+        if win < 8 {
             crate::lk::template_tail(t, prev, base + o0, base + o1, row, w, simd, win, &mut tail);
         }
     }
@@ -167,10 +171,9 @@ pub(crate) unsafe fn mismatch(t: &Template, next: &Level, base: usize, w: [i32; 
             let ld = |p: *const i16| _mm_loadu_si128(p as *const __m128i);
             let (gx, gy) = (ld(tx.add(x)), ld(ty.add(x)));
             let (p1, p2) = (products(it, gx), products(it, gy));
-            for k in simd - x..8 {
-                tail[0] += p1[k] as f32;
-                tail[1] += p2[k] as f32;
-            }
+            let (ml, mh) = tail_masks(simd - x);
+            tail[0] = add_in_order(tail[0], _mm_and_ps(p1.0, ml), _mm_and_ps(p1.1, mh));
+            tail[1] = add_in_order(tail[1], _mm_and_ps(p2.0, ml), _mm_and_ps(p2.1, mh));
         } else {
             crate::lk::mismatch_tail(t, next, base + o0, base + o1, row, w, simd, win, &mut tail);
         }
