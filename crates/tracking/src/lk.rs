@@ -359,6 +359,24 @@ pub fn lk_pyramids(prev: &Pyramid, next: &Pyramid, points: &[[f32; 2]], params: 
 /// [`track_point`] for every point; `with_error`: compute the error (and the status test
 /// it carries), which [`crate::track_sparse`] does not use.
 pub(crate) fn track_all(prev: &Pyramid, next: &Pyramid, levels: usize, points: &[[f32; 2]], params: &LkParams, with_error: bool) -> LkResult {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU supports AVX2, checked just above.
+        return unsafe { track_all_avx2(prev, next, levels, points, params, with_error) };
+    }
+    track_all_any(prev, next, levels, points, params, with_error)
+}
+
+/// [`track_all_any`] compiled with AVX2 enabled: the SSE2 kernels get the three-operand
+/// VEX encoding (fewer register copies); the operations and roundings are the same.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn track_all_avx2(prev: &Pyramid, next: &Pyramid, levels: usize, points: &[[f32; 2]], params: &LkParams, with_error: bool) -> LkResult {
+    track_all_any(prev, next, levels, points, params, with_error)
+}
+
+#[inline(always)]
+fn track_all_any(prev: &Pyramid, next: &Pyramid, levels: usize, points: &[[f32; 2]], params: &LkParams, with_error: bool) -> LkResult {
     let mut t = Template::new(params.window_px);
     let mut out = LkResult { points: Vec::with_capacity(points.len()), status: Vec::with_capacity(points.len()), error: Vec::with_capacity(points.len()) };
     for &p0 in points {

@@ -13,6 +13,7 @@ pub fn pyr_down(src: &[u8], w: usize, h: usize) -> (Vec<u8>, usize, usize) {
 
 /// [`pyr_down`] of the `w x h` image whose rows start every `stride` bytes of `src`, into
 /// `dst` with rows every `dst_stride` bytes (e.g. the inside of the next padded level).
+#[inline(always)]
 pub(crate) fn pyr_down_into(src: &[u8], stride: usize, w: usize, h: usize, dst: &mut [u8], dst_stride: usize) {
     let (dw, dh) = ((w + 1) / 2, (h + 1) / 2);
     // Column sums of one output row over the columns -2 ..= w + 1 (reflected at the ends),

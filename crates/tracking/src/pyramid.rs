@@ -8,7 +8,7 @@ use crate::scharr::scharr_planar;
 /// One pyramid level: the image padded by `pad` pixels on every side (reflect-101) and,
 /// when asked for, its Scharr derivatives (x and y planes) padded by `pad` zeros. Same
 /// padded layout for all three: row stride `width + 2 * pad`.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub(crate) struct Level {
     pub width: usize,
     pub height: usize,
@@ -31,14 +31,18 @@ impl Level {
     /// Sizes the buffers for a `width x height` level, reusing their memory; the image
     /// content is left to the caller.
     fn resize(&mut self, width: usize, height: usize, pad: usize) {
+        if (self.width, self.height, self.pad) != (width, height, pad) {
+            // Another layout: the derivative padding must be zeroed again.
+            self.dx.clear();
+            self.dy.clear();
+        }
         (self.width, self.height, self.pad) = (width, height, pad);
         let n = self.stride() * (height + 2 * pad);
         self.img.resize(n, 0);
-        self.dx.clear();
-        self.dy.clear();
     }
 
     /// Fills the padding of the image from its inside, reflect-101.
+    #[inline(always)]
     fn reflect_padding(&mut self) {
         let (w, h, pad, stride) = (self.width, self.height, self.pad, self.stride());
         for y in pad..pad + h {
@@ -54,11 +58,17 @@ impl Level {
         }
     }
 
-    /// Scharr derivatives of the inside, zero padding.
+    /// Scharr derivatives of the inside, zero padding (left from the last build of the
+    /// same layout, which only wrote the inside).
+    #[inline(always)]
     fn derivatives(&mut self) {
         let n = self.img.len();
-        self.dx.resize(n, 0);
-        self.dy.resize(n, 0);
+        if self.dx.len() != n {
+            self.dx.clear();
+            self.dy.clear();
+            self.dx.resize(n, 0);
+            self.dy.resize(n, 0);
+        }
         let (o, stride) = (self.origin(), self.stride());
         scharr_planar(&self.img[o..], stride, self.width, self.height, &mut self.dx, &mut self.dy, stride, o);
     }
@@ -87,6 +97,24 @@ impl Pyramid {
     /// big buffers when frames of one size are tracked one after another).
     pub fn rebuild(&mut self, img: GrayImage, window: usize, max_level: usize, with_derivatives: bool) {
         assert!(window > 2, "the Lucas-Kanade window must be larger than 2 pixels");
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            return unsafe { self.rebuild_avx2(img, window, max_level, with_derivatives) };
+        }
+        self.rebuild_any(img, window, max_level, with_derivatives)
+    }
+
+    /// [`Self::rebuild_any`] compiled with AVX2: the integer filters vectorise twice as
+    /// wide; integer arithmetic, so the result is the same.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn rebuild_avx2(&mut self, img: GrayImage, window: usize, max_level: usize, with_derivatives: bool) {
+        self.rebuild_any(img, window, max_level, with_derivatives)
+    }
+
+    #[inline(always)]
+    fn rebuild_any(&mut self, img: GrayImage, window: usize, max_level: usize, with_derivatives: bool) {
         self.window = window;
         let (mut w, mut h) = (img.width(), img.height());
         let mut count = 1;
@@ -112,6 +140,9 @@ impl Pyramid {
             level.reflect_padding();
             if with_derivatives {
                 level.derivatives();
+            } else {
+                level.dx.clear();
+                level.dy.clear();
             }
         }
     }
@@ -163,5 +194,20 @@ mod tests {
         assert_eq!(&l.img[3 * s..3 * s + 4], &[3, 2, 1, 0]);
         assert_eq!((l.dx[0], l.dy[0]), (0, 0));
         assert_ne!((l.dx[3 * s + 3 + 2], l.dy[3 * s + 3 + 2]), (0, 0));
+    }
+
+    #[test]
+    fn rebuild_in_place_equals_a_fresh_pyramid() {
+        let img = |w: usize, h: usize, k: usize| -> Vec<u8> { (0..w * h).map(|i| ((i * 31 + k * 17 + i / w * 7) % 253) as u8).collect() };
+        let (a, b, c) = (img(90, 70, 1), img(90, 70, 2), img(70, 90, 3));
+        fn g(d: &[u8], w: usize, h: usize) -> GrayImage<'_> {
+            GrayImage::new(d, w, h).unwrap()
+        }
+        let mut p = Pyramid::new(g(&a, 90, 70), 5, 3, true);
+        for (data, w, h, deriv) in [(&b, 90, 70, true), (&c, 70, 90, true), (&a, 90, 70, false), (&b, 90, 70, true)] {
+            p.rebuild(g(data, w, h), 5, 3, deriv);
+            let fresh = Pyramid::new(g(data, w, h), 5, 3, deriv);
+            assert_eq!((&p.levels, p.has_derivatives()), (&fresh.levels, deriv));
+        }
     }
 }

@@ -16,6 +16,7 @@ pub fn scharr_deriv(src: &[u8], w: usize, h: usize) -> Vec<[i16; 2]> {
 /// `src`, into separate x and y planes: pixel `(x, y)` goes to index
 /// `offset + y * stride + x` of `dx` and `dy` (e.g. the inside of a padded level).
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 pub(crate) fn scharr_planar(src: &[u8], src_stride: usize, w: usize, h: usize, dx: &mut [i16], dy: &mut [i16], stride: usize, offset: usize) {
     // Vertical pass into rows padded by one column on each side.
     let mut smooth = vec![0i16; w + 2];
