@@ -1,7 +1,7 @@
 //! Corner detection plus forward and backward Lucas-Kanade on one 1024 x 900 frame pair of
 //! rendered rods with the paper's settings (window 30, backtracking 10, maxLevel 2):
 //! one pair on one thread, and the throughput of `track_sparse_pairs` on the machine's
-//! threads. Compare with `bench/vs_cv2.py` (cv2 on the same pair).
+//! threads. `bench/vs_cv2.py` runs cv2 and `examples/pair_timing.rs` side by side.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
@@ -24,9 +24,9 @@ fn bench(c: &mut Criterion) {
     g.sample_size(30);
     g.throughput(Throughput::Elements(1));
     g.bench_function("one pair, 1 thread", |bch| bch.iter(|| one.install(|| track_sparse(black_box(a), black_box(b), None, &params).unwrap())));
-    let pairs: Vec<FramePair> = (0..8).map(|_| FramePair { img0: a, img1: b, mask: None }).collect();
+    let pairs: Vec<FramePair> = (0..16).map(|_| FramePair { img0: a, img1: b, mask: None }).collect();
     g.throughput(Throughput::Elements(pairs.len() as u64));
-    g.bench_function("8 pairs, all threads", |bch| bch.iter(|| track_sparse_pairs(black_box(&pairs), &params)));
+    g.bench_function("16 pairs, all threads", |bch| bch.iter(|| track_sparse_pairs(black_box(&pairs), &params)));
     g.finish();
 }
 

@@ -50,6 +50,9 @@ pub struct DenseTracks {
     pub peak_ratio: Vec<f32>,
 }
 
+/// One kept grid point: p0, p1, correlation peak, peak ratio.
+type Match = ([f32; 2], [f32; 2], f32, f32);
+
 /// Offset of a three-point peak `(m, c, p)` (values at -1, 0, +1): Gaussian fit when all
 /// three are positive, parabolic otherwise.
 fn peak_offset(m: f64, c: f64, p: f64) -> f64 {
@@ -163,7 +166,7 @@ pub fn track_dense(img0: GrayImage, img1: GrayImage, mask: Option<GrayImage>, pa
     let (xs, ys) = (grid_starts(img0.width(), window, params.grid_px), grid_starts(img0.height(), window, params.grid_px));
     let sq = integral_squares(img1);
     let half = (t as f64 - 1.0) / 2.0;
-    let rows: Vec<Vec<([f32; 2], [f32; 2], f32, f32)>> = ys
+    let rows: Vec<Vec<Match>> = ys
         .par_iter()
         .map(|&sy| {
             xs.iter()

@@ -59,7 +59,7 @@ pub(crate) fn good_features_with(
     mask: Option<GrayImage>,
     eig: &mut Vec<f32>,
 ) -> Result<Vec<[f32; 2]>, TrackingError> {
-    if !(params.quality > 0.0) || !(params.min_distance >= 0.0) || params.block_size == 0 {
+    if params.quality.is_nan() || params.quality <= 0.0 || params.min_distance.is_nan() || params.min_distance < 0.0 || params.block_size == 0 {
         return Err(TrackingError::BadParameter(format!(
             "good_features needs quality > 0, min_distance >= 0 and block_size >= 1, got {params:?}"
         )));
@@ -85,7 +85,7 @@ pub(crate) fn good_features_with(
         let (up, row, down) = (&eig[(y - 1) * w..y * w], &eig[y * w..(y + 1) * w], &eig[(y + 1) * w..(y + 2) * w]);
         for x in 1..w - 1 {
             let v = row[x];
-            if !(v > thresh) || mask.is_some_and(|m| m.data()[y * w + x] == 0) {
+            if v <= thresh || mask.is_some_and(|m| m.data()[y * w + x] == 0) {
                 continue;
             }
             let is_max = [&up[x - 1..x + 2], &row[x - 1..x + 2], &down[x - 1..x + 2]].iter().all(|r| r.iter().all(|&n| n <= v));
@@ -100,7 +100,7 @@ pub(crate) fn good_features_with(
     let full = |n: usize| params.max_corners > 0 && n == params.max_corners;
     if params.min_distance >= 1.0 {
         let cell = params.min_distance.round_ties_even() as usize;
-        let (gw, gh) = ((w + cell - 1) / cell, (h + cell - 1) / cell);
+        let (gw, gh) = (w.div_ceil(cell), h.div_ceil(cell));
         let mut grid: Vec<Vec<[f32; 2]>> = vec![Vec::new(); gw * gh];
         let min_d2 = params.min_distance * params.min_distance;
         for &(_, i) in &cand {

@@ -146,6 +146,7 @@ pub(crate) fn mismatch_tail(t: &Template, next: &Level, o0: usize, o1: usize, ro
 /// weights `w` and returns the gradient-product lane sums `[A11, A12, A22]` (lane = pixel
 /// mod 4 over the groups of 8, OpenCV's SSE order) and the scalar tail sums.
 #[cfg(any(not(target_arch = "x86_64"), test))]
+#[allow(clippy::needless_range_loop)] // k is the SSE lane, as in OpenCV's code
 pub(crate) fn template_scalar(t: &mut Template, prev: &Level, base: usize, w: [i32; 4], win: usize) -> ([[f32; 4]; 3], [f32; 3]) {
     let stride = prev.stride();
     let simd = win / 8 * 8;
@@ -183,6 +184,7 @@ pub(crate) fn template_scalar(t: &mut Template, prev: &Level, base: usize, w: [i
 /// between the template and the window of `J` at padded offset `base` with weights `w`.
 /// Lane `k` gets, per group of 8, pixels `k` and `k + 4` summed exactly in int32.
 #[cfg(any(not(target_arch = "x86_64"), test))]
+#[allow(clippy::needless_range_loop)] // k is the SSE lane, as in OpenCV's code
 pub(crate) fn mismatch_scalar(t: &Template, next: &Level, base: usize, w: [i32; 4], win: usize) -> ([[f32; 4]; 2], [f32; 2]) {
     let stride = next.stride();
     let simd = win / 8 * 8;

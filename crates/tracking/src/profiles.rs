@@ -117,7 +117,7 @@ impl VelocityAccumulator {
     /// outside the slices are dropped. Returns how many were binned.
     pub fn add(&mut self, frame_index: usize, tracks: &impl Displacements, camera: &ViewCamera, piston_x_mm: (f64, f64)) -> Result<usize, TrackingError> {
         let (p0, p1) = (tracks.p0(), tracks.p1());
-        if p0.len() != p1.len() || !(camera.px_per_mm > 0.0) || !(camera.fps > 0.0) {
+        if p0.len() != p1.len() || camera.px_per_mm.is_nan() || camera.px_per_mm <= 0.0 || camera.fps.is_nan() || camera.fps <= 0.0 {
             return Err(TrackingError::BadParameter(format!(
                 "VelocityAccumulator::add needs as many p1 as p0 ({} / {}) and positive px_per_mm and fps, got {camera:?}",
                 p0.len(),

@@ -5,7 +5,7 @@
 /// row-major; the result is `((w + 1) / 2) x ((h + 1) / 2)`.
 pub fn pyr_down(src: &[u8], w: usize, h: usize) -> (Vec<u8>, usize, usize) {
     assert_eq!(src.len(), w * h, "pyr_down: buffer does not hold {w} x {h} pixels");
-    let (dw, dh) = ((w + 1) / 2, (h + 1) / 2);
+    let (dw, dh) = (w.div_ceil(2), h.div_ceil(2));
     let mut dst = vec![0u8; dw * dh];
     pyr_down_into(src, w, w, h, &mut dst, dw);
     (dst, dw, dh)
@@ -15,7 +15,7 @@ pub fn pyr_down(src: &[u8], w: usize, h: usize) -> (Vec<u8>, usize, usize) {
 /// `dst` with rows every `dst_stride` bytes (e.g. the inside of the next padded level).
 #[inline(always)]
 pub(crate) fn pyr_down_into(src: &[u8], stride: usize, w: usize, h: usize, dst: &mut [u8], dst_stride: usize) {
-    let (dw, dh) = ((w + 1) / 2, (h + 1) / 2);
+    let (dw, dh) = (w.div_ceil(2), h.div_ceil(2));
     // Column sums of one output row over the columns -2 ..= w + 1 (reflected at the ends),
     // so the row pass needs no border logic.
     let mut rowsum = vec![0u32; w + 4];

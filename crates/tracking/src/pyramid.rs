@@ -118,8 +118,8 @@ impl Pyramid {
         self.window = window;
         let (mut w, mut h) = (img.width(), img.height());
         let mut count = 1;
-        while count <= max_level && (w + 1) / 2 > window && (h + 1) / 2 > window {
-            (w, h) = ((w + 1) / 2, (h + 1) / 2);
+        while count <= max_level && w.div_ceil(2) > window && h.div_ceil(2) > window {
+            (w, h) = (w.div_ceil(2), h.div_ceil(2));
             count += 1;
         }
         self.levels.resize_with(count, Level::default);
@@ -133,7 +133,7 @@ impl Pyramid {
             let (done, rest) = self.levels.split_at_mut(k);
             let level = &mut rest[0];
             if let Some(prev) = done.last() {
-                level.resize((prev.width + 1) / 2, (prev.height + 1) / 2, window);
+                level.resize(prev.width.div_ceil(2), prev.height.div_ceil(2), window);
                 let (o, stride) = (level.origin(), level.stride());
                 pyr_down_into(&prev.img[prev.origin()..], prev.stride(), prev.width, prev.height, &mut level.img[o..], stride);
             }
