@@ -19,6 +19,13 @@ pub struct CalibrationGrid {
     pub equalize: Vec<bool>,
 }
 
+impl Default for CalibrationGrid {
+    /// Around the paper's best (window 30 px, backtracking 10 px), equalisation off and on.
+    fn default() -> Self {
+        CalibrationGrid { windows_px: vec![10, 20, 30, 40, 50], backtracks_px: vec![1.0, 2.0, 5.0, 10.0, 20.0], equalize: vec![false, true] }
+    }
+}
+
 /// One grid point's error against truth.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CalibrationRow {

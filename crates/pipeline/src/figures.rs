@@ -239,6 +239,11 @@ pub fn write_figures_and_report(cfg: &Config, paths: &RunPaths, times: &mut Stag
         figures.push(("velocity".into(), figure(&path, &format!("Feature displacements from frame {f45} to the next, bottom view (paper Fig. 5)."))));
     }
 
+    let heatmap = paths.figures.join("calibration_heatmap.png");
+    if opt.calibrate && heatmap.exists() {
+        figures.push(("velocity".into(), figure(&heatmap, "Calibration: mean relative L2 error of E_T at frames 15, 35, 55 over window size x backtracking threshold; the best cell outlined (paper: 30 px, 10 px).")));
+    }
+
     let acc = accuracy(&p, fpp)?;
     times.stages.push(("figures + report".into(), started.elapsed().as_secs_f64(), false));
     let stages: Vec<Value> = times.stages.iter().map(|(n, s, r)| json!({"stage": n, "seconds": rounded(*s, 2), "reused": r})).collect();
@@ -259,11 +264,11 @@ pub fn write_figures_and_report(cfg: &Config, paths: &RunPaths, times: &mut Stag
         "config_toml": cfg.to_toml(),
     });
     formats::write_then_rename(&paths.metrics, serde_json::to_string_pretty(&metrics)?.as_bytes())?;
-    write_report(cfg, paths, &metrics, figures, opt)?;
+    write_report(cfg, paths, &metrics, figures)?;
     Ok(metrics)
 }
 
-fn write_report(cfg: &Config, paths: &RunPaths, m: &Value, figures: Vec<(String, Figure)>, _opt: &RunOptions) -> Result<()> {
+fn write_report(cfg: &Config, paths: &RunPaths, m: &Value, figures: Vec<(String, Figure)>) -> Result<()> {
     let of = |s: &str| figures.iter().filter(|(k, _)| k == s).map(|(_, f)| f.clone()).collect::<Vec<_>>();
     let cell = |v: &Value| match v {
         Value::Number(n) => n.to_string(),

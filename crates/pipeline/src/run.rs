@@ -6,7 +6,7 @@
 use crate::figures::write_figures_and_report;
 use crate::progress;
 use crate::velocity_run::{FrameViews, VelocityStreams};
-use crate::{renderers, simulate_to_file, write_density, DensityStreams, SimulateOptions, TruthAccumulators};
+use crate::{renderers, simulate_to_file, write_density, CalibrationGrid, DensityStreams, SimulateOptions, TruthAccumulators};
 use anyhow::{Context, Result};
 use config::Config;
 use formats::{Attr, CameraFile, FramesWriter, ProfilesWriter, TrajectoryReader};
@@ -19,7 +19,7 @@ use std::time::Instant;
 pub struct RunOptions {
     /// Also store the rendered frames in DIR/frames.h5.
     pub keep_frames: bool,
-    /// Also run the calibration grid search over the tracking parameters.
+    /// Also run the calibration grid search over the tracking parameters (keeps the frames).
     pub calibrate: bool,
     pub quiet: bool,
 }
@@ -88,11 +88,22 @@ pub fn run_pipeline(cfg: &Config, dir: &Path, opt: &RunOptions) -> Result<serde_
     times.record("simulate", t, complete);
 
     let t = Instant::now();
-    let analysed = analysis_is_current(&paths.profiles, cfg) && (!opt.keep_frames || paths.frames.exists());
+    let keep_frames = opt.keep_frames || opt.calibrate;
+    let analysed = analysis_is_current(&paths.profiles, cfg) && (!keep_frames || paths.frames.exists());
     if !analysed {
-        analyse(cfg, &paths, opt)?;
+        analyse(cfg, &paths, &RunOptions { keep_frames, ..opt.clone() })?;
     }
     times.record("render + analyse", t, analysed);
+
+    if opt.calibrate {
+        let t = Instant::now();
+        let frames = formats::FramesH5::open(&paths.frames, None)?;
+        let reader = TrajectoryReader::open(&paths.trajectory)?;
+        let c = crate::calibrate(&frames, &reader, cfg, &CalibrationGrid::default(), cfg.velocity.periods, &paths.dir.join("calibration"), opt.quiet)?;
+        let heatmap = c.files.iter().find(|f| f.ends_with("calibration_heatmap.png")).expect("the calibration writes a heatmap");
+        std::fs::copy(heatmap, paths.figures.join("calibration_heatmap.png")).context("cannot copy the calibration heatmap")?;
+        times.record("calibrate", t, false);
+    }
 
     let t = Instant::now();
     let metrics = write_figures_and_report(cfg, &paths, &mut times, t, opt)?;

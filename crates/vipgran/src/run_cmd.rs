@@ -19,6 +19,9 @@ pub struct Args {
     /// Also store the rendered frames in OUTPUT/frames.h5.
     #[arg(long)]
     keep_frames: bool,
+    /// Also calibrate the tracker against truth (keeps the frames; grid in OUTPUT/calibration).
+    #[arg(long)]
+    calibrate: bool,
     /// No progress bars.
     #[arg(short, long)]
     quiet: bool,
@@ -30,7 +33,7 @@ pub fn run(a: Args) -> Result<()> {
         None => Config::embedded_default(),
     }
     .with_overrides(&a.set)?;
-    let opt = RunOptions { keep_frames: a.keep_frames, calibrate: false, quiet: a.quiet };
+    let opt = RunOptions { keep_frames: a.keep_frames, calibrate: a.calibrate, quiet: a.quiet };
     let m = run_pipeline(&cfg, &a.output, &opt)?;
     if !a.quiet {
         let d = &m["accuracy"]["density"]["both_density"];
