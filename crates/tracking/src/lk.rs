@@ -229,11 +229,11 @@ fn template(t: &mut Template, prev: &Level, ix: i32, iy: i32, w: [i32; 4], win: 
 /// Mismatch vector `b` between the template and the window of `J` at integer corner
 /// `(ix, iy)` with weights `w`, in OpenCV's summation order.
 #[inline(always)]
-fn mismatch(t: &Template, next: &Level, ix: i32, iy: i32, w: [i32; 4], win: usize) -> (f32, f32) {
+fn mismatch<const AVX2: bool>(t: &Template, next: &Level, ix: i32, iy: i32, w: [i32; 4], win: usize) -> (f32, f32) {
     let base = offset(next, ix, iy);
     #[cfg(target_arch = "x86_64")]
-    // SAFETY: as in `template`.
-    let (l, tail) = unsafe { crate::lk_sse2::mismatch(t, next, base, w, win) };
+    // SAFETY: as in `template`; `AVX2` only from `track_all_avx2`, which checked the CPU.
+    let (l, tail) = unsafe { crate::lk_sse2::mismatch::<AVX2>(t, next, base, w, win) };
     #[cfg(not(target_arch = "x86_64"))]
     let (l, tail) = mismatch_scalar(t, next, base, w, win);
     // Lanes 0..4 hold OpenCV's (qb0 + qb1) b1 entries in the order [q0, q2 | q0', q2'].
@@ -268,7 +268,7 @@ fn window_error(t: &Template, next: &Level, pt: [f32; 2], win: usize) -> Option<
 
 /// Tracks one point through every level, coarse to fine; OpenCV's LKTrackerInvoker.
 #[inline(always)]
-fn track_point(prev: &Pyramid, next: &Pyramid, max_level: usize, p0: [f32; 2], params: &LkParams, t: &mut Template, with_error: bool) -> ([f32; 2], bool, f32) {
+fn track_point<const AVX2: bool>(prev: &Pyramid, next: &Pyramid, max_level: usize, p0: [f32; 2], params: &LkParams, t: &mut Template, with_error: bool) -> ([f32; 2], bool, f32) {
     let win = prev.window;
     let iwin = win as i32;
     let half = (win as f32 - 1.0) * 0.5;
@@ -313,7 +313,7 @@ fn track_point(prev: &Pyramid, next: &Pyramid, max_level: usize, p0: [f32; 2], p
                 break;
             }
             let w = weights(pt[0] - ix as f32, pt[1] - iy as f32);
-            let (b1, b2) = mismatch(t, nl, ix, iy, w, win);
+            let (b1, b2) = mismatch::<AVX2>(t, nl, ix, iy, w, win);
             let delta = [(a12 * b2 - a22 * b1) * inv_det, (a12 * b1 - a11 * b2) * inv_det];
             pt = [pt[0] + delta[0], pt[1] + delta[1]];
             next_pt = [pt[0] + half, pt[1] + half];
@@ -366,23 +366,24 @@ pub(crate) fn track_all(prev: &Pyramid, next: &Pyramid, levels: usize, points: &
         // SAFETY: the CPU supports AVX2, checked just above.
         return unsafe { track_all_avx2(prev, next, levels, points, params, with_error) };
     }
-    track_all_any(prev, next, levels, points, params, with_error)
+    track_all_any::<false>(prev, next, levels, points, params, with_error)
 }
 
 /// [`track_all_any`] compiled with AVX2 enabled: the SSE2 kernels get the three-operand
-/// VEX encoding (fewer register copies); the operations and roundings are the same.
+/// VEX encoding (fewer register copies) and the mismatch takes 16 pixels a step; the
+/// operations and roundings are the same.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn track_all_avx2(prev: &Pyramid, next: &Pyramid, levels: usize, points: &[[f32; 2]], params: &LkParams, with_error: bool) -> LkResult {
-    track_all_any(prev, next, levels, points, params, with_error)
+    track_all_any::<true>(prev, next, levels, points, params, with_error)
 }
 
 #[inline(always)]
-fn track_all_any(prev: &Pyramid, next: &Pyramid, levels: usize, points: &[[f32; 2]], params: &LkParams, with_error: bool) -> LkResult {
+fn track_all_any<const AVX2: bool>(prev: &Pyramid, next: &Pyramid, levels: usize, points: &[[f32; 2]], params: &LkParams, with_error: bool) -> LkResult {
     let mut t = Template::new(params.window_px);
     let mut out = LkResult { points: Vec::with_capacity(points.len()), status: Vec::with_capacity(points.len()), error: Vec::with_capacity(points.len()) };
     for &p0 in points {
-        let (p1, st, err) = track_point(prev, next, levels, p0, params, &mut t, with_error);
+        let (p1, st, err) = track_point::<AVX2>(prev, next, levels, p0, params, &mut t, with_error);
         out.points.push(p1);
         out.status.push(st);
         out.error.push(if st { err } else { 0.0 });
@@ -415,7 +416,7 @@ mod tests {
         let data: Vec<u8> = (0..w * h).map(|i| ((i * 7919 + (i / w) * 104_729) % 251) as u8).collect();
         let pyr = Pyramid::new(GrayImage::new(&data, w, h).unwrap(), 21, 0, true);
         let level = &pyr.levels[0];
-        for (win, ix, iy, a, b) in [(21, 10, 12, 0.3f32, 0.71f32), (16, -5, 40, 0.0, 0.5), (13, 60, -3, 0.99, 0.01)] {
+        for (win, ix, iy, a, b) in [(21, 10, 12, 0.3f32, 0.71f32), (16, -5, 40, 0.0, 0.5), (13, 60, -3, 0.99, 0.01), (30, 20, 20, 0.6, 0.2)] {
             let wts = weights(a, b);
             let base = offset(level, ix, iy);
             let (mut t1, mut t2) = (Template::new(win), Template::new(win));
@@ -426,8 +427,12 @@ mod tests {
             let shifted = offset(level, ix + 1, iy + 2);
             let s = mismatch_scalar(&t1, level, shifted, wts, win);
             // SAFETY: as above.
-            let v = unsafe { crate::lk_sse2::mismatch(&t1, level, shifted, wts, win) };
+            let v = unsafe { crate::lk_sse2::mismatch::<false>(&t1, level, shifted, wts, win) };
             assert_eq!(s, v);
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: AVX2 checked just above.
+                assert_eq!(s, unsafe { crate::lk_sse2::mismatch::<true>(&t1, level, shifted, wts, win) });
+            }
             assert!(s.0.iter().flatten().any(|&x| x != 0.0));
         }
     }

@@ -136,9 +136,32 @@ pub(crate) unsafe fn template(t: &mut Template, prev: &Level, base: usize, w: [i
     ([lanes(l11), lanes(l12), lanes(l22)], tail)
 }
 
-/// SSE2 version of `lk::mismatch` (same arguments, same results).
+/// Sixteen pixels `x..x + 16` of a mismatch row with AVX2: the two groups of 8 in the two
+/// 128-bit halves, each exactly as the SSE2 step computes it; returns the float
+/// products with `Ix` and `Iy` (low half: the first group).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn mismatch16(r0: *const u8, r1: *const u8, ti: *const i16, tx: *const i16, ty: *const i16, w: [i32; 4]) -> (__m256, __m256) {
+    let pair = |a: i32, b: i32| _mm256_set1_epi32((b << 16) | (a & 0xffff));
+    let (q0, q1) = (pair(w[0], w[1]), pair(w[2], w[3]));
+    let ld = |p: *const u8| _mm256_cvtepu8_epi16(_mm_loadu_si128(p as *const __m128i));
+    let (v00, v01, v10, v11) = (ld(r0), ld(r0.add(1)), ld(r1), ld(r1.add(1)));
+    let lo = _mm256_add_epi32(_mm256_madd_epi16(_mm256_unpacklo_epi16(v00, v01), q0), _mm256_madd_epi16(_mm256_unpacklo_epi16(v10, v11), q1));
+    let hi = _mm256_add_epi32(_mm256_madd_epi16(_mm256_unpackhi_epi16(v00, v01), q0), _mm256_madd_epi16(_mm256_unpackhi_epi16(v10, v11), q1));
+    let d = _mm256_set1_epi32(1 << (W_BITS - 6));
+    let p = _mm256_packs_epi32(_mm256_srai_epi32(_mm256_add_epi32(lo, d), W_BITS - 5), _mm256_srai_epi32(_mm256_add_epi32(hi, d), W_BITS - 5));
+    let j = _mm256_unpacklo_epi16(p, _mm256_srli_si256(p, 8));
+    let it = _mm256_subs_epi16(j, _mm256_loadu_si256(ti as *const __m256i));
+    let f1 = _mm256_cvtepi32_ps(_mm256_madd_epi16(it, _mm256_loadu_si256(tx as *const __m256i)));
+    let f2 = _mm256_cvtepi32_ps(_mm256_madd_epi16(it, _mm256_loadu_si256(ty as *const __m256i)));
+    (f1, f2)
+}
+
+/// SSE2 version of `lk::mismatch` (same arguments, same results); `AVX2`: the caller runs
+/// with AVX2, pairs of groups go through [`mismatch16`] (same lane sums, same order).
 #[inline(always)]
-pub(crate) unsafe fn mismatch(t: &Template, next: &Level, base: usize, w: [i32; 4], win: usize) -> ([[f32; 4]; 2], [f32; 2]) {
+pub(crate) unsafe fn mismatch<const AVX2: bool>(t: &Template, next: &Level, base: usize, w: [i32; 4], win: usize) -> ([[f32; 4]; 2], [f32; 2]) {
     let stride = next.stride();
     let simd = win / 8 * 8;
     // As in `template`: one bounds check for every read.
@@ -153,6 +176,14 @@ pub(crate) unsafe fn mismatch(t: &Template, next: &Level, base: usize, w: [i32; 
         let row = y * win;
         let (ti, tx, ty) = (t.ival.as_ptr().add(row), t.ix.as_ptr().add(row), t.iy.as_ptr().add(row));
         let mut x = 0;
+        if AVX2 {
+            while x + 16 <= simd {
+                let (f1, f2) = mismatch16(r0.add(x), r1.add(x), ti.add(x), tx.add(x), ty.add(x), w);
+                l1 = _mm_add_ps(_mm_add_ps(l1, _mm256_castps256_ps128(f1)), _mm256_extractf128_ps(f1, 1));
+                l2 = _mm_add_ps(_mm_add_ps(l2, _mm256_castps256_ps128(f2)), _mm256_extractf128_ps(f2, 1));
+                x += 16;
+            }
+        }
         while x < simd {
             let (lo, hi) = bilinear(load_u8x8(r0.add(x)), load_u8x8(r0.add(x + 1)), load_u8x8(r1.add(x)), load_u8x8(r1.add(x + 1)), q);
             let j = pack_lane_order(descale(lo, W_BITS - 5), descale(hi, W_BITS - 5));
