@@ -23,7 +23,9 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("track_sparse_1024x900");
     g.sample_size(30);
     g.throughput(Throughput::Elements(1));
-    g.bench_function("one pair, 1 thread", |bch| bch.iter(|| one.install(|| track_sparse(black_box(a), black_box(b), None, &params).unwrap())));
+    g.bench_function("one pair, 1 thread", |bch| {
+        bch.iter(|| one.install(|| track_sparse(black_box(a), black_box(b), None, &params).unwrap()))
+    });
     let pairs: Vec<FramePair> = (0..16).map(|_| FramePair { img0: a, img1: b, mask: None }).collect();
     g.throughput(Throughput::Elements(pairs.len() as u64));
     g.bench_function("16 pairs, all threads", |bch| bch.iter(|| track_sparse_pairs(black_box(&pairs), &params)));

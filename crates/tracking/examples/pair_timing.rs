@@ -7,7 +7,9 @@
 //!     cargo run --release -p tracking --example pair_timing [-- pairs repeats]
 
 use std::time::Instant;
-use tracking::{good_features, lk_pyramids, track_sparse, track_sparse_pairs, FramePair, GrayImage, Pyramid, SparseParams};
+use tracking::{
+    good_features, lk_pyramids, track_sparse, track_sparse_pairs, FramePair, GrayImage, Pyramid, SparseParams,
+};
 
 fn load(name: &str) -> (Vec<u8>, usize, usize) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(name);

@@ -92,14 +92,23 @@ fn grid_starts(len: usize, window: usize, grid: usize) -> Vec<usize> {
 
 /// One grid point: template top-left `(tx, ty)` in frame 0, search top-left `(sx, sy)` in
 /// frame 1. Returns the integer peak, its sub-pixel offset, the peak value and the ratio.
-fn correlate(a: GrayImage, b: GrayImage, sq: &[u64], t: usize, r: usize, (tx, ty): (usize, usize), (sx, sy): (usize, usize)) -> Option<([f64; 2], f32, f32)> {
+fn correlate(
+    a: GrayImage,
+    b: GrayImage,
+    sq: &[u64],
+    t: usize,
+    r: usize,
+    (tx, ty): (usize, usize),
+    (sx, sy): (usize, usize),
+) -> Option<([f64; 2], f32, f32)> {
     let side = 2 * r + 1;
     let tmpl: Vec<i16> = (0..t).flat_map(|i| a.row(ty + i)[tx..tx + t].iter().map(|&v| v as i16)).collect();
     let t_energy: u64 = tmpl.iter().map(|&v| (v as u64) * (v as u64)).sum();
     if t_energy == 0 {
         return None;
     }
-    let search: Vec<i16> = (0..t + 2 * r).flat_map(|i| b.row(sy + i)[sx..sx + t + 2 * r].iter().map(|&v| v as i16)).collect();
+    let search: Vec<i16> =
+        (0..t + 2 * r).flat_map(|i| b.row(sy + i)[sx..sx + t + 2 * r].iter().map(|&v| v as i16)).collect();
     let sw = t + 2 * r;
     let mut num = vec![0i64; side * side];
     for i in 0..t {
@@ -118,7 +127,9 @@ fn correlate(a: GrayImage, b: GrayImage, sq: &[u64], t: usize, r: usize, (tx, ty
     for dy in 0..side {
         for dx in 0..side {
             let (x0, y0) = (sx + dx, sy + dy);
-            let e = sq[(y0 + t) * stride + x0 + t] + sq[y0 * stride + x0] - sq[y0 * stride + x0 + t] - sq[(y0 + t) * stride + x0];
+            let e = sq[(y0 + t) * stride + x0 + t] + sq[y0 * stride + x0]
+                - sq[y0 * stride + x0 + t]
+                - sq[(y0 + t) * stride + x0];
             let den = ((t_energy as f64) * (e as f64)).sqrt();
             surface[dy * side + dx] = if den > 0.0 { num[dy * side + dx] as f64 / den } else { 0.0 };
         }
@@ -150,7 +161,12 @@ fn correlate(a: GrayImage, b: GrayImage, sq: &[u64], t: usize, r: usize, (tx, ty
 /// (cv2 TM_CCORR_NORMED), the peak refined by a three-point Gaussian fit per axis.
 /// Points are dropped when the peak lies on the border of the search range, is below
 /// `min_correlation`, or its signal-to-noise ratio is below `min_peak_ratio`.
-pub fn track_dense(img0: GrayImage, img1: GrayImage, mask: Option<GrayImage>, params: &DenseParams) -> Result<DenseTracks, TrackingError> {
+pub fn track_dense(
+    img0: GrayImage,
+    img1: GrayImage,
+    mask: Option<GrayImage>,
+    params: &DenseParams,
+) -> Result<DenseTracks, TrackingError> {
     img0.check_same_size(&img1, "img1")?;
     if let Some(m) = &mask {
         img0.check_same_size(m, "mask")?;
@@ -163,7 +179,8 @@ pub fn track_dense(img0: GrayImage, img1: GrayImage, mask: Option<GrayImage>, pa
     }
     let r = (s - t) / 2;
     let window = t + 2 * r;
-    let (xs, ys) = (grid_starts(img0.width(), window, params.grid_px), grid_starts(img0.height(), window, params.grid_px));
+    let (xs, ys) =
+        (grid_starts(img0.width(), window, params.grid_px), grid_starts(img0.height(), window, params.grid_px));
     let sq = integral_squares(img1);
     let half = (t as f64 - 1.0) / 2.0;
     let rows: Vec<Vec<Match>> = ys

@@ -59,7 +59,12 @@ pub(crate) fn good_features_with(
     mask: Option<GrayImage>,
     eig: &mut Vec<f32>,
 ) -> Result<Vec<[f32; 2]>, TrackingError> {
-    if params.quality.is_nan() || params.quality <= 0.0 || params.min_distance.is_nan() || params.min_distance < 0.0 || params.block_size == 0 {
+    if params.quality.is_nan()
+        || params.quality <= 0.0
+        || params.min_distance.is_nan()
+        || params.min_distance < 0.0
+        || params.block_size == 0
+    {
         return Err(TrackingError::BadParameter(format!(
             "good_features needs quality > 0, min_distance >= 0 and block_size >= 1, got {params:?}"
         )));
@@ -83,15 +88,23 @@ pub(crate) fn good_features_with(
     let mut cand: Vec<(f32, u32)> = Vec::new();
     for y in 1..h.saturating_sub(1) {
         let (up, row, down) = (&eig[(y - 1) * w..y * w], &eig[y * w..(y + 1) * w], &eig[(y + 1) * w..(y + 2) * w]);
-        for x in 1..w - 1 {
-            let v = row[x];
-            if v <= thresh || mask.is_some_and(|m| m.data()[y * w + x] == 0) {
+        let mut x = 1;
+        while x + 1 < w {
+            // Most of the response is below the threshold: skip 16 pixels at a time.
+            if x + 17 < w && max_f32(&row[x..x + 16]) <= thresh {
+                x += 16;
                 continue;
             }
-            let is_max = [&up[x - 1..x + 2], &row[x - 1..x + 2], &down[x - 1..x + 2]].iter().all(|r| r.iter().all(|&n| n <= v));
-            if is_max {
-                cand.push((v, (y * w + x) as u32));
+            let v = row[x];
+            if v > thresh && mask.is_none_or(|m| m.data()[y * w + x] != 0) {
+                let is_max = [&up[x - 1..x + 2], &row[x - 1..x + 2], &down[x - 1..x + 2]]
+                    .iter()
+                    .all(|r| r.iter().all(|&n| n <= v));
+                if is_max {
+                    cand.push((v, (y * w + x) as u32));
+                }
             }
+            x += 1;
         }
     }
     cand.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(b.1.cmp(&a.1)));

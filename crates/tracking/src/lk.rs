@@ -114,7 +114,17 @@ fn offset(level: &Level, ix: i32, iy: i32) -> usize {
 /// stored in pixel order; their gradient products go to the scalar sums `tail`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn template_tail(t: &mut Template, prev: &Level, o0: usize, o1: usize, row: usize, w: [i32; 4], simd: usize, win: usize, tail: &mut [f32; 3]) {
+pub(crate) fn template_tail(
+    t: &mut Template,
+    prev: &Level,
+    o0: usize,
+    o1: usize,
+    row: usize,
+    w: [i32; 4],
+    simd: usize,
+    win: usize,
+    tail: &mut [f32; 3],
+) {
     let (r0, r1) = (&prev.img[o0..][..win + 1], &prev.img[o1..][..win + 1]);
     let (x0, x1) = (&prev.dx[o0..][..win + 1], &prev.dx[o1..][..win + 1]);
     let (y0, y1) = (&prev.dy[o0..][..win + 1], &prev.dy[o1..][..win + 1]);
@@ -133,7 +143,17 @@ pub(crate) fn template_tail(t: &mut Template, prev: &Level, o0: usize, o1: usize
 /// The pixels `simd..win` of one row of the mismatch vector, summed as scalars into `tail`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn mismatch_tail(t: &Template, next: &Level, o0: usize, o1: usize, row: usize, w: [i32; 4], simd: usize, win: usize, tail: &mut [f32; 2]) {
+pub(crate) fn mismatch_tail(
+    t: &Template,
+    next: &Level,
+    o0: usize,
+    o1: usize,
+    row: usize,
+    w: [i32; 4],
+    simd: usize,
+    win: usize,
+    tail: &mut [f32; 2],
+) {
     let (r0, r1) = (&next.img[o0..][..win + 1], &next.img[o1..][..win + 1]);
     for j in simd..win {
         let diff = descale(interp1(r0, r1, j, w), W_BITS - 5) - t.ival[row + j] as i32;
@@ -147,7 +167,13 @@ pub(crate) fn mismatch_tail(t: &Template, next: &Level, o0: usize, o1: usize, ro
 /// mod 4 over the groups of 8, OpenCV's SSE order) and the scalar tail sums.
 #[cfg(any(not(target_arch = "x86_64"), test))]
 #[allow(clippy::needless_range_loop)] // k is the SSE lane, as in OpenCV's code
-pub(crate) fn template_scalar(t: &mut Template, prev: &Level, base: usize, w: [i32; 4], win: usize) -> ([[f32; 4]; 3], [f32; 3]) {
+pub(crate) fn template_scalar(
+    t: &mut Template,
+    prev: &Level,
+    base: usize,
+    w: [i32; 4],
+    win: usize,
+) -> ([[f32; 4]; 3], [f32; 3]) {
     let stride = prev.stride();
     let simd = win / 8 * 8;
     let mut l = [[0f32; 4]; 3];
@@ -185,7 +211,13 @@ pub(crate) fn template_scalar(t: &mut Template, prev: &Level, base: usize, w: [i
 /// Lane `k` gets, per group of 8, pixels `k` and `k + 4` summed exactly in int32.
 #[cfg(any(not(target_arch = "x86_64"), test))]
 #[allow(clippy::needless_range_loop)] // k is the SSE lane, as in OpenCV's code
-pub(crate) fn mismatch_scalar(t: &Template, next: &Level, base: usize, w: [i32; 4], win: usize) -> ([[f32; 4]; 2], [f32; 2]) {
+pub(crate) fn mismatch_scalar(
+    t: &Template,
+    next: &Level,
+    base: usize,
+    w: [i32; 4],
+    win: usize,
+) -> ([[f32; 4]; 2], [f32; 2]) {
     let stride = next.stride();
     let simd = win / 8 * 8;
     let mut l = [[0f32; 4]; 2];
@@ -223,7 +255,11 @@ fn template(t: &mut Template, prev: &Level, ix: i32, iy: i32, w: [i32; 4], win: 
     let (l, tail) = unsafe { crate::lk_sse2::template(t, prev, base, w, win) };
     #[cfg(not(target_arch = "x86_64"))]
     let (l, tail) = template_scalar(t, prev, base, w, win);
-    ((tail[0] + reduce4(l[0])) * FLT_SCALE, (tail[1] + reduce4(l[1])) * FLT_SCALE, (tail[2] + reduce4(l[2])) * FLT_SCALE)
+    (
+        (tail[0] + reduce4(l[0])) * FLT_SCALE,
+        (tail[1] + reduce4(l[1])) * FLT_SCALE,
+        (tail[2] + reduce4(l[2])) * FLT_SCALE,
+    )
 }
 
 /// Mismatch vector `b` between the template and the window of `J` at integer corner
@@ -268,7 +304,15 @@ fn window_error(t: &Template, next: &Level, pt: [f32; 2], win: usize) -> Option<
 
 /// Tracks one point through every level, coarse to fine; OpenCV's LKTrackerInvoker.
 #[inline(always)]
-fn track_point<const AVX2: bool>(prev: &Pyramid, next: &Pyramid, max_level: usize, p0: [f32; 2], params: &LkParams, t: &mut Template, with_error: bool) -> ([f32; 2], bool, f32) {
+fn track_point<const AVX2: bool>(
+    prev: &Pyramid,
+    next: &Pyramid,
+    max_level: usize,
+    p0: [f32; 2],
+    params: &LkParams,
+    t: &mut Template,
+    with_error: bool,
+) -> ([f32; 2], bool, f32) {
     let win = prev.window;
     let iwin = win as i32;
     let half = (win as f32 - 1.0) * 0.5;
@@ -282,7 +326,8 @@ fn track_point<const AVX2: bool>(prev: &Pyramid, next: &Pyramid, max_level: usiz
         let (pl, nl) = (&prev.levels[level], &next.levels[level]);
         let scale = (1.0 / (1u32 << level) as f64) as f32;
         let prev_pt = [p0[0] * scale - half, p0[1] * scale - half];
-        let mut pt = if level == max_level { [p0[0] * scale, p0[1] * scale] } else { [next_pt[0] * 2.0, next_pt[1] * 2.0] };
+        let mut pt =
+            if level == max_level { [p0[0] * scale, p0[1] * scale] } else { [next_pt[0] * 2.0, next_pt[1] * 2.0] };
         next_pt = pt;
         let (ipx, ipy) = (prev_pt[0].floor() as i32, prev_pt[1].floor() as i32);
         if out_of_bounds(ipx, ipy, iwin, pl) {
@@ -320,7 +365,10 @@ fn track_point<const AVX2: bool>(prev: &Pyramid, next: &Pyramid, max_level: usiz
             if (delta[0] as f64).powi(2) + (delta[1] as f64).powi(2) <= eps2 {
                 break;
             }
-            if j > 0 && (((delta[0] + prev_delta[0]).abs() as f64) < 0.01) && (((delta[1] + prev_delta[1]).abs() as f64) < 0.01) {
+            if j > 0
+                && (((delta[0] + prev_delta[0]).abs() as f64) < 0.01)
+                && (((delta[1] + prev_delta[1]).abs() as f64) < 0.01)
+            {
                 next_pt = [next_pt[0] - delta[0] * 0.5, next_pt[1] - delta[1] * 0.5];
                 break;
             }
@@ -340,7 +388,12 @@ fn track_point<const AVX2: bool>(prev: &Pyramid, next: &Pyramid, max_level: usiz
 /// COUNT|EPS, flags=0, minEigThreshold) on prebuilt pyramids: `prev` must have
 /// derivatives and both must share size and window. Levels used: the lower of both
 /// pyramids' and `params.max_level`.
-pub fn lk_pyramids(prev: &Pyramid, next: &Pyramid, points: &[[f32; 2]], params: &LkParams) -> Result<LkResult, TrackingError> {
+pub fn lk_pyramids(
+    prev: &Pyramid,
+    next: &Pyramid,
+    points: &[[f32; 2]],
+    params: &LkParams,
+) -> Result<LkResult, TrackingError> {
     if !prev.has_derivatives() {
         return Err(TrackingError::BadParameter("lk_pyramids: the first pyramid was built without derivatives".into()));
     }
@@ -360,7 +413,14 @@ pub fn lk_pyramids(prev: &Pyramid, next: &Pyramid, points: &[[f32; 2]], params: 
 
 /// [`track_point`] for every point; `with_error`: compute the error (and the status test
 /// it carries), which [`crate::track_sparse`] does not use.
-pub(crate) fn track_all(prev: &Pyramid, next: &Pyramid, levels: usize, points: &[[f32; 2]], params: &LkParams, with_error: bool) -> LkResult {
+pub(crate) fn track_all(
+    prev: &Pyramid,
+    next: &Pyramid,
+    levels: usize,
+    points: &[[f32; 2]],
+    params: &LkParams,
+    with_error: bool,
+) -> LkResult {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2, checked just above.
@@ -374,14 +434,32 @@ pub(crate) fn track_all(prev: &Pyramid, next: &Pyramid, levels: usize, points: &
 /// operations and roundings are the same.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn track_all_avx2(prev: &Pyramid, next: &Pyramid, levels: usize, points: &[[f32; 2]], params: &LkParams, with_error: bool) -> LkResult {
+unsafe fn track_all_avx2(
+    prev: &Pyramid,
+    next: &Pyramid,
+    levels: usize,
+    points: &[[f32; 2]],
+    params: &LkParams,
+    with_error: bool,
+) -> LkResult {
     track_all_any::<true>(prev, next, levels, points, params, with_error)
 }
 
 #[inline(always)]
-fn track_all_any<const AVX2: bool>(prev: &Pyramid, next: &Pyramid, levels: usize, points: &[[f32; 2]], params: &LkParams, with_error: bool) -> LkResult {
+fn track_all_any<const AVX2: bool>(
+    prev: &Pyramid,
+    next: &Pyramid,
+    levels: usize,
+    points: &[[f32; 2]],
+    params: &LkParams,
+    with_error: bool,
+) -> LkResult {
     let mut t = Template::new(params.window_px);
-    let mut out = LkResult { points: Vec::with_capacity(points.len()), status: Vec::with_capacity(points.len()), error: Vec::with_capacity(points.len()) };
+    let mut out = LkResult {
+        points: Vec::with_capacity(points.len()),
+        status: Vec::with_capacity(points.len()),
+        error: Vec::with_capacity(points.len()),
+    };
     for &p0 in points {
         let (p1, st, err) = track_point::<AVX2>(prev, next, levels, p0, params, &mut t, with_error);
         out.points.push(p1);
@@ -416,7 +494,9 @@ mod tests {
         let data: Vec<u8> = (0..w * h).map(|i| ((i * 7919 + (i / w) * 104_729) % 251) as u8).collect();
         let pyr = Pyramid::new(GrayImage::new(&data, w, h).unwrap(), 21, 0, true);
         let level = &pyr.levels[0];
-        for (win, ix, iy, a, b) in [(21, 10, 12, 0.3f32, 0.71f32), (16, -5, 40, 0.0, 0.5), (13, 60, -3, 0.99, 0.01), (30, 20, 20, 0.6, 0.2)] {
+        for (win, ix, iy, a, b) in
+            [(21, 10, 12, 0.3f32, 0.71f32), (16, -5, 40, 0.0, 0.5), (13, 60, -3, 0.99, 0.01), (30, 20, 20, 0.6, 0.2)]
+        {
             let wts = weights(a, b);
             let base = offset(level, ix, iy);
             let (mut t1, mut t2) = (Template::new(win), Template::new(win));

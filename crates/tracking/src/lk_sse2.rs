@@ -24,9 +24,21 @@ unsafe fn load_u8x8(p: *const u8) -> __m128i {
 /// Bilinear sums (not yet descaled) of pixels 0..4 and 4..8 from the i16 rows
 /// `v00`/`v01` (row 0 at x and x + 1) and `v10`/`v11` (row 1).
 #[inline(always)]
-unsafe fn bilinear(v00: __m128i, v01: __m128i, v10: __m128i, v11: __m128i, q: (__m128i, __m128i)) -> (__m128i, __m128i) {
-    let lo = _mm_add_epi32(_mm_madd_epi16(_mm_unpacklo_epi16(v00, v01), q.0), _mm_madd_epi16(_mm_unpacklo_epi16(v10, v11), q.1));
-    let hi = _mm_add_epi32(_mm_madd_epi16(_mm_unpackhi_epi16(v00, v01), q.0), _mm_madd_epi16(_mm_unpackhi_epi16(v10, v11), q.1));
+unsafe fn bilinear(
+    v00: __m128i,
+    v01: __m128i,
+    v10: __m128i,
+    v11: __m128i,
+    q: (__m128i, __m128i),
+) -> (__m128i, __m128i) {
+    let lo = _mm_add_epi32(
+        _mm_madd_epi16(_mm_unpacklo_epi16(v00, v01), q.0),
+        _mm_madd_epi16(_mm_unpacklo_epi16(v10, v11), q.1),
+    );
+    let hi = _mm_add_epi32(
+        _mm_madd_epi16(_mm_unpackhi_epi16(v00, v01), q.0),
+        _mm_madd_epi16(_mm_unpackhi_epi16(v10, v11), q.1),
+    );
     (lo, hi)
 }
 
@@ -54,7 +66,10 @@ unsafe fn products(a: __m128i, b: __m128i) -> (__m128, __m128) {
 #[inline(always)]
 unsafe fn tail_masks(skip: usize) -> (__m128, __m128) {
     let s = _mm_set1_epi32(skip as i32);
-    (_mm_castsi128_ps(_mm_cmpgt_epi32(_mm_setr_epi32(1, 2, 3, 4), s)), _mm_castsi128_ps(_mm_cmpgt_epi32(_mm_setr_epi32(5, 6, 7, 8), s)))
+    (
+        _mm_castsi128_ps(_mm_cmpgt_epi32(_mm_setr_epi32(1, 2, 3, 4), s)),
+        _mm_castsi128_ps(_mm_cmpgt_epi32(_mm_setr_epi32(5, 6, 7, 8), s)),
+    )
 }
 
 /// `t` plus the 8 lanes one after the other, as the scalar tail sums of OpenCV add them
@@ -74,7 +89,13 @@ unsafe fn lanes(v: __m128) -> [f32; 4] {
 
 /// SSE2 version of `lk::template` (same arguments, same results).
 #[inline(always)]
-pub(crate) unsafe fn template(t: &mut Template, prev: &Level, base: usize, w: [i32; 4], win: usize) -> ([[f32; 4]; 3], [f32; 3]) {
+pub(crate) unsafe fn template(
+    t: &mut Template,
+    prev: &Level,
+    base: usize,
+    w: [i32; 4],
+    win: usize,
+) -> ([[f32; 4]; 3], [f32; 3]) {
     let stride = prev.stride();
     let simd = win / 8 * 8;
     // Every read below is of rows 0..=win and columns 0..=win from `base`; checked once.
@@ -96,12 +117,22 @@ pub(crate) unsafe fn template(t: &mut Template, prev: &Level, base: usize, w: [i
             // The tail pixels simd..win are the last lanes of the 8 pixels ending at win,
             // stored in pixel order before the groups (which overwrite the overlap).
             let x = win - 8;
-            let (lo, hi) = bilinear(load_u8x8(r0.add(x)), load_u8x8(r0.add(x + 1)), load_u8x8(r1.add(x)), load_u8x8(r1.add(x + 1)), q);
+            let (lo, hi) = bilinear(
+                load_u8x8(r0.add(x)),
+                load_u8x8(r0.add(x + 1)),
+                load_u8x8(r1.add(x)),
+                load_u8x8(r1.add(x + 1)),
+                q,
+            );
             let ld = |p: *const i16| _mm_loadu_si128(p as *const __m128i);
             let (gxl, gxh) = bilinear(ld(x0.add(x)), ld(x0.add(x + 1)), ld(x1.add(x)), ld(x1.add(x + 1)), q);
             let (gyl, gyh) = bilinear(ld(y0.add(x)), ld(y0.add(x + 1)), ld(y1.add(x)), ld(y1.add(x + 1)), q);
-            let (gxl, gxh, gyl, gyh) = (descale(gxl, W_BITS), descale(gxh, W_BITS), descale(gyl, W_BITS), descale(gyh, W_BITS));
-            _mm_storeu_si128(ti.add(x) as *mut __m128i, _mm_packs_epi32(descale(lo, W_BITS - 5), descale(hi, W_BITS - 5)));
+            let (gxl, gxh, gyl, gyh) =
+                (descale(gxl, W_BITS), descale(gxh, W_BITS), descale(gyl, W_BITS), descale(gyh, W_BITS));
+            _mm_storeu_si128(
+                ti.add(x) as *mut __m128i,
+                _mm_packs_epi32(descale(lo, W_BITS - 5), descale(hi, W_BITS - 5)),
+            );
             _mm_storeu_si128(tx.add(x) as *mut __m128i, _mm_packs_epi32(gxl, gxh));
             _mm_storeu_si128(ty.add(x) as *mut __m128i, _mm_packs_epi32(gyl, gyh));
             let (ml, mh) = tail_masks(simd - x);
@@ -113,12 +144,22 @@ pub(crate) unsafe fn template(t: &mut Template, prev: &Level, base: usize, w: [i
         }
         let mut x = 0;
         while x < simd {
-            let (lo, hi) = bilinear(load_u8x8(r0.add(x)), load_u8x8(r0.add(x + 1)), load_u8x8(r1.add(x)), load_u8x8(r1.add(x + 1)), q);
-            _mm_storeu_si128(ti.add(x) as *mut __m128i, pack_lane_order(descale(lo, W_BITS - 5), descale(hi, W_BITS - 5)));
+            let (lo, hi) = bilinear(
+                load_u8x8(r0.add(x)),
+                load_u8x8(r0.add(x + 1)),
+                load_u8x8(r1.add(x)),
+                load_u8x8(r1.add(x + 1)),
+                q,
+            );
+            _mm_storeu_si128(
+                ti.add(x) as *mut __m128i,
+                pack_lane_order(descale(lo, W_BITS - 5), descale(hi, W_BITS - 5)),
+            );
             let ld = |p: *const i16| _mm_loadu_si128(p as *const __m128i);
             let (gxl, gxh) = bilinear(ld(x0.add(x)), ld(x0.add(x + 1)), ld(x1.add(x)), ld(x1.add(x + 1)), q);
             let (gyl, gyh) = bilinear(ld(y0.add(x)), ld(y0.add(x + 1)), ld(y1.add(x)), ld(y1.add(x + 1)), q);
-            let (gxl, gxh, gyl, gyh) = (descale(gxl, W_BITS), descale(gxh, W_BITS), descale(gyl, W_BITS), descale(gyh, W_BITS));
+            let (gxl, gxh, gyl, gyh) =
+                (descale(gxl, W_BITS), descale(gxh, W_BITS), descale(gyl, W_BITS), descale(gyh, W_BITS));
             _mm_storeu_si128(tx.add(x) as *mut __m128i, pack_lane_order(gxl, gxh));
             _mm_storeu_si128(ty.add(x) as *mut __m128i, pack_lane_order(gyl, gyh));
             for (gx, gy) in [(gxl, gyl), (gxh, gyh)] {
@@ -142,15 +183,31 @@ pub(crate) unsafe fn template(t: &mut Template, prev: &Level, base: usize, w: [i
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline]
-unsafe fn mismatch16(r0: *const u8, r1: *const u8, ti: *const i16, tx: *const i16, ty: *const i16, w: [i32; 4]) -> (__m256, __m256) {
+unsafe fn mismatch16(
+    r0: *const u8,
+    r1: *const u8,
+    ti: *const i16,
+    tx: *const i16,
+    ty: *const i16,
+    w: [i32; 4],
+) -> (__m256, __m256) {
     let pair = |a: i32, b: i32| _mm256_set1_epi32((b << 16) | (a & 0xffff));
     let (q0, q1) = (pair(w[0], w[1]), pair(w[2], w[3]));
     let ld = |p: *const u8| _mm256_cvtepu8_epi16(_mm_loadu_si128(p as *const __m128i));
     let (v00, v01, v10, v11) = (ld(r0), ld(r0.add(1)), ld(r1), ld(r1.add(1)));
-    let lo = _mm256_add_epi32(_mm256_madd_epi16(_mm256_unpacklo_epi16(v00, v01), q0), _mm256_madd_epi16(_mm256_unpacklo_epi16(v10, v11), q1));
-    let hi = _mm256_add_epi32(_mm256_madd_epi16(_mm256_unpackhi_epi16(v00, v01), q0), _mm256_madd_epi16(_mm256_unpackhi_epi16(v10, v11), q1));
+    let lo = _mm256_add_epi32(
+        _mm256_madd_epi16(_mm256_unpacklo_epi16(v00, v01), q0),
+        _mm256_madd_epi16(_mm256_unpacklo_epi16(v10, v11), q1),
+    );
+    let hi = _mm256_add_epi32(
+        _mm256_madd_epi16(_mm256_unpackhi_epi16(v00, v01), q0),
+        _mm256_madd_epi16(_mm256_unpackhi_epi16(v10, v11), q1),
+    );
     let d = _mm256_set1_epi32(1 << (W_BITS - 6));
-    let p = _mm256_packs_epi32(_mm256_srai_epi32(_mm256_add_epi32(lo, d), W_BITS - 5), _mm256_srai_epi32(_mm256_add_epi32(hi, d), W_BITS - 5));
+    let p = _mm256_packs_epi32(
+        _mm256_srai_epi32(_mm256_add_epi32(lo, d), W_BITS - 5),
+        _mm256_srai_epi32(_mm256_add_epi32(hi, d), W_BITS - 5),
+    );
     let j = _mm256_unpacklo_epi16(p, _mm256_srli_si256(p, 8));
     let it = _mm256_subs_epi16(j, _mm256_loadu_si256(ti as *const __m256i));
     let f1 = _mm256_cvtepi32_ps(_mm256_madd_epi16(it, _mm256_loadu_si256(tx as *const __m256i)));
@@ -161,11 +218,22 @@ unsafe fn mismatch16(r0: *const u8, r1: *const u8, ti: *const i16, tx: *const i1
 /// SSE2 version of `lk::mismatch` (same arguments, same results); `AVX2`: the caller runs
 /// with AVX2, pairs of groups go through [`mismatch16`] (same lane sums, same order).
 #[inline(always)]
-pub(crate) unsafe fn mismatch<const AVX2: bool>(t: &Template, next: &Level, base: usize, w: [i32; 4], win: usize) -> ([[f32; 4]; 2], [f32; 2]) {
+pub(crate) unsafe fn mismatch<const AVX2: bool>(
+    t: &Template,
+    next: &Level,
+    base: usize,
+    w: [i32; 4],
+    win: usize,
+) -> ([[f32; 4]; 2], [f32; 2]) {
     let stride = next.stride();
     let simd = win / 8 * 8;
     // As in `template`: one bounds check for every read.
-    assert!(base + win * stride + win < next.img.len() && t.ival.len() >= win * win && t.ix.len() >= win * win && t.iy.len() >= win * win);
+    assert!(
+        base + win * stride + win < next.img.len()
+            && t.ival.len() >= win * win
+            && t.ix.len() >= win * win
+            && t.iy.len() >= win * win
+    );
     let img = next.img.as_ptr().add(base);
     let q = weight_pairs(w);
     let (mut l1, mut l2) = (_mm_setzero_ps(), _mm_setzero_ps());
@@ -185,7 +253,13 @@ pub(crate) unsafe fn mismatch<const AVX2: bool>(t: &Template, next: &Level, base
             }
         }
         while x < simd {
-            let (lo, hi) = bilinear(load_u8x8(r0.add(x)), load_u8x8(r0.add(x + 1)), load_u8x8(r1.add(x)), load_u8x8(r1.add(x + 1)), q);
+            let (lo, hi) = bilinear(
+                load_u8x8(r0.add(x)),
+                load_u8x8(r0.add(x + 1)),
+                load_u8x8(r1.add(x)),
+                load_u8x8(r1.add(x + 1)),
+                q,
+            );
             let j = pack_lane_order(descale(lo, W_BITS - 5), descale(hi, W_BITS - 5));
             let it = _mm_subs_epi16(j, _mm_loadu_si128(ti.add(x) as *const __m128i));
             // Lane k: It_k * Ix_k + It_{k+4} * Ix_{k+4}, exact in int32.
@@ -196,7 +270,13 @@ pub(crate) unsafe fn mismatch<const AVX2: bool>(t: &Template, next: &Level, base
         if win >= 8 && simd < win {
             // As in `template`: the tail is the last lanes of the 8 pixels ending at win.
             let x = win - 8;
-            let (lo, hi) = bilinear(load_u8x8(r0.add(x)), load_u8x8(r0.add(x + 1)), load_u8x8(r1.add(x)), load_u8x8(r1.add(x + 1)), q);
+            let (lo, hi) = bilinear(
+                load_u8x8(r0.add(x)),
+                load_u8x8(r0.add(x + 1)),
+                load_u8x8(r1.add(x)),
+                load_u8x8(r1.add(x + 1)),
+                q,
+            );
             let j = _mm_packs_epi32(descale(lo, W_BITS - 5), descale(hi, W_BITS - 5));
             let it = _mm_subs_epi16(j, _mm_loadu_si128(ti.add(x) as *const __m128i));
             let ld = |p: *const i16| _mm_loadu_si128(p as *const __m128i);

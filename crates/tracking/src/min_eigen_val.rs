@@ -85,7 +85,9 @@ fn min_eigen_val_any(img: GrayImage, block_size: usize, eig: &mut [f32]) {
     let scale = 1.0 / (4.0 * block_size as f64 * 255.0);
     let k = (scale as f32, (2.0 * scale) as f32);
     let lo = block_size / 2;
-    let reflect_rows = |y: usize| -> Vec<usize> { (0..block_size).map(|o| reflect101(y as isize + o as isize - lo as isize, h)).collect() };
+    let reflect_rows = |y: usize| -> Vec<usize> {
+        (0..block_size).map(|o| reflect101(y as isize + o as isize - lo as isize, h)).collect()
+    };
     // Row passes (difference, smoothing) of the image rows; three consecutive rows suffice
     // for one Sobel row, a fourth slot keeps the reflected one at the borders.
     let mut padded = vec![0f32; w + 2];
@@ -114,7 +116,9 @@ fn min_eigen_val_any(img: GrayImage, block_size: usize, eig: &mut [f32]) {
                 gy[x] = sd[x] - su[x];
             }
             let [c0, c1, c2] = &mut cov;
-            for (((c0, c1), c2), (&a, &b)) in c0[lo..lo + w].iter_mut().zip(&mut c1[lo..lo + w]).zip(&mut c2[lo..lo + w]).zip(gx.iter().zip(&gy)) {
+            for (((c0, c1), c2), (&a, &b)) in
+                c0[lo..lo + w].iter_mut().zip(&mut c1[lo..lo + w]).zip(&mut c2[lo..lo + w]).zip(gx.iter().zip(&gy))
+            {
                 *c0 = (a * a) as f64;
                 *c1 = (a * b) as f64;
                 *c2 = (b * b) as f64;

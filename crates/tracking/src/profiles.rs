@@ -115,9 +115,20 @@ impl VelocityAccumulator {
     /// `frame_index`), `x = (col - center_col) / px_per_mm`. Features with `x` outside the
     /// container at that frame, `piston_x_mm = (left face, right face)` (strictly), or
     /// outside the slices are dropped. Returns how many were binned.
-    pub fn add(&mut self, frame_index: usize, tracks: &impl Displacements, camera: &ViewCamera, piston_x_mm: (f64, f64)) -> Result<usize, TrackingError> {
+    pub fn add(
+        &mut self,
+        frame_index: usize,
+        tracks: &impl Displacements,
+        camera: &ViewCamera,
+        piston_x_mm: (f64, f64),
+    ) -> Result<usize, TrackingError> {
         let (p0, p1) = (tracks.p0(), tracks.p1());
-        if p0.len() != p1.len() || camera.px_per_mm.is_nan() || camera.px_per_mm <= 0.0 || camera.fps.is_nan() || camera.fps <= 0.0 {
+        if p0.len() != p1.len()
+            || camera.px_per_mm.is_nan()
+            || camera.px_per_mm <= 0.0
+            || camera.fps.is_nan()
+            || camera.fps <= 0.0
+        {
             return Err(TrackingError::BadParameter(format!(
                 "VelocityAccumulator::add needs as many p1 as p0 ({} / {}) and positive px_per_mm and fps, got {camera:?}",
                 p0.len(),
@@ -199,7 +210,8 @@ impl VelocityAccumulator {
                         let mean = means.iter().sum::<f64>() / n;
                         (means.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
                     };
-                    (out.vx_std[p][j], out.v2_x_std[p][j], out.v_perp_std[p][j], out.v2_perp_std[p][j]) = (std(1), std(2), std(3), std(4));
+                    (out.vx_std[p][j], out.v2_x_std[p][j], out.v_perp_std[p][j], out.v2_perp_std[p][j]) =
+                        (std(1), std(2), std(3), std(4));
                 }
             }
         }

@@ -20,7 +20,8 @@ pub(crate) fn pyr_down_into(src: &[u8], stride: usize, w: usize, h: usize, dst: 
     // so the row pass needs no border logic.
     let mut rowsum = vec![0u32; w + 4];
     for y in 0..dh {
-        let r: [usize; 5] = std::array::from_fn(|k| crate::image::reflect101(2 * y as isize + k as isize - 2, h) * stride);
+        let r: [usize; 5] =
+            std::array::from_fn(|k| crate::image::reflect101(2 * y as isize + k as isize - 2, h) * stride);
         let row = |k: usize| &src[r[k]..r[k] + w];
         let (r0, r1, r2, r3, r4) = (row(0), row(1), row(2), row(3), row(4));
         let inner = &mut rowsum[2..w + 2];

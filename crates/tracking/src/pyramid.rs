@@ -135,7 +135,14 @@ impl Pyramid {
             if let Some(prev) = done.last() {
                 level.resize(prev.width.div_ceil(2), prev.height.div_ceil(2), window);
                 let (o, stride) = (level.origin(), level.stride());
-                pyr_down_into(&prev.img[prev.origin()..], prev.stride(), prev.width, prev.height, &mut level.img[o..], stride);
+                pyr_down_into(
+                    &prev.img[prev.origin()..],
+                    prev.stride(),
+                    prev.width,
+                    prev.height,
+                    &mut level.img[o..],
+                    stride,
+                );
             }
             level.reflect_padding();
             if with_derivatives {
@@ -198,7 +205,9 @@ mod tests {
 
     #[test]
     fn rebuild_in_place_equals_a_fresh_pyramid() {
-        let img = |w: usize, h: usize, k: usize| -> Vec<u8> { (0..w * h).map(|i| ((i * 31 + k * 17 + i / w * 7) % 253) as u8).collect() };
+        let img = |w: usize, h: usize, k: usize| -> Vec<u8> {
+            (0..w * h).map(|i| ((i * 31 + k * 17 + i / w * 7) % 253) as u8).collect()
+        };
         let (a, b, c) = (img(90, 70, 1), img(90, 70, 2), img(70, 90, 3));
         fn g(d: &[u8], w: usize, h: usize) -> GrayImage<'_> {
             GrayImage::new(d, w, h).unwrap()

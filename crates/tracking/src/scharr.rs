@@ -17,7 +17,16 @@ pub fn scharr_deriv(src: &[u8], w: usize, h: usize) -> Vec<[i16; 2]> {
 /// `offset + y * stride + x` of `dx` and `dy` (e.g. the inside of a padded level).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub(crate) fn scharr_planar(src: &[u8], src_stride: usize, w: usize, h: usize, dx: &mut [i16], dy: &mut [i16], stride: usize, offset: usize) {
+pub(crate) fn scharr_planar(
+    src: &[u8],
+    src_stride: usize,
+    w: usize,
+    h: usize,
+    dx: &mut [i16],
+    dy: &mut [i16],
+    stride: usize,
+    offset: usize,
+) {
     // Vertical pass into rows padded by one column on each side.
     let mut smooth = vec![0i16; w + 2];
     let mut diff = vec![0i16; w + 2];
@@ -38,7 +47,9 @@ pub(crate) fn scharr_planar(src: &[u8], src_stride: usize, w: usize, h: usize, d
         let (ox, oy) = (&mut dx[o..o + w], &mut dy[o..o + w]);
         let (s0, s2) = (&smooth[..w], &smooth[2..]);
         let (d0, d1, d2) = (&diff[..w], &diff[1..=w], &diff[2..]);
-        for (((gx, &a), &b), ((gy, &c), (&e, &f))) in ox.iter_mut().zip(s0).zip(s2).zip(oy.iter_mut().zip(d0).zip(d1.iter().zip(d2))) {
+        for (((gx, &a), &b), ((gy, &c), (&e, &f))) in
+            ox.iter_mut().zip(s0).zip(s2).zip(oy.iter_mut().zip(d0).zip(d1.iter().zip(d2)))
+        {
             *gx = b - a;
             *gy = 3 * (c + f) + 10 * e;
         }

@@ -26,7 +26,12 @@ pub struct SparseParams {
 
 impl Default for SparseParams {
     fn default() -> Self {
-        SparseParams { corners: CornerParams::default(), lk: LkParams::default(), backtrack_px: 10.0, equalization: None }
+        SparseParams {
+            corners: CornerParams::default(),
+            lk: LkParams::default(),
+            backtrack_px: 10.0,
+            equalization: None,
+        }
     }
 }
 
@@ -56,7 +61,12 @@ pub struct FramePair<'a> {
 /// status and error are not used: the backtracking test alone decides. Pyramids are built
 /// once per frame and shared by both directions (the result is the same as two
 /// cv2.calcOpticalFlowPyrLK calls).
-pub fn track_sparse(img0: GrayImage, img1: GrayImage, mask: Option<GrayImage>, params: &SparseParams) -> Result<SparseTracks, TrackingError> {
+pub fn track_sparse(
+    img0: GrayImage,
+    img1: GrayImage,
+    mask: Option<GrayImage>,
+    params: &SparseParams,
+) -> Result<SparseTracks, TrackingError> {
     // Taken out of the thread's slot for the call, so that a pair rayon runs on this
     // thread meanwhile (work stealing inside `join`) gets its own buffers.
     let mut s = SCRATCH.take();
@@ -78,14 +88,25 @@ thread_local! {
     static SCRATCH: std::cell::Cell<Scratch> = std::cell::Cell::new(Scratch::default());
 }
 
-fn track_sparse_in(s: &mut Scratch, img0: GrayImage, img1: GrayImage, mask: Option<GrayImage>, params: &SparseParams) -> Result<SparseTracks, TrackingError> {
+fn track_sparse_in(
+    s: &mut Scratch,
+    img0: GrayImage,
+    img1: GrayImage,
+    mask: Option<GrayImage>,
+    params: &SparseParams,
+) -> Result<SparseTracks, TrackingError> {
     img0.check_same_size(&img1, "img1")?;
     if params.lk.window_px <= 2 {
-        return Err(TrackingError::BadParameter(format!("track_sparse: window_px must be > 2, got {}", params.lk.window_px)));
+        return Err(TrackingError::BadParameter(format!(
+            "track_sparse: window_px must be > 2, got {}",
+            params.lk.window_px
+        )));
     }
     let equalized = params.equalization.map(|m| (equalize(img0, m), equalize(img1, m)));
     let (a, b) = match &equalized {
-        Some((a, b)) => (GrayImage::new(a, img0.width(), img0.height())?, GrayImage::new(b, img1.width(), img1.height())?),
+        Some((a, b)) => {
+            (GrayImage::new(a, img0.width(), img0.height())?, GrayImage::new(b, img1.width(), img1.height())?)
+        }
         None => (img0, img1),
     };
     let p0 = good_features_with(a, &params.corners, mask, &mut s.eig)?;
@@ -96,7 +117,8 @@ fn track_sparse_in(s: &mut Scratch, img0: GrayImage, img1: GrayImage, mask: Opti
             (&*pa, &*pb)
         }
         none => {
-            let (pa, pb) = none.insert(rayon::join(|| Pyramid::new(a, win, levels, true), || Pyramid::new(b, win, levels, true)));
+            let (pa, pb) =
+                none.insert(rayon::join(|| Pyramid::new(a, win, levels, true), || Pyramid::new(b, win, levels, true)));
             (&*pa, &*pb)
         }
     };

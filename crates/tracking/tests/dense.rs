@@ -39,15 +39,14 @@ fn params(template_px: usize) -> DenseParams {
 
 /// Per-point error of `p1 - p0` against `truth(p0)`: (median length, mean x, mean y).
 fn errors(t: &tracking::DenseTracks, truth: impl Fn([f64; 2]) -> [f64; 2]) -> (f64, f64, f64) {
-    let e: Vec<[f64; 2]> = t
-        .p0
-        .iter()
-        .zip(&t.p1)
-        .map(|(p, q)| {
-            let d = truth([p[0] as f64, p[1] as f64]);
-            [q[0] as f64 - p[0] as f64 - d[0], q[1] as f64 - p[1] as f64 - d[1]]
-        })
-        .collect();
+    let e: Vec<[f64; 2]> =
+        t.p0.iter()
+            .zip(&t.p1)
+            .map(|(p, q)| {
+                let d = truth([p[0] as f64, p[1] as f64]);
+                [q[0] as f64 - p[0] as f64 - d[0], q[1] as f64 - p[1] as f64 - d[1]]
+            })
+            .collect();
     let n = e.len() as f64;
     let len: Vec<f64> = e.iter().map(|v| v[0].hypot(v[1])).collect();
     (quantile(&len, 0.5), e.iter().map(|v| v[0]).sum::<f64>() / n, e.iter().map(|v| v[1]).sum::<f64>() / n)
@@ -60,9 +59,14 @@ fn integer_and_sub_pixel_translations_are_recovered() {
     for shift in [[3.0, -2.0], [2.3, -1.7], [0.5, 0.5], [-4.25, 1.8]] {
         let b = particles(w, h, |p| [p[0] + shift[0], p[1] + shift[1]]);
         for t in [32, 33] {
-            let res = track_dense(GrayImage::new(&a, w, h).unwrap(), GrayImage::new(&b, w, h).unwrap(), None, &params(t)).unwrap();
+            let res =
+                track_dense(GrayImage::new(&a, w, h).unwrap(), GrayImage::new(&b, w, h).unwrap(), None, &params(t))
+                    .unwrap();
             let (median, bx, by) = errors(&res, |_| shift);
-            println!("shift {shift:?}, template {t}: {} points, error median {median:.4} px, mean ({bx:.4}, {by:.4})", res.p0.len());
+            println!(
+                "shift {shift:?}, template {t}: {} points, error median {median:.4} px, mean ({bx:.4}, {by:.4})",
+                res.p0.len()
+            );
             assert!(res.p0.len() >= 100, "only {} points", res.p0.len());
             assert!(median <= 0.05, "shift {shift:?}, template {t}: median error {median}");
             assert!(bx.abs() <= 0.03 && by.abs() <= 0.03, "shift {shift:?}, template {t}: mean error ({bx}, {by})");
@@ -85,7 +89,8 @@ fn no_position_bias_for_even_or_odd_templates() {
         [p[0] + d[0], p[1] + d[1]]
     });
     for t in [24, 25] {
-        let res = track_dense(GrayImage::new(&a, w, h).unwrap(), GrayImage::new(&b, w, h).unwrap(), None, &params(t)).unwrap();
+        let res = track_dense(GrayImage::new(&a, w, h).unwrap(), GrayImage::new(&b, w, h).unwrap(), None, &params(t))
+            .unwrap();
         let (_, bx, by) = errors(&res, flow);
         // The same vectors reported half a pixel up and left, as PyTrx does.
         let off = |v: &Vec<[f32; 2]>| v.iter().map(|p| [p[0] - 0.5, p[1] - 0.5]).collect();
@@ -105,12 +110,16 @@ fn windows_stay_inside_and_filters_reject_uncorrelated_pairs() {
     let b = particles(w, h, |p| [p[0] + 1.5, p[1] - 0.5]);
     let other = particles(w, h, |p| [p[1] * 1.1 + 7.0, p[0] * 0.9 - 3.0]);
     let p = DenseParams { min_correlation: 0.0, ..params(16) };
-    let (ia, ib, io) = (GrayImage::new(&a, w, h).unwrap(), GrayImage::new(&b, w, h).unwrap(), GrayImage::new(&other, w, h).unwrap());
+    let (ia, ib, io) =
+        (GrayImage::new(&a, w, h).unwrap(), GrayImage::new(&b, w, h).unwrap(), GrayImage::new(&other, w, h).unwrap());
     let all = track_dense(ia, ib, None, &p).unwrap();
     // Search windows of 32 px at a 16 px spacing, centred: 11 x 9 points.
     assert_eq!(all.p0.len(), 11 * 9);
     let r = (p.search_px as f32 - 1.0) / 2.0;
-    assert!(all.p0.iter().all(|q| q[0] - r >= 0.0 && q[1] - r >= 0.0 && q[0] + r <= (w - 1) as f32 && q[1] + r <= (h - 1) as f32));
+    assert!(all
+        .p0
+        .iter()
+        .all(|q| q[0] - r >= 0.0 && q[1] - r >= 0.0 && q[0] + r <= (w - 1) as f32 && q[1] + r <= (h - 1) as f32));
     let strict = DenseParams { min_correlation: 0.8, min_peak_ratio: 1.5, ..p };
     let kept = track_dense(ia, ib, None, &strict).unwrap().p0.len();
     let noise = track_dense(ia, io, None, &strict).unwrap().p0.len();

@@ -10,7 +10,8 @@ fn pattern(w: usize, h: usize, dx: f64, dy: f64) -> Vec<u8> {
     for y in 0..h {
         for x in 0..w {
             let (u, t) = (x as f64 - dx, y as f64 - dy);
-            let s = (u / 9.0).sin() * (t / 11.0).cos() + 0.5 * ((u + t) / 7.0).sin() + 0.3 * ((u - 2.0 * t) / 13.0).cos();
+            let s =
+                (u / 9.0).sin() * (t / 11.0).cos() + 0.5 * ((u + t) / 7.0).sin() + 0.3 * ((u - 2.0 * t) / 13.0).cos();
             v.push((128.0 + 55.0 * s).round() as u8);
         }
     }
@@ -21,10 +22,13 @@ fn pattern(w: usize, h: usize, dx: f64, dy: f64) -> Vec<u8> {
 fn sub_pixel_translations_are_recovered() {
     let (w, h) = (320, 240);
     let a = pattern(w, h, 0.0, 0.0);
-    let points: Vec<[f32; 2]> = (0..5).flat_map(|i| (0..4).map(move |j| [60.0 + 50.0 * i as f32, 50.0 + 45.0 * j as f32])).collect();
+    let points: Vec<[f32; 2]> =
+        (0..5).flat_map(|i| (0..4).map(move |j| [60.0 + 50.0 * i as f32, 50.0 + 45.0 * j as f32])).collect();
     for &(dx, dy) in &[(0.25, -0.4), (1.7, 0.6), (-3.3, 2.2), (7.5, -6.25)] {
         let b = pattern(w, h, dx, dy);
-        let res = lk(GrayImage::new(&a, w, h).unwrap(), GrayImage::new(&b, w, h).unwrap(), &points, &LkParams::default()).unwrap();
+        let res =
+            lk(GrayImage::new(&a, w, h).unwrap(), GrayImage::new(&b, w, h).unwrap(), &points, &LkParams::default())
+                .unwrap();
         for (p, (q, &st)) in points.iter().zip(res.points.iter().zip(&res.status)) {
             assert!(st, "shift ({dx}, {dy}) lost the point at {p:?}");
             let (ex, ey) = (q[0] as f64 - p[0] as f64 - dx, q[1] as f64 - p[1] as f64 - dy);

@@ -29,7 +29,13 @@ fn compare(ours: &tracking::LkResult, rows: &[Vec<f64>], cols: [usize; 4]) -> Ag
         .collect();
     let e: Vec<f64> = both.iter().map(|&i| (ours.error[i] as f64 - rows[i][cols[3]]).abs()).collect();
     let exact = d.iter().filter(|&&v| v == 0.0).count() as f64 / d.len() as f64;
-    Agreement { status: same_status as f64 / n as f64, exact, median: quantile(&d, 0.5), p99: quantile(&d, 0.99), error_median: quantile(&e, 0.5) }
+    Agreement {
+        status: same_status as f64 / n as f64,
+        exact,
+        median: quantile(&d, 0.5),
+        p99: quantile(&d, 0.99),
+        error_median: quantile(&e, 0.5),
+    }
 }
 
 fn check(pair: &str, window: usize, max_level: usize) {

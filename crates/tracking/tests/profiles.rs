@@ -22,7 +22,8 @@ fn uniform_motion_gives_its_velocity_and_no_temperature() {
     let edges = vec![-4.0, -2.0, 0.0, 2.0, 4.0];
     for (view, perp) in [(View::Bottom, -4.5), (View::Front, 4.5)] {
         let mut acc = VelocityAccumulator::new(edges.clone(), 1).unwrap();
-        let n = acc.add(0, &tracks(&[440.0, 480.0, 500.0, 530.0, 560.0, 580.0], [2.0, -1.0]), &camera(view), OPEN).unwrap();
+        let n =
+            acc.add(0, &tracks(&[440.0, 480.0, 500.0, 530.0, 560.0, 580.0], [2.0, -1.0]), &camera(view), OPEN).unwrap();
         assert_eq!(n, 6);
         let p = acc.finish();
         assert_eq!(p.x_mm, vec![-3.0, -1.0, 1.0, 3.0]);
@@ -56,7 +57,8 @@ fn phases_periods_and_their_spread() {
     for k in 0..12 {
         let (period, phase) = (k / 3, k % 3);
         let cols: Vec<f32> = (0..=period).map(|i| 500.0 + i as f32).collect();
-        acc.add(k, &tracks(&cols, [(phase + 1) as f32 + 0.5 * period as f32, 0.0]), &camera(View::Front), OPEN).unwrap();
+        acc.add(k, &tracks(&cols, [(phase + 1) as f32 + 0.5 * period as f32, 0.0]), &camera(View::Front), OPEN)
+            .unwrap();
     }
     let p = acc.finish();
     for phase in 0..3 {

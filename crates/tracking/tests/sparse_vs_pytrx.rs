@@ -14,7 +14,8 @@ fn check(pair: &str, expected: &str, mask: Option<&str>, equalization: Option<Eq
     let mask_data = mask.map(|m| load_png(m).0);
     let mask = mask_data.as_ref().map(|m| GrayImage::new(m, w, h).unwrap());
     let params = SparseParams { equalization, ..SparseParams::default() };
-    let ours = track_sparse(GrayImage::new(&a, w, h).unwrap(), GrayImage::new(&b, w, h).unwrap(), mask, &params).unwrap();
+    let ours =
+        track_sparse(GrayImage::new(&a, w, h).unwrap(), GrayImage::new(&b, w, h).unwrap(), mask, &params).unwrap();
     let rows = read_rows(expected);
     let theirs: HashMap<(i64, i64), &Vec<f64>> = rows.iter().map(|r| ((r[0] as i64, r[1] as i64), r)).collect();
     let mut both = 0;
