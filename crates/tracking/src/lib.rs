@@ -8,6 +8,10 @@
 //! interpolation, rounding, stopping rules) so their output matches cv2 to a small fraction
 //! of a pixel. Images are [`GrayImage`] views: row-major `u8`, pixel `(col, row)` centred
 //! at `(col, row)` as in OpenCV.
+//!
+//! The dense alternative ([`track_dense`]) correlates grid windows as PyTrx
+//! calcDenseVelocity does, without its defects. [`VelocityAccumulator`] turns the tracks of
+//! many frame pairs into phase-binned velocity profiles along x.
 
 mod dense;
 mod equalize;

@@ -111,9 +111,11 @@ fn min_eigen_val_any(img: GrayImage, block_size: usize, eig: &mut [f32]) {
             }
             let (du, dm, dd) = (diff.row(up), diff.row(r), diff.row(down));
             let (su, sd) = (smooth.row(up), smooth.row(down));
-            for x in 0..w {
-                gx[x] = fma32(du[x] + dd[x], k.0, dm[x] * k.1);
-                gy[x] = sd[x] - su[x];
+            for (g, ((&u, &d), &m)) in gx.iter_mut().zip(du.iter().zip(dd).zip(dm)) {
+                *g = fma32(u + d, k.0, m * k.1);
+            }
+            for (g, (&d, &u)) in gy.iter_mut().zip(sd.iter().zip(su)) {
+                *g = d - u;
             }
             let [c0, c1, c2] = &mut cov;
             for (((c0, c1), c2), (&a, &b)) in
