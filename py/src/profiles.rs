@@ -60,7 +60,8 @@ fn truth_profiles<'py>(py: Python<'py>, trajectory: PathBuf, overrides: Vec<Stri
         .detach(|| -> anyhow::Result<pipeline::Truth> {
             let r = formats::TrajectoryReader::open(&trajectory)?;
             let cfg = r.config()?.with_overrides(&overrides)?;
-            let edges = pipeline::slice_grid(&CameraFile::from_config(&cfg, &["bottom"]), "bottom", &cfg.density)?.edges_mm();
+            let edges =
+                pipeline::slice_grid(&CameraFile::from_config(&cfg, &["bottom"]), "bottom", &cfg.density)?.edges_mm();
             pipeline::truth_of_trajectory(&r, edges, 0..r.len(), true)
         })
         .map_err(err)?;
@@ -123,14 +124,24 @@ fn velocity_profiles<'py>(
     let (f, h, w) = frames.as_array().dim();
     let v = camera.view(view).ok_or_else(|| value_error(format!("the camera has no [{view}] view")))?;
     if (v.width_px, v.height_px) != (w, h) {
-        return Err(value_error(format!("frames are {w}x{h} px, the camera's {view} view {}x{}", v.width_px, v.height_px)));
+        return Err(value_error(format!(
+            "frames are {w}x{h} px, the camera's {view} view {}x{}",
+            v.width_px, v.height_px
+        )));
     }
     if view == "bottom" {
         camera.front = None;
     } else {
         camera.bottom = None;
     }
-    let src = ArrayFrames { camera, view: view.into(), data: frames.as_array().iter().copied().collect(), frames: f, width: w, height: h };
+    let src = ArrayFrames {
+        camera,
+        view: view.into(),
+        data: frames.as_array().iter().copied().collect(),
+        frames: f,
+        width: w,
+        height: h,
+    };
     let (x, r) = py
         .detach(|| -> anyhow::Result<_> {
             let edges = pipeline::slice_grid(&src.camera, view, &cfg.density)?.edges_mm();

@@ -51,7 +51,13 @@ fn load<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
 /// (trajectory.h5) and returns it as numpy arrays. `config` is a path or TOML text.
 #[pyfunction]
 #[pyo3(signature = (config, out, resume=false, quiet=true))]
-fn simulate<'py>(py: Python<'py>, config: &str, out: PathBuf, resume: bool, quiet: bool) -> PyResult<Bound<'py, PyDict>> {
+fn simulate<'py>(
+    py: Python<'py>,
+    config: &str,
+    out: PathBuf,
+    resume: bool,
+    quiet: bool,
+) -> PyResult<Bound<'py, PyDict>> {
     let cfg = config::Config::from_path_or_text(config).map_err(value_error)?;
     let opt = pipeline::SimulateOptions { resume, force: !resume, quiet };
     py.detach(|| pipeline::simulate_to_file(&cfg, &out, &opt)).map_err(|e| value_error(format!("{e:#}")))?;

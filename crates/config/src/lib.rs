@@ -10,7 +10,7 @@ mod validate;
 
 pub use geometry::{frames_per_period, phase_bin, Geometry};
 pub use schema::*;
-pub use snapshot::Snapshot;
+pub use snapshot::{Checkpoint, Snapshot};
 
 use std::fmt;
 use std::path::Path;
@@ -109,15 +109,10 @@ impl Config {
         }
         let mut doc: toml_edit::DocumentMut = self.to_toml().parse().expect("resolved config parses");
         for s in sets {
-            let bad = |message: String| ConfigError {
-                source_name: "--set".into(),
-                line: None,
-                key: s.clone(),
-                message,
-            };
+            let bad =
+                |message: String| ConfigError { source_name: "--set".into(), line: None, key: s.clone(), message };
             let (key, value) = s.split_once('=').ok_or_else(|| bad("expected key=value".into()))?;
-            let value: toml_edit::Value =
-                value.trim().parse().unwrap_or_else(|_| toml_edit::Value::from(value.trim()));
+            let value: toml_edit::Value = value.trim().parse().unwrap_or_else(|_| toml_edit::Value::from(value.trim()));
             let parts: Vec<&str> = key.trim().split('.').collect();
             let mut item = doc.as_item_mut();
             for p in &parts[..parts.len() - 1] {
@@ -132,8 +127,13 @@ impl Config {
     /// analysis set to their defaults), as TOML: two configs with the same text give the same
     /// trajectory.
     pub fn simulation_toml(&self) -> String {
-        Config { camera: Cameras::default(), density: DensityAnalysis::default(), velocity: VelocityAnalysis::default(), ..self.clone() }
-            .to_toml()
+        Config {
+            camera: Cameras::default(),
+            density: DensityAnalysis::default(),
+            velocity: VelocityAnalysis::default(),
+            ..self.clone()
+        }
+        .to_toml()
     }
 
     /// The geometry (in metres and seconds) that every stage shares.

@@ -230,9 +230,7 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for Auto<T> {
         }
         match Raw::<T>::deserialize(d)? {
             Raw::Text(s) if s == "auto" => Ok(Auto::Auto),
-            Raw::Text(s) => Err(serde::de::Error::custom(format!(
-                "expected \"auto\" or a number, found \"{s}\""
-            ))),
+            Raw::Text(s) => Err(serde::de::Error::custom(format!("expected \"auto\" or a number, found \"{s}\""))),
             Raw::Value(v) => Ok(Auto::Value(v)),
         }
     }
@@ -397,9 +395,7 @@ impl<'de> Deserialize<'de> for Threshold {
         }
         match Raw::deserialize(d)? {
             Raw::Text(s) if s == "otsu" => Ok(Threshold::Otsu),
-            Raw::Text(s) => Err(serde::de::Error::custom(format!(
-                "expected \"otsu\" or a grey level, found \"{s}\""
-            ))),
+            Raw::Text(s) => Err(serde::de::Error::custom(format!("expected \"otsu\" or a grey level, found \"{s}\""))),
             Raw::Value(v) => Ok(Threshold::Level(v)),
         }
     }

@@ -1,5 +1,6 @@
-//! One recorded frame of the ensemble: what the simulation writes, the renderer draws and
-//! the ground-truth profiles bin. SI units, as in trajectory.h5.
+//! One recorded frame of the ensemble (what the simulation writes, the renderer draws and the
+//! ground-truth profiles bin; SI units, as in trajectory.h5), and the checkpoint a simulation
+//! resumes from.
 
 /// The state at one frame time.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -26,4 +27,18 @@ impl Snapshot {
     pub fn is_empty(&self) -> bool {
         self.position.is_empty()
     }
+}
+
+/// A simulation's full-precision state between two frames, from which it continues bit for
+/// bit as if never interrupted (dem-core writes and reads it; trajectory.h5 stores it).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Checkpoint {
+    /// Seconds since the start of the warm-up.
+    pub time: f64,
+    /// Integration steps taken since t = 0.
+    pub steps: u64,
+    /// Frames reached since the warm-up, frame 0 included (0: not warmed up yet).
+    pub frames_done: u64,
+    /// The state, flat; its layout is the simulation's (dem-core: 12 values per rod).
+    pub state: Vec<f64>,
 }

@@ -106,7 +106,11 @@ fn path_or_text() {
 fn overrides_apply_and_are_validated() {
     let c = Config::embedded_default();
     let o = c
-        .with_overrides(&["camera.bottom.noise_sigma=0".into(), "particles.count = 183".into(), "pistons.mode=fixed".into()])
+        .with_overrides(&[
+            "camera.bottom.noise_sigma=0".into(),
+            "particles.count = 183".into(),
+            "pistons.mode=fixed".into(),
+        ])
         .unwrap();
     assert_eq!(o.camera.bottom.noise_sigma, 0.0);
     assert_eq!(o.particles.count, 183);

@@ -25,18 +25,14 @@ fn material(prefix: &str, m: &Material) -> Check {
         .or_else(|| within(&format!("{prefix}.poisson_ratio"), m.poisson_ratio, -1.0, 0.5))
         .or_else(|| {
             let r = m.restitution;
-            require(&format!("{prefix}.restitution"), r > 0.0 && r <= 1.0, || {
-                format!("must be in (0, 1], got {r}")
-            })
+            require(&format!("{prefix}.restitution"), r > 0.0 && r <= 1.0, || format!("must be in (0, 1], got {r}"))
         })
 }
 
 fn camera(prefix: &str, c: &Camera) -> Check {
     let k = |s: &str| format!("{prefix}.{s}");
     require(&k("width_px"), c.width_px >= 8, || format!("must be ≥ 8, got {}", c.width_px))
-        .or_else(|| {
-            require(&k("height_px"), c.height_px >= 8, || format!("must be ≥ 8, got {}", c.height_px))
-        })
+        .or_else(|| require(&k("height_px"), c.height_px >= 8, || format!("must be ≥ 8, got {}", c.height_px)))
         .or_else(|| positive(&k("px_per_mm"), c.px_per_mm))
         .or_else(|| within(&k("background"), c.background, 0.0, 255.0))
         .or_else(|| within(&k("shadow"), c.shadow, 0.0, 255.0))
@@ -73,9 +69,7 @@ pub fn first_error(c: &Config) -> Option<(String, String)> {
         .or_else(|| non_negative("pistons.amplitude_mm", c.pistons.amplitude_mm))
         .or_else(|| {
             let (a, l) = (c.pistons.amplitude_mm, c.container.gap_mm);
-            require("pistons.amplitude_mm", 2.0 * a < l, || {
-                format!("the pistons would meet: 2·{a} ≥ gap_mm {l}")
-            })
+            require("pistons.amplitude_mm", 2.0 * a < l, || format!("the pistons would meet: 2·{a} ≥ gap_mm {l}"))
         })
         .or_else(|| positive("pistons.frequency_hz", c.pistons.frequency_hz))
         .or_else(|| {
@@ -86,10 +80,7 @@ pub fn first_error(c: &Config) -> Option<(String, String)> {
         .or_else(|| positive("particles.diameter_mm", p.diameter_mm))
         .or_else(|| {
             require("particles.length_mm", p.length_mm >= p.diameter_mm && p.length_mm.is_finite(), || {
-                format!(
-                    "is tip to tip and must be ≥ diameter_mm ({}), got {}",
-                    p.diameter_mm, p.length_mm
-                )
+                format!("is tip to tip and must be ≥ diameter_mm ({}), got {}", p.diameter_mm, p.length_mm)
             })
         })
         .or_else(|| {
@@ -109,9 +100,8 @@ pub fn first_error(c: &Config) -> Option<(String, String)> {
                 poisson_ratio: c.walls.poisson_ratio,
                 restitution: c.walls.restitution,
             };
-            material("walls", &base).or_else(|| {
-                (0..6).find_map(|i| material(&format!("walls.{}", WALL_NAMES[i]), &c.walls.material(i)))
-            })
+            material("walls", &base)
+                .or_else(|| (0..6).find_map(|i| material(&format!("walls.{}", WALL_NAMES[i]), &c.walls.material(i))))
         })
         .or_else(|| {
             let g = c.gravity.acceleration_m_s2;
@@ -179,11 +169,12 @@ pub fn line_of_key(text: &str, key: &str) -> Option<usize> {
     let mut span = None;
     let mut parts = key.split('.');
     while let Some(part) = parts.next() {
-        let Some((k, item)) = table.get_key_value(part) else { break };
+        let Some((k, item)) = table.get_key_value(part) else {
+            break;
+        };
         span = k.span().or(span);
         if let Some(array) = item.as_array_of_tables() {
-            let Some(t) = parts.next().and_then(|p| p.parse::<usize>().ok()).and_then(|i| array.get(i))
-            else {
+            let Some(t) = parts.next().and_then(|p| p.parse::<usize>().ok()).and_then(|i| array.get(i)) else {
                 break;
             };
             span = t.span().or(span);

@@ -25,11 +25,7 @@ pub struct NeighbourList {
 impl NeighbourList {
     /// A list for rods of tip-to-tip `length` with `skin` (m).
     pub fn new(length: f64, skin: f64) -> NeighbourList {
-        NeighbourList {
-            cutoff: length + skin,
-            half_skin: skin / 2.0,
-            ..Default::default()
-        }
+        NeighbourList { cutoff: length + skin, half_skin: skin / 2.0, ..Default::default() }
     }
 
     /// The partners j > i of particle i.
@@ -47,18 +43,13 @@ impl NeighbourList {
         }
         let limit2 = self.half_skin * self.half_skin;
         if h == 0.0 {
-            return x
-                .iter()
-                .zip(&self.x0)
-                .any(|(x, x0)| (x - x0).norm_squared() > limit2);
+            return x.iter().zip(&self.x0).any(|(x, x0)| (x - x0).norm_squared() > limit2);
         }
         let (half_limit2, h2) = (limit2 / 2.0, h * h);
         x.iter()
             .zip(u)
             .zip(self.x0.iter().zip(&self.u0))
-            .any(|((x, u), (x0, u0))| {
-                (x - x0).norm_squared() + h2 * (u - u0).norm_squared() > half_limit2
-            })
+            .any(|((x, u), (x0, u0))| (x - x0).norm_squared() + h2 * (u - u0).norm_squared() > half_limit2)
     }
 
     /// Rebuilds the list from centres `x` (and records axes `u` for the staleness test).
@@ -74,11 +65,9 @@ impl NeighbourList {
             hi = hi.sup(p);
         }
         let c = self.cutoff;
-        let dims: [usize; 3] =
-            std::array::from_fn(|k| (((hi[k] - lo[k]) / c).floor() as usize + 1).max(1));
-        let cell = |p: &Vec3| -> [usize; 3] {
-            std::array::from_fn(|k| (((p[k] - lo[k]) / c) as usize).min(dims[k] - 1))
-        };
+        let dims: [usize; 3] = std::array::from_fn(|k| (((hi[k] - lo[k]) / c).floor() as usize + 1).max(1));
+        let cell =
+            |p: &Vec3| -> [usize; 3] { std::array::from_fn(|k| (((p[k] - lo[k]) / c) as usize).min(dims[k] - 1)) };
         let index = |q: [usize; 3]| q[0] + dims[0] * (q[1] + dims[1] * q[2]);
         let cells = dims[0] * dims[1] * dims[2];
         self.cell_of.clear();

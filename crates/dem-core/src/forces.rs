@@ -26,22 +26,12 @@ impl Model {
         let rod = Rod::from_config(p);
         let (y, nu) = (p.youngs_modulus_gpa * 1e9, p.poisson_ratio);
         let (r, m) = (rod.radius, rod.mass);
-        let body = Body {
-            youngs: y,
-            poisson: nu,
-            radius: r,
-            mass: m,
-        };
+        let body = Body { youngs: y, poisson: nu, radius: r, mass: m };
         let rod_rod = Hertz::new(&body, &body, p.restitution);
         let rod_wall = std::array::from_fn(|i| {
             let w = cfg.walls.material(i);
             let inf = f64::INFINITY;
-            let wall = Body {
-                youngs: w.youngs_modulus_gpa * 1e9,
-                poisson: w.poisson_ratio,
-                radius: inf,
-                mass: inf,
-            };
+            let wall = Body { youngs: w.youngs_modulus_gpa * 1e9, poisson: w.poisson_ratio, radius: inf, mass: inf };
             Hertz::new(&body, &wall, w.restitution)
         });
         let damping = match cfg.run.damping_mass {
@@ -89,11 +79,7 @@ impl Model {
                 if (x[j] - x[i]).norm_squared() >= reach2 {
                     continue;
                 }
-                let (s, q) = if h > 0.0 {
-                    closest_axis_points(&x[i], &u[i], h, &x[j], &u[j], h)
-                } else {
-                    (0.0, 0.0)
-                };
+                let (s, q) = if h > 0.0 { closest_axis_points(&x[i], &u[i], h, &x[j], &u[j], h) } else { (0.0, 0.0) };
                 let (pi, pj) = (x[i] + u[i] * s, x[j] + u[j] * q);
                 let d = pj - pi;
                 let dist2 = d.norm_squared();
@@ -101,11 +87,7 @@ impl Model {
                     continue;
                 }
                 let dist = dist2.sqrt();
-                let n = if dist > 0.0 {
-                    d / dist
-                } else {
-                    any_normal(&u[i], &u[j])
-                };
+                let n = if dist > 0.0 { d / dist } else { any_normal(&u[i], &u[j]) };
                 let delta = 2.0 * r - dist;
                 let c = pi + n * (r - delta / 2.0);
                 let (ai, aj) = (c - x[i], c - x[j]);
@@ -136,26 +118,14 @@ impl Model {
         for i in 0..x.len() {
             let ext = u[i].abs() * h + Vec3::repeat(r);
             let p = &x[i];
-            if p.x - ext.x > xw[0]
-                && p.x + ext.x < xw[1]
-                && p.y.abs() + ext.y < hy
-                && p.z.abs() + ext.z < hz
-            {
+            if p.x - ext.x > xw[0] && p.x + ext.x < xw[1] && p.y.abs() + ext.y < hy && p.z.abs() + ext.z < hz {
                 continue;
             }
             let w = rod.omega(&u[i], &l[i]);
             for (plane, hertz) in planes.iter().zip(&self.rod_wall) {
-                if let Some((fw, tw, ew)) = wall_contact(
-                    plane,
-                    hertz,
-                    rod,
-                    self.damping,
-                    self.clamp,
-                    &x[i],
-                    &u[i],
-                    &v[i],
-                    &w,
-                ) {
+                if let Some((fw, tw, ew)) =
+                    wall_contact(plane, hertz, rod, self.damping, self.clamp, &x[i], &u[i], &v[i], &w)
+                {
                     f[i] += fw;
                     tau[i] += tw;
                     energy += ew;
@@ -172,11 +142,7 @@ fn any_normal(ui: &Vec3, uj: &Vec3) -> Vec3 {
     if c.norm() > 1e-9 {
         c.normalize()
     } else {
-        let a = if ui.x.abs() < 0.9 {
-            Vec3::x()
-        } else {
-            Vec3::y()
-        };
+        let a = if ui.x.abs() < 0.9 { Vec3::x() } else { Vec3::y() };
         ui.cross(&a).normalize()
     }
 }

@@ -30,29 +30,13 @@ pub struct Hertz {
 impl Hertz {
     /// Contact of bodies i and j that restitutes e; a wall has infinite radius and mass.
     pub fn new(i: &Body, j: &Body, e: f64) -> Hertz {
-        let y_star = 1.0
-            / ((1.0 - i.poisson * i.poisson) / i.youngs + (1.0 - j.poisson * j.poisson) / j.youngs);
-        let r_star = if j.radius.is_infinite() {
-            i.radius
-        } else {
-            i.radius * j.radius / (i.radius + j.radius)
-        };
-        let m_star = if j.mass.is_infinite() {
-            i.mass
-        } else {
-            i.mass * j.mass / (i.mass + j.mass)
-        };
+        let y_star = 1.0 / ((1.0 - i.poisson * i.poisson) / i.youngs + (1.0 - j.poisson * j.poisson) / j.youngs);
+        let r_star = if j.radius.is_infinite() { i.radius } else { i.radius * j.radius / (i.radius + j.radius) };
+        let m_star = if j.mass.is_infinite() { i.mass } else { i.mass * j.mass / (i.mass + j.mass) };
         let beta = beta(e);
         let k_coef = 4.0 / 3.0 * y_star * r_star.sqrt();
         let d_coef = 2.0 * (5.0f64 / 6.0).sqrt() * (-beta) * (2.0 * y_star * r_star.sqrt()).sqrt();
-        Hertz {
-            y_star,
-            r_star,
-            m_star,
-            beta,
-            k_coef,
-            d_coef,
-        }
+        Hertz { y_star, r_star, m_star, beta, k_coef, d_coef }
     }
 
     /// Normal force (positive = repulsive) at overlap δ > 0 and approach speed `v_n` (positive

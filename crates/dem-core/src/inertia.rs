@@ -30,13 +30,7 @@ impl Rod {
         let i_perp = m_c * (l * l / 12.0 + r * r / 4.0)
             + 2.0 * (83.0 / 320.0 * m_h * r * r + m_h * (3.0 * r / 8.0 + l / 2.0).powi(2));
         let i_par = m_c * r * r / 2.0 + 0.8 * m_h * r * r;
-        Rod {
-            radius: r,
-            half_length: l / 2.0,
-            mass: m_c + 2.0 * m_h,
-            i_perp,
-            i_par,
-        }
+        Rod { radius: r, half_length: l / 2.0, mass: m_c + 2.0 * m_h, i_perp, i_par }
     }
 
     /// The rod of a configuration's `[particles]` table.

@@ -13,15 +13,7 @@ use crate::inertia::Vec3;
 
 /// Half a kick: v += (h/2)·(F/m + g), L += (h/2)·τ.
 #[inline]
-pub fn kick(
-    v: &mut [Vec3],
-    l: &mut [Vec3],
-    f: &[Vec3],
-    tau: &[Vec3],
-    inv_mass: f64,
-    g: &Vec3,
-    half_h: f64,
-) {
+pub fn kick(v: &mut [Vec3], l: &mut [Vec3], f: &[Vec3], tau: &[Vec3], inv_mass: f64, g: &Vec3, half_h: f64) {
     for ((v, l), (f, tau)) in v.iter_mut().zip(l.iter_mut()).zip(f.iter().zip(tau)) {
         *v += (f * inv_mass + g) * half_h;
         *l += tau * half_h;
@@ -59,8 +51,7 @@ fn sin_and_versine(phi: f64) -> (f64, f64) {
     if phi.abs() < 0.05 {
         let p2 = phi * phi;
         let s = phi * (1.0 - p2 / 6.0 * (1.0 - p2 / 20.0 * (1.0 - p2 / 42.0 * (1.0 - p2 / 72.0))));
-        let c1 = p2 / 2.0
-            * (1.0 - p2 / 12.0 * (1.0 - p2 / 30.0 * (1.0 - p2 / 56.0 * (1.0 - p2 / 90.0))));
+        let c1 = p2 / 2.0 * (1.0 - p2 / 12.0 * (1.0 - p2 / 30.0 * (1.0 - p2 / 56.0 * (1.0 - p2 / 90.0))));
         (s, c1)
     } else {
         let (s, c) = phi.sin_cos();

@@ -36,12 +36,7 @@ pub enum DemError {
          (volume fraction {volume_fraction:.3} of the box at its narrowest); use fewer or \
          shorter rods, or a larger container"
     )]
-    DoesNotFit {
-        count: usize,
-        placed: usize,
-        attempts: usize,
-        volume_fraction: f64,
-    },
+    DoesNotFit { count: usize, placed: usize, attempts: usize, volume_fraction: f64 },
     #[error("initial.particles.{index}: position_mm {position_mm:?} is outside the box at its narrowest")]
     OutsideBox { index: usize, position_mm: [f64; 3] },
     #[error("checkpoint holds {found} state values, the configuration needs {expected}")]

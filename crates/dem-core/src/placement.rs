@@ -29,19 +29,11 @@ pub fn initial_state(cfg: &config::Config, rod: &Rod) -> Result<Initial, DemErro
         return random_placement(cfg, rod);
     }
     let (lo, hi) = inner_box(cfg);
-    let mut s = Initial {
-        x: vec![],
-        u: vec![],
-        v: vec![],
-        w: vec![],
-    };
+    let mut s = Initial { x: vec![], u: vec![], v: vec![], w: vec![] };
     for (index, p) in cfg.initial.particles.iter().enumerate() {
         let x = Vec3::from(p.position_mm) * 1e-3;
         if (0..3).any(|k| x[k] < lo[k] || x[k] > hi[k]) {
-            return Err(DemError::OutsideBox {
-                index,
-                position_mm: p.position_mm,
-            });
+            return Err(DemError::OutsideBox { index, position_mm: p.position_mm });
         }
         s.x.push(x);
         s.u.push(Vec3::from(p.axis).normalize());
@@ -55,10 +47,7 @@ pub fn initial_state(cfg: &config::Config, rod: &Rod) -> Result<Initial, DemErro
 fn inner_box(cfg: &config::Config) -> (Vec3, Vec3) {
     let g = cfg.geometry();
     let (x0, x1) = g.inner_region_m();
-    (
-        Vec3::new(x0, -g.half_y_m, -g.half_z_m),
-        Vec3::new(x1, g.half_y_m, g.half_z_m),
-    )
+    (Vec3::new(x0, -g.half_y_m, -g.half_z_m), Vec3::new(x1, g.half_y_m, g.half_z_m))
 }
 
 /// Random sequential addition: each rod gets an isotropic axis and a uniform centre such that
@@ -72,8 +61,7 @@ pub fn random_placement(cfg: &config::Config, rod: &Rod) -> Result<Initial, DemE
     let (r, h) = (rod.radius, rod.half_length);
     let gap = CLEARANCE * 2.0 * r;
     let cell = 2.0 * (h + r) + gap;
-    let dims: [usize; 3] =
-        std::array::from_fn(|k| ((hi[k] - lo[k]) / cell).ceil().max(1.0) as usize);
+    let dims: [usize; 3] = std::array::from_fn(|k| ((hi[k] - lo[k]) / cell).ceil().max(1.0) as usize);
     let cell_of = |x: &Vec3| -> [usize; 3] {
         std::array::from_fn(|k| (((x[k] - lo[k]) / cell).max(0.0) as usize).min(dims[k] - 1))
     };
@@ -123,9 +111,7 @@ pub fn random_placement(cfg: &config::Config, rod: &Rod) -> Result<Initial, DemE
             });
         }
     }
-    let v = (0..p.count)
-        .map(|_| Vec3::from(UnitSphere.sample(&mut rng)) * p.initial_speed_m_s)
-        .collect();
+    let v = (0..p.count).map(|_| Vec3::from(UnitSphere.sample(&mut rng)) * p.initial_speed_m_s).collect();
     let w = us
         .iter()
         .map(|u: &Vec3| loop {

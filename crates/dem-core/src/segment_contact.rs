@@ -18,14 +18,7 @@ pub const PARALLEL_SIN2: f64 = 1e-4;
 /// create a spurious torque, so the middle of the overlapping interval of the two axes'
 /// projections is taken instead (DESIGN.md, "Spherocylinder contact").
 #[inline]
-pub fn closest_axis_points(
-    xi: &Vec3,
-    ui: &Vec3,
-    hi: f64,
-    xj: &Vec3,
-    uj: &Vec3,
-    hj: f64,
-) -> (f64, f64) {
+pub fn closest_axis_points(xi: &Vec3, ui: &Vec3, hi: f64, xj: &Vec3, uj: &Vec3, hj: f64) -> (f64, f64) {
     let d = xj - xi;
     let b = ui.dot(uj);
     if hi > 0.0 && hj > 0.0 && 1.0 - b * b < PARALLEL_SIN2 {

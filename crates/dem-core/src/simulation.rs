@@ -15,16 +15,9 @@ const SKIN_PER_DIAMETER: f64 = 0.3;
 pub const STATE_PER_ROD: usize = 12;
 
 /// A full-precision image of a run between two frames, from which [`Simulation::restore`]
-/// continues bitwise as if never interrupted.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Checkpoint {
-    pub time: f64,
-    pub steps: u64,
-    /// Frames reached since the warm-up, frame 0 included (0: not warmed up yet).
-    pub frames_done: u64,
-    /// Per rod: x (m), v (m/s), axis u, angular momentum L (kg m²/s), 12 values.
-    pub state: Vec<f64>,
-}
+/// continues bitwise as if never interrupted; `state` holds per rod x (m), v (m/s), axis u
+/// and angular momentum L (kg m²/s): [`STATE_PER_ROD`] values.
+pub use config::Checkpoint;
 
 /// A running DEM simulation of frictionless Hertzian spherocylinders (DESIGN.md, "Physics").
 #[derive(Debug, Clone)]
@@ -54,14 +47,8 @@ impl Simulation {
     pub fn new(cfg: &config::Config) -> Result<Simulation, DemError> {
         let model = Model::from_config(cfg);
         let s = initial_state(cfg, &model.rod)?;
-        let l =
-            s.u.iter()
-                .zip(&s.w)
-                .map(|(u, w)| model.rod.angular_momentum(u, w))
-                .collect();
-        Ok(Simulation::assemble(
-            cfg, model, 0.0, 0, 0, s.x, s.v, s.u, l,
-        ))
+        let l = s.u.iter().zip(&s.w).map(|(u, w)| model.rod.angular_momentum(u, w)).collect();
+        Ok(Simulation::assemble(cfg, model, 0.0, 0, 0, s.x, s.v, s.u, l))
     }
 
     /// Continues a run of `cfg` from `checkpoint`.
@@ -69,29 +56,15 @@ impl Simulation {
         let n = cfg.particles.count;
         let st = &checkpoint.state;
         if st.len() != n * STATE_PER_ROD {
-            return Err(DemError::Checkpoint {
-                expected: n * STATE_PER_ROD,
-                found: st.len(),
-            });
+            return Err(DemError::Checkpoint { expected: n * STATE_PER_ROD, found: st.len() });
         }
-        let get =
-            |i: usize, k: usize| Vec3::new(st[i * 12 + k], st[i * 12 + k + 1], st[i * 12 + k + 2]);
+        let get = |i: usize, k: usize| Vec3::new(st[i * 12 + k], st[i * 12 + k + 1], st[i * 12 + k + 2]);
         let x = (0..n).map(|i| get(i, 0)).collect();
         let v = (0..n).map(|i| get(i, 3)).collect();
         let u = (0..n).map(|i| get(i, 6)).collect();
         let l = (0..n).map(|i| get(i, 9)).collect();
         let c = checkpoint;
-        Ok(Simulation::assemble(
-            cfg,
-            Model::from_config(cfg),
-            c.time,
-            c.steps,
-            c.frames_done,
-            x,
-            v,
-            u,
-            l,
-        ))
+        Ok(Simulation::assemble(cfg, Model::from_config(cfg), c.time, c.steps, c.frames_done, x, v, u, l))
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -107,11 +80,8 @@ impl Simulation {
         l: Vec<Vec3>,
     ) -> Simulation {
         let speed = reference_speed(cfg);
-        let contact_time = model
-            .rod_wall
-            .iter()
-            .map(|h| contact_time(h, speed))
-            .fold(contact_time(&model.rod_rod, speed), f64::min);
+        let contact_time =
+            model.rod_wall.iter().map(|h| contact_time(h, speed)).fold(contact_time(&model.rod_rod, speed), f64::min);
         let dt = match cfg.run.dt_us {
             config::Auto::Auto => contact_time / cfg.run.dt_divisor,
             config::Auto::Value(us) => us * 1e-6,
@@ -148,16 +118,7 @@ impl Simulation {
     }
 
     fn compute_forces(&mut self, t: f64) {
-        self.elastic = self.model.forces(
-            &self.list,
-            t,
-            &self.x,
-            &self.u,
-            &self.v,
-            &self.l,
-            &mut self.f,
-            &mut self.tau,
-        );
+        self.elastic = self.model.forces(&self.list, t, &self.x, &self.u, &self.v, &self.l, &mut self.f, &mut self.tau);
     }
 
     /// The nominal time step (s): `run.dt_us`, or t_c / `run.dt_divisor` with "auto".
@@ -226,36 +187,15 @@ impl Simulation {
         let h = span / n as f64;
         let start = self.time;
         let m = &self.model;
-        let (inv_m, inv_i, g, half_len) = (
-            1.0 / m.rod.mass,
-            1.0 / m.rod.i_perp,
-            m.gravity,
-            m.rod.half_length,
-        );
+        let (inv_m, inv_i, g, half_len) = (1.0 / m.rod.mass, 1.0 / m.rod.i_perp, m.gravity, m.rod.half_length);
         for k in 1..=n {
-            kick(
-                &mut self.v,
-                &mut self.l,
-                &self.f,
-                &self.tau,
-                inv_m,
-                &g,
-                h / 2.0,
-            );
+            kick(&mut self.v, &mut self.l, &self.f, &self.tau, inv_m, &g, h / 2.0);
             drift(&mut self.x, &mut self.u, &self.v, &self.l, inv_i, h);
             if self.list.is_stale(&self.x, &self.u, half_len) {
                 self.list.rebuild(&self.x, &self.u);
             }
             self.compute_forces(start + k as f64 * h);
-            kick(
-                &mut self.v,
-                &mut self.l,
-                &self.f,
-                &self.tau,
-                inv_m,
-                &g,
-                h / 2.0,
-            );
+            kick(&mut self.v, &mut self.l, &self.f, &self.tau, inv_m, &g, h / 2.0);
         }
         self.steps += n;
         self.time = target;
@@ -272,12 +212,7 @@ impl Simulation {
             position: self.x.iter().map(arr).collect(),
             axis: self.u.iter().map(arr).collect(),
             velocity: self.v.iter().map(arr).collect(),
-            angular_velocity: self
-                .u
-                .iter()
-                .zip(&self.l)
-                .map(|(u, l)| arr(&self.model.rod.omega(u, l)))
-                .collect(),
+            angular_velocity: self.u.iter().zip(&self.l).map(|(u, l)| arr(&self.model.rod.omega(u, l))).collect(),
         }
     }
 
@@ -289,28 +224,14 @@ impl Simulation {
                 state.extend_from_slice(a.as_slice());
             }
         }
-        Checkpoint {
-            time: self.time,
-            steps: self.steps,
-            frames_done: self.frames_done,
-            state,
-        }
+        Checkpoint { time: self.time, steps: self.steps, frames_done: self.frames_done, state }
     }
 
     /// Kinetic energies (translational Σ½mv², rotational Σ½L·ω), J.
     pub fn kinetic_energy(&self) -> (f64, f64) {
         let rod = &self.model.rod;
-        let t = self
-            .v
-            .iter()
-            .map(|v| 0.5 * rod.mass * v.norm_squared())
-            .sum();
-        let r = self
-            .u
-            .iter()
-            .zip(&self.l)
-            .map(|(u, l)| 0.5 * l.dot(&rod.omega(u, l)))
-            .sum();
+        let t = self.v.iter().map(|v| 0.5 * rod.mass * v.norm_squared()).sum();
+        let r = self.u.iter().zip(&self.l).map(|(u, l)| 0.5 * l.dot(&rod.omega(u, l))).sum();
         (t, r)
     }
 
@@ -323,13 +244,7 @@ impl Simulation {
     pub fn momentum(&self) -> ([f64; 3], [f64; 3]) {
         let m = self.model.rod.mass;
         let p: Vec3 = self.v.iter().map(|v| v * m).sum();
-        let l: Vec3 = self
-            .x
-            .iter()
-            .zip(&self.v)
-            .zip(&self.l)
-            .map(|((x, v), l)| x.cross(&(v * m)) + l)
-            .sum();
+        let l: Vec3 = self.x.iter().zip(&self.v).zip(&self.l).map(|((x, v), l)| x.cross(&(v * m)) + l).sum();
         ([p.x, p.y, p.z], [l.x, l.y, l.z])
     }
 

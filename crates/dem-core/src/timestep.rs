@@ -13,10 +13,6 @@ pub fn contact_time(h: &Hertz, v: f64) -> f64 {
 /// bounds the speeds a driven gas reaches from below and keeps t_c on the safe side.
 pub fn reference_speed(cfg: &config::Config) -> f64 {
     let g = cfg.geometry();
-    let a = if g.mode == config::PistonMode::Fixed {
-        0.0
-    } else {
-        g.amplitude_m
-    };
+    let a = if g.mode == config::PistonMode::Fixed { 0.0 } else { g.amplitude_m };
     (2.0 * 2.0 * std::f64::consts::PI * g.frequency_hz * a).max(1.0)
 }

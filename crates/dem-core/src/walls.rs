@@ -17,11 +17,8 @@ pub struct Plane {
 /// The six walls, in `config::WALL_NAMES` order, at time t.
 pub fn planes(g: &config::Geometry, t: f64) -> [Plane; 6] {
     let (x, v) = g.pistons(t);
-    let p = |n: [f64; 3], offset: f64, vx: f64| Plane {
-        normal: Vec3::from(n),
-        offset,
-        velocity: Vec3::new(vx, 0.0, 0.0),
-    };
+    let p =
+        |n: [f64; 3], offset: f64, vx: f64| Plane { normal: Vec3::from(n), offset, velocity: Vec3::new(vx, 0.0, 0.0) };
     [
         p([1.0, 0.0, 0.0], x[0], v[0]),
         p([-1.0, 0.0, 0.0], -x[1], v[1]),

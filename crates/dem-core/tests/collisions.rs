@@ -8,10 +8,7 @@ const E: f64 = 0.8;
 
 fn assert_e(e: f64, want: f64, what: &str) {
     eprintln!("{what}: e = {e:.5}");
-    assert!(
-        (e - want).abs() < 0.005 * want,
-        "{what}: e = {e}, want {want}"
-    );
+    assert!((e - want).abs() < 0.005 * want, "{what}: e = {e}, want {want}");
 }
 
 /// Centre-on crossed rods (along x and y), approaching along z.
@@ -36,10 +33,7 @@ fn parallel_rods_side_on_restitute_e_without_rotation() {
         let (e, sim) = pair_collision(&bodies_config(&[a, b], "", ""));
         assert_e(e, E, &format!("parallel, {speed} m/s"));
         let w = sim.snapshot().angular_velocity;
-        assert!(
-            v3(w[0]).norm() < 1e-6 && v3(w[1]).norm() < 1e-6,
-            "rotation after a side-on impact: {w:?}"
-        );
+        assert!(v3(w[0]).norm() < 1e-6 && v3(w[1]).norm() < 1e-6, "rotation after a side-on impact: {w:?}");
     }
 }
 

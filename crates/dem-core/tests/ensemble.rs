@@ -10,11 +10,9 @@ fn cfg(text: &str) -> Config {
 
 #[test]
 fn elastic_rods_in_a_closed_box_conserve_energy() {
-    let c = cfg(
-        "[pistons]\nmode = \"fixed\"\n[particles]\ncount = 100\nrestitution = 1.0\n\
+    let c = cfg("[pistons]\nmode = \"fixed\"\n[particles]\ncount = 100\nrestitution = 1.0\n\
                  initial_speed_m_s = 1.0\ninitial_angular_speed_rad_s = 300.0\n\
-                 [walls]\nrestitution = 1.0\n[run]\nwarmup_periods = 0\nfps = 100.0\n",
-    );
+                 [walls]\nrestitution = 1.0\n[run]\nwarmup_periods = 0\nfps = 100.0\n");
     let mut sim = Simulation::new(&c).unwrap();
     let kinetic = |s: &Simulation| {
         let (t, r) = s.kinetic_energy();
@@ -57,21 +55,14 @@ fn driven_rods_never_leave_the_moving_box() {
         for (x, u) in s.position.iter().zip(&s.axis) {
             for e in [-h, 0.0, h] {
                 let p = [x[0] + e * u[0], x[1] + e * u[1], x[2] + e * u[2]];
-                let over = [
-                    xw[0] - (p[0] - r),
-                    (p[0] + r) - xw[1],
-                    p[1].abs() + r - g.half_y_m,
-                    p[2].abs() + r - g.half_z_m,
-                ];
+                let over =
+                    [xw[0] - (p[0] - r), (p[0] + r) - xw[1], p[1].abs() + r - g.half_y_m, p[2].abs() + r - g.half_z_m];
                 worst = over.iter().fold(worst, |a, b| a.max(*b));
             }
         }
     }
     let (t, rot) = sim.kinetic_energy();
-    eprintln!(
-        "367 rods, 1 s driven: deepest wall overlap {:.1} µm; KE {t:.2e} + {rot:.2e} J",
-        worst * 1e6
-    );
+    eprintln!("367 rods, 1 s driven: deepest wall overlap {:.1} µm; KE {t:.2e} + {rot:.2e} J", worst * 1e6);
     assert!(worst < tol, "a rod is {worst} m beyond a wall");
     assert!(t.is_finite() && t > 0.0);
 }
@@ -98,10 +89,7 @@ fn the_same_seed_gives_the_same_trajectory() {
     assert!(a == b, "two runs with seed 7 differ");
     let other = run_frames(&cfg(&SMALL.replace("seed = 7", "seed = 8")), 2);
     assert!(other[0].position != a[0].position);
-    assert!(
-        (a[0].time - 1.0 / 15.0).abs() < 1e-15
-            && (a[15].time - (1.0 / 15.0 + 15.0 / 900.0)).abs() < 1e-15
-    );
+    assert!((a[0].time - 1.0 / 15.0).abs() < 1e-15 && (a[15].time - (1.0 / 15.0 + 15.0 / 900.0)).abs() < 1e-15);
 }
 
 #[test]
@@ -120,46 +108,28 @@ fn a_restored_checkpoint_continues_bitwise() {
     assert!(resumed.snapshot() == whole[11]);
     for (k, frame) in whole.iter().enumerate().skip(12) {
         resumed.advance_frame();
-        assert!(
-            resumed.snapshot() == *frame,
-            "frame {k} differs after restore"
-        );
+        assert!(resumed.snapshot() == *frame, "frame {k} differs after restore");
     }
-    let bad = dem_core::Checkpoint {
-        state: vec![0.0; 5],
-        ..ck
-    };
-    assert!(matches!(
-        Simulation::restore(&c, &bad),
-        Err(DemError::Checkpoint { .. })
-    ));
+    let bad = dem_core::Checkpoint { state: vec![0.0; 5], ..ck };
+    assert!(matches!(Simulation::restore(&c, &bad), Err(DemError::Checkpoint { .. })));
 }
 
 #[test]
 fn rods_that_do_not_fit_are_reported() {
-    let c = cfg(
-        "[container]\nwidth_mm = 5.0\nheight_mm = 5.0\ngap_mm = 10.0\n\
-                 [pistons]\namplitude_mm = 1.0\n[particles]\ncount = 200\n",
-    );
+    let c = cfg("[container]\nwidth_mm = 5.0\nheight_mm = 5.0\ngap_mm = 10.0\n\
+                 [pistons]\namplitude_mm = 1.0\n[particles]\ncount = 200\n");
     let e = Simulation::new(&c).unwrap_err();
-    assert!(
-        matches!(e, DemError::DoesNotFit { count: 200, placed, .. } if placed > 5 && placed < 200),
-        "{e:?}"
-    );
+    assert!(matches!(e, DemError::DoesNotFit { count: 200, placed, .. } if placed > 5 && placed < 200), "{e:?}");
     assert!(e.to_string().contains("do not fit"), "{e}");
     // explicit rods outside the box are refused too
-    let c = cfg("[particles]\ncount = 1\n[[initial.particles]]\nposition_mm = [0.0, 20.0, 0.0]\naxis = [1.0, 0.0, 0.0]\n");
-    assert!(matches!(
-        Simulation::new(&c),
-        Err(DemError::OutsideBox { index: 0, .. })
-    ));
+    let c =
+        cfg("[particles]\ncount = 1\n[[initial.particles]]\nposition_mm = [0.0, 20.0, 0.0]\naxis = [1.0, 0.0, 0.0]\n");
+    assert!(matches!(Simulation::new(&c), Err(DemError::OutsideBox { index: 0, .. })));
 }
 
 #[test]
 fn random_placement_is_inside_and_clear() {
-    let c = cfg(
-        "[particles]\ncount = 367\ninitial_speed_m_s = 0.5\ninitial_angular_speed_rad_s = 50.0\n",
-    );
+    let c = cfg("[particles]\ncount = 367\ninitial_speed_m_s = 0.5\ninitial_angular_speed_rad_s = 50.0\n");
     let sim = Simulation::new(&c).unwrap();
     let s = sim.snapshot();
     let (lo, hi) = c.geometry().inner_region_m();
@@ -167,9 +137,7 @@ fn random_placement_is_inside_and_clear() {
     for (i, (x, u)) in s.position.iter().zip(&s.axis).enumerate() {
         for e in [-h, h] {
             let p = [x[0] + e * u[0], x[1] + e * u[1], x[2] + e * u[2]];
-            assert!(
-                p[0] - r > lo && p[0] + r < hi && p[1].abs() + r < 0.015 && p[2].abs() + r < 0.015
-            );
+            assert!(p[0] - r > lo && p[0] + r < hi && p[1].abs() + r < 0.015 && p[2].abs() + r < 0.015);
         }
         let v = &s.velocity[i];
         assert!(((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt() - 0.5).abs() < 1e-12);

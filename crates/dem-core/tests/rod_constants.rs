@@ -28,12 +28,7 @@ fn sphere_is_the_limit_of_a_short_rod() {
 #[test]
 fn rod_rod_contact_time_matches_design() {
     let rod = Rod::new(3e-3, 1e-3, 7850.0);
-    let b = Body {
-        youngs: 1e9,
-        poisson: 0.3,
-        radius: rod.radius,
-        mass: rod.mass,
-    };
+    let b = Body { youngs: 1e9, poisson: 0.3, radius: rod.radius, mass: rod.mass };
     let h = Hertz::new(&b, &b, 0.8);
     for (v, tc) in [(0.377, 54e-6), (1.0, 44.5e-6), (3.0, 36e-6)] {
         let t = contact_time(&h, v);
@@ -46,13 +41,8 @@ fn auto_dt_is_the_shorter_contact_time_over_the_divisor() {
     let cfg = config::Config::from_toml("[particles]\ncount = 10\n", "t").unwrap();
     let sim = dem_core::Simulation::new(&cfg).unwrap();
     // rod–wall (Y_w = 6 GPa, R* = r, m* = m) at 1 m/s is shorter than rod–rod (44.5 µs)
-    assert!(
-        sim.contact_time() < 44.5e-6 && sim.contact_time() > 38e-6,
-        "{}",
-        sim.contact_time()
-    );
+    assert!(sim.contact_time() < 44.5e-6 && sim.contact_time() > 38e-6, "{}", sim.contact_time());
     assert_eq!(sim.dt(), sim.contact_time() / 50.0);
-    let cfg =
-        config::Config::from_toml("[particles]\ncount = 10\n[run]\ndt_us = 0.5\n", "t").unwrap();
+    let cfg = config::Config::from_toml("[particles]\ncount = 10\n[run]\ndt_us = 0.5\n", "t").unwrap();
     assert_eq!(dem_core::Simulation::new(&cfg).unwrap().dt(), 0.5e-6);
 }

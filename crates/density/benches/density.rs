@@ -1,7 +1,9 @@
 //! Threshold and slicing of 1024 x 900 u8 frames (issue 4: ≥ 1,000 frames/s per core).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use density::{count_shadow, region_pixels, shadow_level, DensityAccumulator, DensityParams, Pixel, SingleArea, SliceGrid};
+use density::{
+    count_shadow, region_pixels, shadow_level, DensityAccumulator, DensityParams, Pixel, SingleArea, SliceGrid,
+};
 use rand::SeedableRng;
 
 #[path = "../tests/common/mod.rs"]

@@ -3,8 +3,8 @@
 
 use crate::profiles::PhaseAverager;
 use crate::{
-    check_frame, count_shadow, fixed_level, mean_projected_area_px, particle_area, region_pixels, shadow_level, single_area_range_px,
-    DensityError, DEFAULT_MAX_COVERAGE, DensityProfiles, Pixel, SingleAreaEstimator, SliceGrid,
+    check_frame, count_shadow, fixed_level, mean_projected_area_px, particle_area, region_pixels, shadow_level,
+    single_area_range_px, DensityError, DensityProfiles, Pixel, SingleAreaEstimator, SliceGrid, DEFAULT_MAX_COVERAGE,
 };
 use config::{Auto, DensityAnalysis, Estimator, Threshold};
 use std::ops::Range;
@@ -84,17 +84,34 @@ pub struct DensityAccumulator {
 impl DensityAccumulator {
     /// An accumulator for the view `grid`; `phases` restricts it to chosen phase bins (in
     /// that order), None keeps all.
-    pub fn new(params: DensityParams, grid: SliceGrid, frames_per_period: usize, phases: Option<&[usize]>) -> Result<DensityAccumulator, DensityError> {
+    pub fn new(
+        params: DensityParams,
+        grid: SliceGrid,
+        frames_per_period: usize,
+        phases: Option<&[usize]>,
+    ) -> Result<DensityAccumulator, DensityError> {
         let area = match params.single_area {
             SingleArea::Given(a) if !(a.is_finite() && a > 0.0) => {
-                return Err(DensityError::InvalidParameter { name: "single_area_px", value: a, reason: "must be positive" })
+                return Err(DensityError::InvalidParameter {
+                    name: "single_area_px",
+                    value: a,
+                    reason: "must be positive",
+                })
             }
             SingleArea::Given(_) => None,
             SingleArea::Estimate { every: 0, .. } => {
-                return Err(DensityError::InvalidParameter { name: "single-area every", value: 0.0, reason: "must be at least 1" })
+                return Err(DensityError::InvalidParameter {
+                    name: "single-area every",
+                    value: 0.0,
+                    reason: "must be at least 1",
+                })
             }
             SingleArea::Estimate { fallback_px: Some(a), .. } if !(a.is_finite() && a > 0.0) => {
-                return Err(DensityError::InvalidParameter { name: "single-area fallback_px", value: a, reason: "must be positive" })
+                return Err(DensityError::InvalidParameter {
+                    name: "single-area fallback_px",
+                    value: a,
+                    reason: "must be positive",
+                })
             }
             SingleArea::Estimate { min_px, max_px, every, max_coverage, .. } => {
                 Some((SingleAreaEstimator::new(min_px, max_px, max_coverage)?, every))
@@ -102,7 +119,11 @@ impl DensityAccumulator {
         };
         if let Threshold::Level(v) = params.threshold {
             if !v.is_finite() {
-                return Err(DensityError::InvalidParameter { name: "threshold", value: v, reason: "must be a finite grey level" });
+                return Err(DensityError::InvalidParameter {
+                    name: "threshold",
+                    value: v,
+                    reason: "must be a finite grey level",
+                });
             }
         }
         let avg = PhaseAverager::new(grid.edges_mm(), frames_per_period, phases)?;
@@ -121,27 +142,51 @@ impl DensityAccumulator {
     }
 
     /// Adds 16-bit frame `frame_index`, no piston mask.
-    pub fn add_u16(&mut self, frame_index: usize, image: &[u16], width: usize, height: usize) -> Result<(), DensityError> {
+    pub fn add_u16(
+        &mut self,
+        frame_index: usize,
+        image: &[u16],
+        width: usize,
+        height: usize,
+    ) -> Result<(), DensityError> {
         let open = self.grid.region_cols();
         self.add_pixels(frame_index, image, width, height, open)
     }
 
     /// Adds 8-bit frame `frame_index` with the piston faces at `piston_x_m` (m): columns
     /// beyond the faces do not count (see [`SliceGrid::open_cols`]).
-    pub fn add_with_pistons(&mut self, frame_index: usize, image: &[u8], width: usize, height: usize, piston_x_m: [f64; 2]) -> Result<(), DensityError> {
+    pub fn add_with_pistons(
+        &mut self,
+        frame_index: usize,
+        image: &[u8],
+        width: usize,
+        height: usize,
+        piston_x_m: [f64; 2],
+    ) -> Result<(), DensityError> {
         let open = self.grid.open_cols(piston_x_m);
         self.add_pixels(frame_index, image, width, height, open)
     }
 
     /// Adds frame `frame_index` of any pixel type, counting only the columns `open`.
-    pub fn add_pixels<T: Pixel>(&mut self, frame: usize, image: &[T], width: usize, height: usize, open: Range<usize>) -> Result<(), DensityError> {
+    pub fn add_pixels<T: Pixel>(
+        &mut self,
+        frame: usize,
+        image: &[T],
+        width: usize,
+        height: usize,
+        open: Range<usize>,
+    ) -> Result<(), DensityError> {
         check_frame(&self.grid, frame, image.len(), width, height)?;
-        let Some(row) = self.avg.row(frame) else { return Ok(()) };
+        let Some(row) = self.avg.row(frame) else {
+            return Ok(());
+        };
         let level = match self.params.threshold {
             Threshold::Level(v) => fixed_level(v, T::LEVELS),
             // No open pixel: level 0, nothing is shadow.
             Threshold::Otsu if open.is_empty() => 0,
-            Threshold::Otsu => shadow_level(Threshold::Otsu, &T::histogram(region_pixels(image, &self.grid, open.clone()))),
+            Threshold::Otsu => {
+                shadow_level(Threshold::Otsu, &T::histogram(region_pixels(image, &self.grid, open.clone())))
+            }
         };
         let counts = count_shadow(image, &self.grid, open.clone(), level);
         if let Some((est, every)) = &mut self.area {
@@ -168,7 +213,9 @@ impl DensityAccumulator {
                 _ => (est.median()?, Some(est.blobs())),
             },
             (_, SingleArea::Given(a)) => (a, None),
-            (None, SingleArea::Estimate { .. }) => unreachable!("an estimate always has an estimator"),
+            (None, SingleArea::Estimate { .. }) => {
+                unreachable!("an estimate always has an estimator")
+            }
         };
         let mut p = self.avg.finish(1.0 / a1);
         p.single_area_px = Some(a1);

@@ -94,7 +94,11 @@ pub fn ks_uniform_samples(samples: &[f64], lo: f64, hi: f64, alpha: f64) -> Resu
 pub fn ks_uniform_profile(density: &[f64], edges_mm: &[f64], n: f64, alpha: f64) -> Result<KsTest, DensityError> {
     check_alpha(alpha)?;
     if edges_mm.len() != density.len() + 1 {
-        return Err(DensityError::LengthMismatch { what: "KS profile edges", expected: density.len() + 1, got: edges_mm.len() });
+        return Err(DensityError::LengthMismatch {
+            what: "KS profile edges",
+            expected: density.len() + 1,
+            got: edges_mm.len(),
+        });
     }
     if !(n > 0.0) {
         return Err(DensityError::InvalidParameter { name: "KS n", value: n, reason: "must be positive" });
@@ -103,7 +107,11 @@ pub fn ks_uniform_profile(density: &[f64], edges_mm: &[f64], n: f64, alpha: f64)
     let mass: Vec<f64> = density.iter().zip(edges_mm.windows(2)).map(|(r, w)| r * (w[1] - w[0])).collect();
     let total: f64 = mass.iter().sum();
     if !(total > 0.0 && total.is_finite()) {
-        return Err(DensityError::InvalidParameter { name: "KS profile integral", value: total, reason: "must be positive and finite" });
+        return Err(DensityError::InvalidParameter {
+            name: "KS profile integral",
+            value: total,
+            reason: "must be positive and finite",
+        });
     }
     let mut f = 0.0;
     let mut d = 0.0f64;

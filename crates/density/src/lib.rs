@@ -33,7 +33,9 @@ pub use ks::{ks_per_phase, ks_uniform_profile, ks_uniform_samples, KsTest, Verdi
 pub use l1::l1_distance;
 pub use profiles::{average_views, DensityProfiles};
 pub use shadow_density::{check_frame, count_shadow, normalise, particle_area, region_pixels, SliceCounts};
-pub use single_area::{mean_projected_area_px, shadow_blobs, single_area_range_px, Blob, SingleAreaEstimator, DEFAULT_MAX_COVERAGE};
+pub use single_area::{
+    mean_projected_area_px, shadow_blobs, single_area_range_px, Blob, SingleAreaEstimator, DEFAULT_MAX_COVERAGE,
+};
 pub use slices::{centres_and_widths, SliceGrid};
 pub use threshold::{fixed_level, histogram, otsu_level, shadow_level, shadow_mask, Pixel};
 pub use truth::{truth_counts, TruthAccumulator, TruthMode};

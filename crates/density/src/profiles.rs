@@ -75,7 +75,11 @@ pub(crate) struct PhaseAverager {
 
 impl PhaseAverager {
     /// All phases of the period, or only `phases` (in the given order, duplicates dropped).
-    pub(crate) fn new(edges_mm: Vec<f64>, frames_per_period: usize, phases: Option<&[usize]>) -> Result<PhaseAverager, DensityError> {
+    pub(crate) fn new(
+        edges_mm: Vec<f64>,
+        frames_per_period: usize,
+        phases: Option<&[usize]>,
+    ) -> Result<PhaseAverager, DensityError> {
         if frames_per_period == 0 {
             return Err(DensityError::InvalidParameter {
                 name: "frames_per_period",
@@ -164,7 +168,8 @@ impl PhaseAverager {
             p.particles.push(count.iter().sum());
             p.count.push(count);
             p.density.push(if b.n > 0 { b.mean } else { vec![f64::NAN; b.m2.len()] });
-            p.density_std.push(b.m2.iter().map(|m2| if b.n > 1 { (m2 / (b.n - 1) as f64).sqrt() } else { f64::NAN }).collect());
+            p.density_std
+                .push(b.m2.iter().map(|m2| if b.n > 1 { (m2 / (b.n - 1) as f64).sqrt() } else { f64::NAN }).collect());
             p.frames.push(b.n);
             p.empty_frames.push(b.empty);
         }
@@ -178,10 +183,18 @@ impl PhaseAverager {
 /// views, an upper bound otherwise). `frames` is the smaller of the two per bin.
 pub fn average_views(a: &DensityProfiles, b: &DensityProfiles) -> Result<DensityProfiles, DensityError> {
     if a.edges_mm != b.edges_mm {
-        return Err(DensityError::LengthMismatch { what: "views' slice edges", expected: a.edges_mm.len(), got: b.edges_mm.len() });
+        return Err(DensityError::LengthMismatch {
+            what: "views' slice edges",
+            expected: a.edges_mm.len(),
+            got: b.edges_mm.len(),
+        });
     }
     if a.phases != b.phases {
-        return Err(DensityError::LengthMismatch { what: "views' phase bins", expected: a.phases.len(), got: b.phases.len() });
+        return Err(DensityError::LengthMismatch {
+            what: "views' phase bins",
+            expected: a.phases.len(),
+            got: b.phases.len(),
+        });
     }
     let mean2 = |x: &Vec<Vec<f64>>, y: &Vec<Vec<f64>>| -> Vec<Vec<f64>> {
         x.iter().zip(y).map(|(u, v)| u.iter().zip(v).map(|(p, q)| 0.5 * (p + q)).collect()).collect()

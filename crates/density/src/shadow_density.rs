@@ -15,7 +15,13 @@ pub struct SliceCounts {
 }
 
 /// Checks that `len` pixels make a `width` x `height` image the size of `grid`.
-pub fn check_frame(grid: &SliceGrid, frame: usize, len: usize, width: usize, height: usize) -> Result<(), DensityError> {
+pub fn check_frame(
+    grid: &SliceGrid,
+    frame: usize,
+    len: usize,
+    width: usize,
+    height: usize,
+) -> Result<(), DensityError> {
     if width.checked_mul(height) != Some(len) {
         return Err(DensityError::BufferLength { frame, width, height, len });
     }
@@ -33,7 +39,11 @@ pub fn check_frame(grid: &SliceGrid, frame: usize, len: usize, width: usize, hei
 
 /// Pixels of the grid's rows and the columns `open` (row-major `image` of the grid's size),
 /// for the histogram of the analysed area.
-pub fn region_pixels<'a, T>(image: &'a [T], grid: &'a SliceGrid, open: Range<usize>) -> impl Iterator<Item = &'a [T]> + 'a {
+pub fn region_pixels<'a, T>(
+    image: &'a [T],
+    grid: &'a SliceGrid,
+    open: Range<usize>,
+) -> impl Iterator<Item = &'a [T]> + 'a {
     grid.rows.clone().map(move |r| &image[r * grid.width + open.start..r * grid.width + open.end])
 }
 

@@ -50,7 +50,13 @@ pub struct Blob {
 
 /// Connected components (8-connectivity) of the pixels `p < level` in the window `rows` x
 /// `cols` of a row-major image `width` wide; two-pass labelling with union-find.
-pub fn shadow_blobs<T: Pixel>(image: &[T], width: usize, rows: Range<usize>, cols: Range<usize>, level: u32) -> Vec<Blob> {
+pub fn shadow_blobs<T: Pixel>(
+    image: &[T],
+    width: usize,
+    rows: Range<usize>,
+    cols: Range<usize>,
+    level: u32,
+) -> Vec<Blob> {
     let (w, h) = (cols.len(), rows.len());
     let mut labels = vec![0u32; w * h];
     let mut parent: Vec<u32> = vec![0];
@@ -136,7 +142,11 @@ impl SingleAreaEstimator {
     /// fraction is at most `max_coverage`.
     pub fn new(min_px: usize, max_px: usize, max_coverage: f64) -> Result<SingleAreaEstimator, DensityError> {
         if !(max_coverage > 0.0 && max_coverage <= 1.0) {
-            return Err(DensityError::InvalidParameter { name: "max_coverage", value: max_coverage, reason: "must lie in (0, 1]" });
+            return Err(DensityError::InvalidParameter {
+                name: "max_coverage",
+                value: max_coverage,
+                reason: "must lie in (0, 1]",
+            });
         }
         if min_px == 0 || max_px < min_px || max_px > 1 << 24 {
             return Err(DensityError::InvalidParameter {
@@ -150,10 +160,21 @@ impl SingleAreaEstimator {
 
     /// Adds the isolated blobs of one frame's analysed window; `counts` are the frame's
     /// shadow counts (see [`count_shadow`](crate::count_shadow)) for the coverage gate.
-    pub fn add<T: Pixel>(&mut self, image: &[T], grid: &SliceGrid, open: Range<usize>, level: u32, counts: &SliceCounts) {
+    pub fn add<T: Pixel>(
+        &mut self,
+        image: &[T],
+        grid: &SliceGrid,
+        open: Range<usize>,
+        level: u32,
+        counts: &SliceCounts,
+    ) {
         self.frames += 1;
-        let dilute: Vec<bool> =
-            counts.shadowed.iter().zip(&counts.area).map(|(&s, &a)| a > 0 && s as f64 <= self.max_coverage * a as f64).collect();
+        let dilute: Vec<bool> = counts
+            .shadowed
+            .iter()
+            .zip(&counts.area)
+            .map(|(&s, &a)| a > 0 && s as f64 <= self.max_coverage * a as f64)
+            .collect();
         for b in shadow_blobs(image, grid.width, grid.rows.clone(), open, level) {
             let mid = (b.cols.0 + b.cols.1) / 2;
             let slice = grid.cols.partition_point(|c| c.end <= mid);
@@ -172,7 +193,11 @@ impl SingleAreaEstimator {
     pub fn median(&self) -> Result<f64, DensityError> {
         let n = self.blobs();
         if n == 0 {
-            return Err(DensityError::NoIsolatedBlobs { min_px: self.min_px, max_px: self.max_px, sampled_frames: self.frames });
+            return Err(DensityError::NoIsolatedBlobs {
+                min_px: self.min_px,
+                max_px: self.max_px,
+                sampled_frames: self.frames,
+            });
         }
         let kth = |k: u64| {
             let mut seen = 0;

@@ -95,11 +95,7 @@ impl SliceGrid {
         let r0 = (cy - half_extent_mm * ppmm).ceil().max(0.0);
         let r1 = (cy + half_extent_mm * ppmm).ceil().min(camera.height_px as f64);
         if !(r1 > r0) {
-            return Err(DensityError::NoContainerRows {
-                half_extent_mm,
-                center_row: cy,
-                height: camera.height_px,
-            });
+            return Err(DensityError::NoContainerRows { half_extent_mm, center_row: cy, height: camera.height_px });
         }
         Ok(SliceGrid {
             width: camera.width_px,

@@ -35,7 +35,9 @@ pub fn truth_counts(snapshot: &Snapshot, edges_mm: &[f64], mode: TruthMode) -> V
         let x = p[0] * 1e3;
         let half = match mode {
             TruthMode::Centres => 0.0,
-            TruthMode::Spread { half_length_m, radius_m } => (half_length_m * snapshot.axis[i][0].abs() + radius_m) * 1e3,
+            TruthMode::Spread { half_length_m, radius_m } => {
+                (half_length_m * snapshot.axis[i][0].abs() + radius_m) * 1e3
+            }
         };
         if half <= 0.0 {
             if (lo..hi).contains(&x) {
@@ -73,7 +75,12 @@ pub struct TruthAccumulator {
 impl TruthAccumulator {
     /// For slice edges `edges_mm` (e.g. [`SliceGrid::edges_mm`](crate::SliceGrid::edges_mm)
     /// of the view compared with).
-    pub fn new(edges_mm: Vec<f64>, mode: TruthMode, frames_per_period: usize, phases: Option<&[usize]>) -> Result<TruthAccumulator, DensityError> {
+    pub fn new(
+        edges_mm: Vec<f64>,
+        mode: TruthMode,
+        frames_per_period: usize,
+        phases: Option<&[usize]>,
+    ) -> Result<TruthAccumulator, DensityError> {
         if let TruthMode::Spread { half_length_m, radius_m } = mode {
             for (name, v) in [("half_length_m", half_length_m), ("radius_m", radius_m)] {
                 if !(v.is_finite() && v >= 0.0) {
@@ -93,7 +100,9 @@ impl TruthAccumulator {
                 axes: snapshot.axis.len(),
             });
         }
-        let Some(row) = self.avg.row(frame_index) else { return Ok(()) };
+        let Some(row) = self.avg.row(frame_index) else {
+            return Ok(());
+        };
         let counts = truth_counts(snapshot, self.avg.edges(), self.mode);
         self.avg.add(row, &counts);
         Ok(())

@@ -12,7 +12,11 @@ fn grid() -> SliceGrid {
 }
 
 fn linear(a1: f64) -> DensityParams {
-    DensityParams { threshold: Threshold::Level(128.0), estimator: Estimator::Linear, single_area: SingleArea::Given(a1) }
+    DensityParams {
+        threshold: Threshold::Level(128.0),
+        estimator: Estimator::Linear,
+        single_area: SingleArea::Given(a1),
+    }
 }
 
 /// A clean image with discs of radius 10 px at the given (col, row).
@@ -105,8 +109,14 @@ fn wrong_image_size_names_the_frame() {
 #[test]
 fn grid_errors() {
     let cam = common::camera();
-    assert_eq!(SliceGrid::new(&cam, (5.0, 5.0), 15.0, 34.0).unwrap_err(), DensityError::EmptyRegion { x0_mm: 5.0, x1_mm: 5.0 });
-    assert!(matches!(SliceGrid::new(&cam, (-16.0, 16.0), 15.0, 0.5), Err(DensityError::InvalidParameter { name: "slice_px", .. })));
+    assert_eq!(
+        SliceGrid::new(&cam, (5.0, 5.0), 15.0, 34.0).unwrap_err(),
+        DensityError::EmptyRegion { x0_mm: 5.0, x1_mm: 5.0 }
+    );
+    assert!(matches!(
+        SliceGrid::new(&cam, (-16.0, 16.0), 15.0, 0.5),
+        Err(DensityError::InvalidParameter { name: "slice_px", .. })
+    ));
     let err = SliceGrid::new(&cam, (-30.0, 16.0), 15.0, 34.0).unwrap_err();
     assert!(matches!(err, DensityError::RegionOutsideImage { first_col: -88, width: 1024, .. }), "{err}");
     let mut off = cam.clone();
@@ -121,7 +131,10 @@ fn grid_errors() {
         DensityAccumulator::new(linear(0.0), grid(), 60, None),
         Err(DensityError::InvalidParameter { name: "single_area_px", .. })
     ));
-    assert!(matches!(DensityAccumulator::new(linear(1.0), grid(), 0, None), Err(DensityError::InvalidParameter { name: "frames_per_period", .. })));
+    assert!(matches!(
+        DensityAccumulator::new(linear(1.0), grid(), 0, None),
+        Err(DensityError::InvalidParameter { name: "frames_per_period", .. })
+    ));
 }
 
 #[test]
@@ -143,7 +156,8 @@ fn single_area_estimate_recovers_a_known_area() {
         // Isolated rods on a 4 mm lattice in random in-plane orientations ...
         for i in 0..7 {
             for j in 0..6 {
-                let (x, y) = (g.cols[0].start as f64 + 60.0 + 80.0 * i as f64, g.rows.start as f64 + 60.0 + 80.0 * j as f64);
+                let (x, y) =
+                    (g.cols[0].start as f64 + 60.0 + 80.0 * i as f64, g.rows.start as f64 + 60.0 + 80.0 * j as f64);
                 let th: f64 = rng.random_range(0.0..std::f64::consts::PI);
                 let (dx, dy) = (20.0 * th.cos(), 20.0 * th.sin());
                 let rod = common::Rod { x_mm: 0.0, seg: [x - dx, y - dy, x + dx, y + dy], r: 10.0 };
@@ -179,7 +193,10 @@ fn single_area_estimate_recovers_a_known_area() {
         est.add(&img, &g, g.region_cols(), 128, &counts);
         assert_eq!(est.blobs(), kept, "max_coverage {max_coverage}");
     }
-    assert!(matches!(SingleAreaEstimator::new(1, 2, 0.0), Err(DensityError::InvalidParameter { name: "max_coverage", .. })));
+    assert!(matches!(
+        SingleAreaEstimator::new(1, 2, 0.0),
+        Err(DensityError::InvalidParameter { name: "max_coverage", .. })
+    ));
 
     let mut est = SingleAreaEstimator::new(10, 20, 0.35).unwrap();
     let blank = discs(&[]);
@@ -217,7 +234,11 @@ fn isotropic_rods_mean_and_median_shadow_area() {
             let phi: f64 = rng.random_range(0.0..std::f64::consts::PI);
             let h = 20.0 * (1.0 - cos * cos).sqrt();
             let (x, y) = (100.5 + rng.random::<f64>(), 100.5 + rng.random::<f64>());
-            let rod = common::Rod { x_mm: 0.0, seg: [x - h * phi.cos(), y - h * phi.sin(), x + h * phi.cos(), y + h * phi.sin()], r: 10.0 };
+            let rod = common::Rod {
+                x_mm: 0.0,
+                seg: [x - h * phi.cos(), y - h * phi.sin(), x + h * phi.cos(), y + h * phi.sin()],
+                r: 10.0,
+            };
             rod.pixels_in(0..200, 0..200) as f64
         })
         .collect();
@@ -228,7 +249,10 @@ fn isotropic_rods_mean_and_median_shadow_area() {
     println!("isotropic rods: mean {mean:.1} px² (Cauchy {cauchy:.1}), median {median:.1} px²");
     assert!((mean - cauchy).abs() < 0.01 * cauchy);
     assert!((median - 1007.0).abs() < 0.02 * 1007.0);
-    assert_eq!(density::TruthMode::spread_for(3.0, 1.0), density::TruthMode::Spread { half_length_m: 1e-3, radius_m: 0.5e-3 });
+    assert_eq!(
+        density::TruthMode::spread_for(3.0, 1.0),
+        density::TruthMode::Spread { half_length_m: 1e-3, radius_m: 0.5e-3 }
+    );
 }
 
 #[test]
@@ -245,5 +269,7 @@ fn single_area_falls_back_when_few_blobs_qualify() {
         assert!((p.particles[0] - disc / want).abs() < 1e-12);
     }
     let from_config = DensityParams::from_config(&config::DensityAnalysis::default(), 3.0, 1.0, 20.0);
-    assert!(matches!(from_config.single_area, SingleArea::Estimate { min_px: 157, max_px: 1672, every: 31, fallback_px: Some(a), .. } if (a - 942.48).abs() < 0.01));
+    assert!(
+        matches!(from_config.single_area, SingleArea::Estimate { min_px: 157, max_px: 1672, every: 31, fallback_px: Some(a), .. } if (a - 942.48).abs() < 0.01)
+    );
 }

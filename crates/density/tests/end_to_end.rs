@@ -15,7 +15,17 @@ fn shadow_profiles_match_the_truth_and_tell_gas_from_cluster() {
     let grid = SliceGrid::new(&cam, (-16.0, 16.0), 15.0, 34.0).unwrap();
     let (min_px, max_px) = single_area_range_px(3.0, 1.0, cam.px_per_mm);
     let mk = |estimator| {
-        let params = DensityParams { threshold: Threshold::Otsu, estimator, single_area: SingleArea::Estimate { min_px, max_px, every: 1, max_coverage: density::DEFAULT_MAX_COVERAGE, fallback_px: None } };
+        let params = DensityParams {
+            threshold: Threshold::Otsu,
+            estimator,
+            single_area: SingleArea::Estimate {
+                min_px,
+                max_px,
+                every: 1,
+                max_coverage: density::DEFAULT_MAX_COVERAGE,
+                fallback_px: None,
+            },
+        };
         DensityAccumulator::new(params, grid.clone(), 2, None).unwrap()
     };
     let (mut lin, mut ovl) = (mk(Estimator::Linear), mk(Estimator::Overlap));
@@ -25,7 +35,13 @@ fn shadow_profiles_match_the_truth_and_tell_gas_from_cluster() {
     for frame in 0..24 {
         // Phase 0: homogeneous gas; phase 1: a cluster around x = 0 (σ = 4 mm) in a dilute gas.
         let xs: Vec<f64> = (0..367)
-            .map(|i| if frame % 2 == 0 || i % 3 == 0 { rng.random_range(-16.0..16.0) } else { (4.0 * common::gauss(&mut rng)).clamp(-16.0, 16.0) })
+            .map(|i| {
+                if frame % 2 == 0 || i % 3 == 0 {
+                    rng.random_range(-16.0..16.0)
+                } else {
+                    (4.0 * common::gauss(&mut rng)).clamp(-16.0, 16.0)
+                }
+            })
             .collect();
         let mut canvas = common::Canvas::new(cam.width_px, cam.height_px);
         let rods = common::rods_at(&mut canvas, &cam, &xs, (-14.0, 14.0), &mut rng);

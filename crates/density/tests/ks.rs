@@ -1,5 +1,7 @@
 use density::ks::{kolmogorov_q, ks_p_value};
-use density::{ks_per_phase, ks_uniform_profile, ks_uniform_samples, DensityError, TruthAccumulator, TruthMode, Verdict};
+use density::{
+    ks_per_phase, ks_uniform_profile, ks_uniform_samples, DensityError, TruthAccumulator, TruthMode, Verdict,
+};
 use rand::{Rng, SeedableRng};
 
 mod common;
@@ -12,7 +14,8 @@ fn kolmogorov_distribution_values() {
     assert!((kolmogorov_q(1.3581) - 0.05).abs() < 1e-3);
     assert!((kolmogorov_q(2.0) - 6.7092e-4).abs() < 1e-7);
     // The two series agree where they switch.
-    let series = |l: f64| 2.0 * (1..100).map(|j: i32| (-1f64).powi(j - 1) * (-2.0 * (j * j) as f64 * l * l).exp()).sum::<f64>();
+    let series =
+        |l: f64| 2.0 * (1..100).map(|j: i32| (-1f64).powi(j - 1) * (-2.0 * (j * j) as f64 * l * l).exp()).sum::<f64>();
     assert!((kolmogorov_q(1.17) - series(1.17)).abs() < 1e-12);
     assert_eq!(kolmogorov_q(0.0), 1.0);
     // Stephens' correction: λ = (√n + 0.12 + 0.11/√n)·D.
@@ -76,9 +79,15 @@ fn profiles_per_phase() {
 
 #[test]
 fn ks_errors() {
-    assert!(matches!(ks_uniform_samples(&[1.0], 0.0, 1.0, 1.5), Err(DensityError::InvalidParameter { name: "ks_alpha", .. })));
+    assert!(matches!(
+        ks_uniform_samples(&[1.0], 0.0, 1.0, 1.5),
+        Err(DensityError::InvalidParameter { name: "ks_alpha", .. })
+    ));
     assert!(matches!(ks_uniform_samples(&[], 0.0, 1.0, 0.05), Err(DensityError::LengthMismatch { .. })));
     assert!(matches!(ks_uniform_samples(&[1.0], 1.0, 1.0, 0.05), Err(DensityError::EmptyRegion { .. })));
-    assert!(matches!(ks_uniform_profile(&[1.0], &[0.0, 1.0, 2.0], 10.0, 0.05), Err(DensityError::LengthMismatch { .. })));
+    assert!(matches!(
+        ks_uniform_profile(&[1.0], &[0.0, 1.0, 2.0], 10.0, 0.05),
+        Err(DensityError::LengthMismatch { .. })
+    ));
     assert!(matches!(ks_uniform_profile(&[0.0], &[0.0, 1.0], 10.0, 0.05), Err(DensityError::InvalidParameter { .. })));
 }

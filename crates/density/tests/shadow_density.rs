@@ -88,7 +88,12 @@ fn overlap_estimator_recovers_the_count_of_a_dense_random_image_better_than_line
             ovl += particle_area(&counts, Estimator::Overlap).iter().sum::<f64>() / a1;
         }
         let (el, eo) = ((lin - truth) / truth, (ovl - truth) / truth);
-        println!("{n} rods drawn, {:.1} rods in the window per image: linear {:+.1}%, overlap {:+.1}%", truth / 8.0, 100.0 * el, 100.0 * eo);
+        println!(
+            "{n} rods drawn, {:.1} rods in the window per image: linear {:+.1}%, overlap {:+.1}%",
+            truth / 8.0,
+            100.0 * el,
+            100.0 * eo
+        );
         assert!(eo.abs() < el.abs(), "{n} rods: overlap {ovl} not better than linear {lin} (truth {truth})");
         assert!(eo.abs() < 0.04, "{n} rods: overlap {ovl} vs truth {truth}");
     }
@@ -116,7 +121,8 @@ fn normalised_profiles_have_unit_integral() {
     let cam = common::camera();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
     for est in [Estimator::Linear, Estimator::Overlap] {
-        let params = DensityParams { threshold: Threshold::Otsu, estimator: est, single_area: SingleArea::Given(1100.0) };
+        let params =
+            DensityParams { threshold: Threshold::Otsu, estimator: est, single_area: SingleArea::Given(1100.0) };
         let mut acc = DensityAccumulator::new(params, grid(), 3, None).unwrap();
         for f in 0..6 {
             let mut canvas = common::Canvas::new(cam.width_px, cam.height_px);
@@ -156,7 +162,11 @@ fn pistons_are_masked_from_the_geometry() {
             *p = 30;
         }
     }
-    let params = DensityParams { threshold: Threshold::Level(128.0), estimator: Estimator::Linear, single_area: SingleArea::Given(1.0) };
+    let params = DensityParams {
+        threshold: Threshold::Level(128.0),
+        estimator: Estimator::Linear,
+        single_area: SingleArea::Given(1.0),
+    };
     let mut masked = DensityAccumulator::new(params, g.clone(), 1, None).unwrap();
     masked.add_with_pistons(0, &img, cam.width_px, cam.height_px, [-0.017, 0.017]).unwrap();
     let masked = masked.finish().unwrap();
@@ -165,7 +175,10 @@ fn pistons_are_masked_from_the_geometry() {
     let open = open.finish().unwrap();
     let disc = canvas.covered() as f64;
     assert_eq!(masked.particles[0], disc);
-    assert!(open.particles[0] > disc + 2.0 * 3.0 * 20.0 * 600.0 - 1.0, "the pistons' 3 mm each side count when not masked");
+    assert!(
+        open.particles[0] > disc + 2.0 * 3.0 * 20.0 * 600.0 - 1.0,
+        "the pistons' 3 mm each side count when not masked"
+    );
     let first = masked.count[0][0];
     assert_eq!(first, 0.0);
     assert!(open.count[0][0] > 0.0);

@@ -47,7 +47,9 @@ fn bimodal(n: usize, dark: f64, bright: f64, frac_dark: f64, sigma: f64, seed: u
 
 #[test]
 fn otsu_on_bimodal_images_lies_between_the_modes_and_matches_brute_force() {
-    for (seed, (dark, bright, frac, sigma)) in [(30.0, 220.0, 0.3, 8.0), (60.0, 140.0, 0.1, 12.0), (100.0, 180.0, 0.6, 20.0)].into_iter().enumerate() {
+    for (seed, (dark, bright, frac, sigma)) in
+        [(30.0, 220.0, 0.3, 8.0), (60.0, 140.0, 0.1, 12.0), (100.0, 180.0, 0.6, 20.0)].into_iter().enumerate()
+    {
         let img = bimodal(200_000, dark, bright, frac, sigma, seed as u64);
         let hist = histogram(&img);
         assert_eq!(hist.iter().sum::<u64>(), img.len() as u64);

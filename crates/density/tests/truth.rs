@@ -18,7 +18,7 @@ fn centres_fall_in_their_slices() {
         ([-0.001, 0.001, 0.0], [0.0, 1.0, 0.0]),
         ([0.0, 0.0, 0.002], [0.0, 0.0, 1.0]), // on an edge: the slice to its right
         ([0.0025, 0.0, 0.0], [1.0, 0.0, 0.0]),
-        ([0.005, 0.0, 0.0], [1.0, 0.0, 0.0]),  // outside
+        ([0.005, 0.0, 0.0], [1.0, 0.0, 0.0]),   // outside
         ([-0.0041, 0.0, 0.0], [1.0, 0.0, 0.0]), // outside
     ]);
     assert_eq!(truth_counts(&s, &EDGES, TruthMode::Centres), vec![1.0, 1.0, 1.0, 1.0]);

@@ -152,10 +152,7 @@ impl CameraFile {
     /// Frames per excitation period, or an error when fps / f is not whole.
     pub fn frames_per_period(&self) -> std::result::Result<usize, String> {
         config::frames_per_period(self.fps, self.frequency_hz).ok_or_else(|| {
-            format!(
-                "fps / frequency_hz = {} is not a whole number of frames per period",
-                self.fps / self.frequency_hz
-            )
+            format!("fps / frequency_hz = {} is not a whole number of frames per period", self.fps / self.frequency_hz)
         })
     }
 }

@@ -98,7 +98,10 @@ impl FramesWriter {
             .find(|(n, _, _)| n == view)
             .ok_or_else(|| FormatError::new(&self.tmp, format!("no view {view:?} in this file")))?;
         if data.len() != *size {
-            return Err(FormatError::new(&self.tmp, format!("frame {k} of {view} has {} pixels, expected {size}", data.len())));
+            return Err(FormatError::new(
+                &self.tmp,
+                format!("frame {k} of {view} has {} pixels, expected {size}", data.len()),
+            ));
         }
         write_row(ds, k, data).at(&self.tmp, &format!("cannot write frame {k} of {view}"))
     }

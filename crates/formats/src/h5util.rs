@@ -52,11 +52,7 @@ pub fn attr_f64s(loc: &Location, name: &str) -> hdf5::Result<Vec<f64>> {
 }
 
 /// A dataset of shape [0.., tail...] chunked one frame at a time.
-pub fn extendable<T: H5Type>(
-    group: &hdf5::Group,
-    name: &str,
-    tail: &[usize],
-) -> hdf5::Result<Dataset> {
+pub fn extendable<T: H5Type>(group: &hdf5::Group, name: &str, tail: &[usize]) -> hdf5::Result<Dataset> {
     let mut chunk = vec![1usize];
     chunk.extend_from_slice(tail);
     let mut shape: Vec<hdf5::Extent> = vec![(0..).into()];

@@ -95,9 +95,8 @@ impl FrameSource for ImageFolder {
             .iter()
             .find(|(n, _)| n == view)
             .ok_or_else(|| FormatError::new(&self.dir, format!("no view {view:?}")))?;
-        let path = files
-            .get(k)
-            .ok_or_else(|| FormatError::new(&self.dir, format!("frame {k} of {view} out of range")))?;
+        let path =
+            files.get(k).ok_or_else(|| FormatError::new(&self.dir, format!("frame {k} of {view} out of range")))?;
         let f = read_gray(path)?;
         let v = self.camera.view(view).expect("view listed by camera");
         if f.width != v.width_px || f.height != v.height_px {

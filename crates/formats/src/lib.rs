@@ -12,12 +12,13 @@ mod profiles_h5;
 mod trajectory;
 
 pub use camera_file::{CameraFile, ViewCamera};
+pub use config::Checkpoint;
 pub use error::FormatError;
 pub use frame_source::{open_frames, FrameSource, GrayFrame};
 pub use frames_h5::{FramesH5, FramesWriter};
 pub use image_folder::ImageFolder;
 pub use profiles_h5::{read_profiles, Attr, Profiles, ProfilesWriter};
-pub use trajectory::{Checkpoint, TrajectoryInfo, TrajectoryReader, TrajectoryWriter};
+pub use trajectory::{TrajectoryInfo, TrajectoryReader, TrajectoryWriter};
 
 /// This software's name and version, recorded in every file it writes.
 pub const SOFTWARE: &str = concat!("vipgran ", env!("CARGO_PKG_VERSION"));

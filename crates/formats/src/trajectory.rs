@@ -7,7 +7,7 @@
 use crate::error::Context;
 use crate::h5util::*;
 use crate::{FormatError, Result, SOFTWARE};
-use config::{Config, Snapshot};
+use config::{Checkpoint, Config, Snapshot};
 use hdf5::{Dataset, File};
 use std::path::{Path, PathBuf};
 
@@ -23,15 +23,6 @@ pub struct TrajectoryInfo {
     pub fps: f64,
     pub frequency_hz: f64,
     pub n_particles: usize,
-}
-
-/// The simulation's full state after `frames_done` frames, enough to continue bit for bit.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Checkpoint {
-    pub time: f64,
-    pub steps: u64,
-    pub frames_done: u64,
-    pub state: Vec<f64>,
 }
 
 struct Datasets {

@@ -22,7 +22,11 @@ pub struct CalibrationGrid {
 impl Default for CalibrationGrid {
     /// Around the paper's best (window 30 px, backtracking 10 px), equalisation off and on.
     fn default() -> Self {
-        CalibrationGrid { windows_px: vec![10, 20, 30, 40, 50], backtracks_px: vec![1.0, 2.0, 5.0, 10.0, 20.0], equalize: vec![false, true] }
+        CalibrationGrid {
+            windows_px: vec![10, 20, 30, 40, 50],
+            backtracks_px: vec![1.0, 2.0, 5.0, 10.0, 20.0],
+            equalize: vec![false, true],
+        }
     }
 }
 
@@ -72,7 +76,13 @@ pub fn calibrate(
     let mut best_et: Option<(f64, Vec<Vec<f64>>)> = None;
     for &window in &grid.windows_px {
         for &eq in &grid.equalize {
-            let v = VelocityAnalysis { window_px: window, backtrack_px: max_bt, equalize: eq, periods, ..cfg.velocity.clone() };
+            let v = VelocityAnalysis {
+                window_px: window,
+                backtrack_px: max_bt,
+                equalize: eq,
+                periods,
+                ..cfg.velocity.clone()
+            };
             if !quiet {
                 eprintln!("calibration: window {window} px, equalisation {}", if eq { "on" } else { "off" });
             }
@@ -84,12 +94,20 @@ pub fn calibrate(
                 }
                 let r = bins.finish(crate::sparse_params(&v), None);
                 let et = kinetic_energy(&r.views);
-                let errors = [15, 35, 55].map(|f| relative_l2(&et[paper_phase(f, fpp)], &et_truth[paper_phase(f, fpp)]));
+                let errors =
+                    [15, 35, 55].map(|f| relative_l2(&et[paper_phase(f, fpp)], &et_truth[paper_phase(f, fpp)]));
                 let mean_error = errors.iter().sum::<f64>() / 3.0;
                 if best_et.as_ref().is_none_or(|(e, _)| mean_error < *e) {
                     best_et = Some((mean_error, et));
                 }
-                rows.push(CalibrationRow { window_px: window, backtrack_px: bt, equalize: eq, errors, mean_error, features: r.features });
+                rows.push(CalibrationRow {
+                    window_px: window,
+                    backtrack_px: bt,
+                    equalize: eq,
+                    errors,
+                    mean_error,
+                    features: r.features,
+                });
             }
         }
     }
@@ -117,7 +135,8 @@ pub fn calibrate(
 }
 
 fn write_table(dir: &Path, rows: &[CalibrationRow]) -> Result<Vec<PathBuf>> {
-    let mut csv = String::from("window_px,backtrack_px,equalize,mode,err_frame15,err_frame35,err_frame55,mean_error,features\n");
+    let mut csv =
+        String::from("window_px,backtrack_px,equalize,mode,err_frame15,err_frame35,err_frame55,mean_error,features\n");
     for r in rows {
         csv += &format!(
             "{},{},{},sparse,{:.5},{:.5},{:.5},{:.5},{}\n",

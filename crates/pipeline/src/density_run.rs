@@ -63,7 +63,13 @@ pub struct DensityStreams {
 
 impl DensityStreams {
     /// For the views `views` of `camera`, rods of `length_mm` x `diameter_mm`.
-    pub fn new(camera: &CameraFile, views: &[String], d: &DensityAnalysis, length_mm: f64, diameter_mm: f64) -> Result<Self> {
+    pub fn new(
+        camera: &CameraFile,
+        views: &[String],
+        d: &DensityAnalysis,
+        length_mm: f64,
+        diameter_mm: f64,
+    ) -> Result<Self> {
         let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
         let mut accs = Vec::new();
         for name in views {
@@ -74,7 +80,11 @@ impl DensityStreams {
                 p.estimator = e;
                 Ok(DensityAccumulator::new(p, grid.clone(), fpp, None)?)
             };
-            accs.push(ViewAccumulators { name: name.clone(), linear: make(Estimator::Linear)?, overlap: make(Estimator::Overlap)? });
+            accs.push(ViewAccumulators {
+                name: name.clone(),
+                linear: make(Estimator::Linear)?,
+                overlap: make(Estimator::Overlap)?,
+            });
         }
         Ok(DensityStreams { camera: camera.clone(), views: accs, params: d.clone() })
     }
@@ -152,11 +162,7 @@ fn write_profile(w: &mut ProfilesWriter, prefix: &str, p: &DensityProfiles) -> R
 /// The L1 distance of each phase bin's profile to the truth's.
 pub fn l1_per_phase(a: &DensityProfiles, truth: &DensityProfiles) -> Vec<f64> {
     let dx = a.widths_mm();
-    a.density
-        .iter()
-        .zip(&truth.density)
-        .map(|(p, t)| density::l1_distance(p, t, &dx).unwrap_or(f64::NAN))
-        .collect()
+    a.density.iter().zip(&truth.density).map(|(p, t)| density::l1_distance(p, t, &dx).unwrap_or(f64::NAN)).collect()
 }
 
 /// Writes the density analysis (and the ground truth, when given) into an open profiles file.
@@ -207,7 +213,12 @@ pub fn write_density(w: &mut ProfilesWriter, r: &DensityResult, truth: Option<&T
 pub fn write_density_csv(path: &Path, r: &DensityResult, truth: Option<&Truth>) -> Result<()> {
     let mut header = vec!["phase".to_string(), "x_mm".into()];
     for v in &r.views {
-        header.extend([format!("{}", v.view), format!("{}_std", v.view), format!("{}_linear", v.view), format!("{}_overlap", v.view)]);
+        header.extend([
+            format!("{}", v.view),
+            format!("{}_std", v.view),
+            format!("{}_linear", v.view),
+            format!("{}_overlap", v.view),
+        ]);
     }
     if r.both.is_some() {
         header.push("both".into());

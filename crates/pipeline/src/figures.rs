@@ -39,7 +39,12 @@ pub fn relative_l2(a: &[f64], truth: &[f64]) -> f64 {
 
 /// Σ |a − t| dx over the slices where both are finite.
 fn l1(a: &[f64], t: &[f64], dx: &[f64]) -> f64 {
-    a.iter().zip(t).zip(dx).filter(|((a, t), _)| a.is_finite() && t.is_finite()).map(|((a, t), d)| (a - t).abs() * d).sum()
+    a.iter()
+        .zip(t)
+        .zip(dx)
+        .filter(|((a, t), _)| a.is_finite() && t.is_finite())
+        .map(|((a, t), d)| (a - t).abs() * d)
+        .sum()
 }
 
 fn mean_finite(v: impl Iterator<Item = f64>) -> f64 {
@@ -73,7 +78,13 @@ fn accuracy(p: &Profiles, fpp: usize) -> Result<Value> {
     let truth = matrix(p, "truth/density")?;
     let f45 = paper_phase(45, fpp);
     let mut density = serde_json::Map::new();
-    for name in ["bottom/density_overlap", "bottom/density_linear", "front/density_overlap", "front/density_linear", "both/density"] {
+    for name in [
+        "bottom/density_overlap",
+        "bottom/density_linear",
+        "front/density_overlap",
+        "front/density_linear",
+        "both/density",
+    ] {
         let m = matrix(p, name)?;
         density.insert(
             name.replace('/', "_"),
@@ -118,7 +129,11 @@ fn sample_tracks(path: &Path) -> Result<(Vec<[f32; 2]>, Vec<[f32; 2]>)> {
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     let (mut p0, mut p1) = (Vec::new(), Vec::new());
     for (i, line) in text.lines().enumerate().skip(1) {
-        let v: Vec<f32> = line.split(',').map(|s| s.parse()).collect::<Result<_, _>>().with_context(|| format!("{}:{}", path.display(), i + 1))?;
+        let v: Vec<f32> = line
+            .split(',')
+            .map(|s| s.parse())
+            .collect::<Result<_, _>>()
+            .with_context(|| format!("{}:{}", path.display(), i + 1))?;
         p0.push([v[0], v[1]]);
         p1.push([v[2], v[3]]);
     }
@@ -142,7 +157,13 @@ pub fn density_figures(dir: &Path, d: &DensityFigureData, pistons_mm: &[[f64; 2]
     let f45 = Some(paper_phase(45, fpp)).filter(|&k| has(k)).or_else(|| (0..fpp).find(|&k| has(k))).unwrap_or(0);
     let mut plot = ProfilePlot::new(format!("Density at frame {f45} of {fpp}"), "x (mm)", "ρ (1/mm)");
     for (i, (view, m, s)) in d.views.iter().enumerate() {
-        plot.curves.push(Curve::markers(format!("{view} view"), d.x.clone(), m[f45].clone(), Some(s[f45].clone()), i + 1));
+        plot.curves.push(Curve::markers(
+            format!("{view} view"),
+            d.x.clone(),
+            m[f45].clone(),
+            Some(s[f45].clone()),
+            i + 1,
+        ));
     }
     if let Some(b) = &d.both {
         plot.curves.push(Curve::markers("both views", d.x.clone(), b[f45].clone(), None, 3));
@@ -171,7 +192,14 @@ pub fn density_figures(dir: &Path, d: &DensityFigureData, pistons_mm: &[[f64; 2]
 
 /// The E_T figures: profiles at frames 15, 35, 55 (paper Fig. 6) and space-time maps
 /// truth | reconstruction (Fig. 8), from [P][S] matrices; `pistons_mm` per phase bin.
-pub fn et_figures(dir: &Path, x: &[f64], et: &[Vec<f64>], et_truth: Option<&[Vec<f64>]>, pistons_mm: &[[f64; 2]], fpp: usize) -> Result<Vec<Figure>> {
+pub fn et_figures(
+    dir: &Path,
+    x: &[f64],
+    et: &[Vec<f64>],
+    et_truth: Option<&[Vec<f64>]>,
+    pistons_mm: &[[f64; 2]],
+    fpp: usize,
+) -> Result<Vec<Figure>> {
     let mut plot = ProfilePlot::new("Mean squared velocity E_T", "x (mm)", "E_T ((cm/s)²)");
     for (i, n) in [15, 35, 55].into_iter().enumerate() {
         let k = paper_phase(n, fpp);
@@ -187,7 +215,10 @@ pub fn et_figures(dir: &Path, x: &[f64], et: &[Vec<f64>], et_truth: Option<&[Vec
     let mut figures = Vec::new();
     if !plot.curves.is_empty() {
         report::profile_figure(&profiles, &plot)?;
-        figures.push(figure(&profiles, "E_T = ⟨Vx²⟩ + ⟨Vy²⟩ + ⟨Vz²⟩ from sparse tracking, with the truth as lines when known (paper Fig. 6)."));
+        figures.push(figure(
+            &profiles,
+            "E_T = ⟨Vx²⟩ + ⟨Vy²⟩ + ⟨Vz²⟩ from sparse tracking, with the truth as lines when known (paper Fig. 6).",
+        ));
     }
     let mut panels = Vec::new();
     if let Some(t) = et_truth {
@@ -203,7 +234,13 @@ pub fn et_figures(dir: &Path, x: &[f64], et: &[Vec<f64>], et_truth: Option<&[Vec
 }
 
 /// Writes every figure, metrics.json and report.html; returns the metrics.
-pub fn write_figures_and_report(cfg: &Config, paths: &RunPaths, times: &mut StageTimes, started: Instant, opt: &RunOptions) -> Result<Value> {
+pub fn write_figures_and_report(
+    cfg: &Config,
+    paths: &RunPaths,
+    times: &mut StageTimes,
+    started: Instant,
+    opt: &RunOptions,
+) -> Result<Value> {
     let p = read_profiles(&paths.profiles)?;
     let fpp = number_attr(&p, "frames_per_period") as usize;
     let x = vector(&p, "x_mm")?;
@@ -225,7 +262,14 @@ pub fn write_figures_and_report(cfg: &Config, paths: &RunPaths, times: &mut Stag
     }
     let f45 = paper_phase(45, fpp);
 
-    for f in et_figures(&paths.figures, &x, &matrix(&p, "et")?, Some(&truth_et(&p)?), &pistons_mm(&cfg.geometry(), cfg.run.fps, fpp), fpp)? {
+    for f in et_figures(
+        &paths.figures,
+        &x,
+        &matrix(&p, "et")?,
+        Some(&truth_et(&p)?),
+        &pistons_mm(&cfg.geometry(), cfg.run.fps, fpp),
+        fpp,
+    )? {
         figures.push(("velocity".into(), f));
     }
 
@@ -236,7 +280,10 @@ pub fn write_figures_and_report(cfg: &Config, paths: &RunPaths, times: &mut Stag
         let (p0, p1) = sample_tracks(&paths.dir.join("sample-bottom-tracks.csv"))?;
         let path = fig("displacements.png");
         report::vectors_figure(&path, img.as_raw(), img.width(), img.height(), &p0, &p1)?;
-        figures.push(("velocity".into(), figure(&path, &format!("Feature displacements from frame {f45} to the next, bottom view (paper Fig. 5)."))));
+        figures.push((
+            "velocity".into(),
+            figure(&path, &format!("Feature displacements from frame {f45} to the next, bottom view (paper Fig. 5).")),
+        ));
     }
 
     let heatmap = paths.figures.join("calibration_heatmap.png");
@@ -246,7 +293,8 @@ pub fn write_figures_and_report(cfg: &Config, paths: &RunPaths, times: &mut Stag
 
     let acc = accuracy(&p, fpp)?;
     times.stages.push(("figures + report".into(), started.elapsed().as_secs_f64(), false));
-    let stages: Vec<Value> = times.stages.iter().map(|(n, s, r)| json!({"stage": n, "seconds": rounded(*s, 2), "reused": r})).collect();
+    let stages: Vec<Value> =
+        times.stages.iter().map(|(n, s, r)| json!({"stage": n, "seconds": rounded(*s, 2), "reused": r})).collect();
     let metrics = json!({
         "software": formats::SOFTWARE,
         "frames": number_attr(&p, "frames"),
@@ -278,18 +326,30 @@ fn write_report(cfg: &Config, paths: &RunPaths, m: &Value, figures: Vec<(String,
     let dens = &m["accuracy"]["density"];
     let density_rows = dens
         .as_object()
-        .map(|o| o.iter().map(|(k, v)| vec![k.clone(), cell(&v["l1_frame45"]), cell(&v["l1_mean_over_phases"])]).collect())
+        .map(|o| {
+            o.iter().map(|(k, v)| vec![k.clone(), cell(&v["l1_frame45"]), cell(&v["l1_mean_over_phases"])]).collect()
+        })
         .unwrap_or_default();
     let vel = &m["accuracy"]["velocity"];
-    let velocity_rows = vel.as_object().map(|o| o.iter().map(|(k, v)| vec![k.clone(), cell(v)]).collect()).unwrap_or_default();
+    let velocity_rows =
+        vel.as_object().map(|o| o.iter().map(|(k, v)| vec![k.clone(), cell(v)]).collect()).unwrap_or_default();
     let stage_rows = m["stages"]
         .as_array()
-        .map(|a| a.iter().map(|s| vec![cell(&s["stage"]).trim_matches('"').to_string(), cell(&s["seconds"]), cell(&s["reused"])]).collect())
+        .map(|a| {
+            a.iter()
+                .map(|s| vec![cell(&s["stage"]).trim_matches('"').to_string(), cell(&s["seconds"]), cell(&s["reused"])])
+                .collect()
+        })
         .unwrap_or_default();
-    let params: Vec<Vec<String>> = cfg.to_toml().lines().filter(|l| l.contains('=')).map(|l| {
-        let (k, v) = l.split_once('=').unwrap_or((l, ""));
-        vec![k.trim().to_string(), v.trim().to_string()]
-    }).collect();
+    let params: Vec<Vec<String>> = cfg
+        .to_toml()
+        .lines()
+        .filter(|l| l.contains('='))
+        .map(|l| {
+            let (k, v) = l.split_once('=').unwrap_or((l, ""));
+            vec![k.trim().to_string(), v.trim().to_string()]
+        })
+        .collect();
     let table = |caption: &str, header: &[&str], rows: Vec<Vec<String>>| Table {
         caption: caption.into(),
         header: header.iter().map(|s| s.to_string()).collect(),

@@ -3,21 +3,31 @@
 //! velocity analyses, the ground truth, and the end-to-end run with figures and a report.
 //! Long stages show an indicatif progress bar unless asked to be quiet.
 
-pub mod progress;
 mod calibrate;
 mod density_run;
 mod figures;
+pub mod progress;
 mod render_frames;
 mod run;
 mod simulate;
 mod truth;
 mod velocity_run;
 
-pub use render_frames::{parse_range, parse_views, render_to_file, rendered_frames, renderers, RenderOptions, Rendered};
 pub use calibrate::{calibrate, Calibration, CalibrationGrid, CalibrationRow};
-pub use density_run::{density_of_source, l1_per_phase, slice_grid, write_density, write_density_csv, DensityResult, DensityStreams, ViewDensity};
+pub use density_run::{
+    density_of_source, l1_per_phase, slice_grid, write_density, write_density_csv, DensityResult, DensityStreams,
+    ViewDensity,
+};
 pub use figures::{density_figures, et_figures, pistons_mm, relative_l2, DensityFigureData};
+pub use render_frames::{
+    parse_range, parse_views, render_to_file, rendered_frames, renderers, RenderOptions, Rendered,
+};
 pub use run::{paper_phase, run_pipeline, RunOptions, RunPaths, VIEWS};
-pub use velocity_run::{container_mask, kinetic_energy, sparse_params, FrameViews, VelocityBins, tracks_of_source, velocity_of_source, VelocityResult, VelocityStreams, ViewVelocity};
 pub use simulate::{simulate_to_file, SimulateOptions, SimulateReport};
-pub use truth::{et_of, truth_of_trajectory, write_truth, Truth, TruthAccumulators, VelocityTruth, VelocityTruthAccumulator};
+pub use truth::{
+    et_of, truth_of_trajectory, write_truth, Truth, TruthAccumulators, VelocityTruth, VelocityTruthAccumulator,
+};
+pub use velocity_run::{
+    container_mask, kinetic_energy, sparse_params, tracks_of_source, velocity_of_source, FrameViews, VelocityBins,
+    VelocityResult, VelocityStreams, ViewVelocity,
+};

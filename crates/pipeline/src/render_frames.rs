@@ -41,8 +41,7 @@ pub fn rendered_frames<'a>(
     std::iter::from_fn(move || {
         if ready.is_empty() && next < range.end {
             let end = (next + batch).min(range.end);
-            let snaps: Result<Vec<(usize, Snapshot)>> =
-                (next..end).map(|k| Ok((k, reader.snapshot(k)?))).collect();
+            let snaps: Result<Vec<(usize, Snapshot)>> = (next..end).map(|k| Ok((k, reader.snapshot(k)?))).collect();
             next = end;
             let snaps = match snaps {
                 Ok(s) => s,

@@ -6,7 +6,9 @@
 use crate::figures::write_figures_and_report;
 use crate::progress;
 use crate::velocity_run::{FrameViews, VelocityStreams};
-use crate::{renderers, simulate_to_file, write_density, CalibrationGrid, DensityStreams, SimulateOptions, TruthAccumulators};
+use crate::{
+    renderers, simulate_to_file, write_density, CalibrationGrid, DensityStreams, SimulateOptions, TruthAccumulators,
+};
 use anyhow::{Context, Result};
 use config::Config;
 use formats::{Attr, CameraFile, FramesWriter, ProfilesWriter, TrajectoryReader};
@@ -99,9 +101,19 @@ pub fn run_pipeline(cfg: &Config, dir: &Path, opt: &RunOptions) -> Result<serde_
         let t = Instant::now();
         let frames = formats::FramesH5::open(&paths.frames, None)?;
         let reader = TrajectoryReader::open(&paths.trajectory)?;
-        let c = crate::calibrate(&frames, &reader, cfg, &CalibrationGrid::default(), cfg.velocity.periods, &paths.dir.join("calibration"), opt.quiet)?;
-        let heatmap = c.files.iter().find(|f| f.ends_with("calibration_heatmap.png")).expect("the calibration writes a heatmap");
-        std::fs::copy(heatmap, paths.figures.join("calibration_heatmap.png")).context("cannot copy the calibration heatmap")?;
+        let c = crate::calibrate(
+            &frames,
+            &reader,
+            cfg,
+            &CalibrationGrid::default(),
+            cfg.velocity.periods,
+            &paths.dir.join("calibration"),
+            opt.quiet,
+        )?;
+        let heatmap =
+            c.files.iter().find(|f| f.ends_with("calibration_heatmap.png")).expect("the calibration writes a heatmap");
+        std::fs::copy(heatmap, paths.figures.join("calibration_heatmap.png"))
+            .context("cannot copy the calibration heatmap")?;
         times.record("calibrate", t, false);
     }
 
@@ -169,7 +181,8 @@ fn analyse(cfg: &Config, paths: &RunPaths, opt: &RunOptions) -> Result<()> {
                 imgs[0].save_png(paths.dir.join("sample-bottom.png")).context("cannot write sample-bottom.png")?;
             }
         }
-        let views_of: Vec<FrameViews> = batch.iter().map(|(k, _, imgs)| (*k, imgs.iter().map(|f| f.data.as_slice()).collect())).collect();
+        let views_of: Vec<FrameViews> =
+            batch.iter().map(|(k, _, imgs)| (*k, imgs.iter().map(|f| f.data.as_slice()).collect())).collect();
         velocity.add_batch(&views_of)?;
         pb.inc(batch.len() as u64);
     }

@@ -5,7 +5,7 @@ use crate::progress;
 use anyhow::{bail, Context, Result};
 use config::Config;
 use dem_core::Simulation;
-use formats::{Checkpoint, TrajectoryInfo, TrajectoryWriter};
+use formats::{TrajectoryInfo, TrajectoryWriter};
 use std::path::Path;
 use std::time::Instant;
 
@@ -35,14 +35,6 @@ pub struct SimulateReport {
     pub wall_seconds: f64,
 }
 
-fn to_formats(c: dem_core::Checkpoint) -> Checkpoint {
-    Checkpoint { time: c.time, steps: c.steps, frames_done: c.frames_done, state: c.state }
-}
-
-fn to_dem(c: Checkpoint) -> dem_core::Checkpoint {
-    dem_core::Checkpoint { time: c.time, steps: c.steps, frames_done: c.frames_done, state: c.state }
-}
-
 /// Simulates `cfg` into `out` (trajectory.h5 per the contract).
 pub fn simulate_to_file(cfg: &Config, out: &Path, opt: &SimulateOptions) -> Result<SimulateReport> {
     let started = Instant::now();
@@ -53,7 +45,7 @@ pub fn simulate_to_file(cfg: &Config, out: &Path, opt: &SimulateOptions) -> Resu
         if stored.simulation_toml() != cfg.simulation_toml() {
             bail!("{}: was simulated with a different configuration; resume it with the same one", out.display());
         }
-        let sim = Simulation::restore(cfg, &to_dem(cp)).with_context(|| format!("{}: checkpoint", out.display()))?;
+        let sim = Simulation::restore(cfg, &cp).with_context(|| format!("{}: checkpoint", out.display()))?;
         (w, sim)
     } else {
         if out.exists() && !opt.force {
@@ -94,7 +86,7 @@ pub fn simulate_to_file(cfg: &Config, out: &Path, opt: &SimulateOptions) -> Resu
         pb.finish_and_clear();
         sim.warm_up();
         writer.append(&sim.snapshot())?;
-        writer.checkpoint(&to_formats(sim.checkpoint()))?;
+        writer.checkpoint(&sim.checkpoint())?;
     }
     let pb = progress::bar(cfg.run.frames as u64, "frames", opt.quiet);
     pb.set_prefix(name);
@@ -104,8 +96,9 @@ pub fn simulate_to_file(cfg: &Config, out: &Path, opt: &SimulateOptions) -> Resu
     while writer.frames() < cfg.run.frames {
         sim.advance_frame();
         writer.append(&sim.snapshot())?;
-        if last_flush.elapsed().as_secs_f64() >= cfg.run.flush_interval_s || writer.pending_bytes() > MAX_PENDING_BYTES {
-            writer.checkpoint(&to_formats(sim.checkpoint()))?;
+        if last_flush.elapsed().as_secs_f64() >= cfg.run.flush_interval_s || writer.pending_bytes() > MAX_PENDING_BYTES
+        {
+            writer.checkpoint(&sim.checkpoint())?;
             last_flush = Instant::now();
         }
         pb.inc(1);
@@ -114,7 +107,7 @@ pub fn simulate_to_file(cfg: &Config, out: &Path, opt: &SimulateOptions) -> Resu
             pb.set_message(format!("{:.3} simulated s per wall s", (sim.time() - t_start) / wall));
         }
     }
-    writer.checkpoint(&to_formats(sim.checkpoint()))?;
+    writer.checkpoint(&sim.checkpoint())?;
     writer.finish()?;
     pb.finish_and_clear();
     Ok(SimulateReport {

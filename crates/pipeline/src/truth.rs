@@ -130,7 +130,11 @@ impl TruthAccumulators {
     }
 
     pub fn finish(self) -> Result<Truth> {
-        Ok(Truth { density: self.centres.finish()?, density_spread: self.spread.finish()?, velocity: self.velocity.finish() })
+        Ok(Truth {
+            density: self.centres.finish()?,
+            density_spread: self.spread.finish()?,
+            velocity: self.velocity.finish(),
+        })
     }
 }
 

@@ -31,7 +31,9 @@ impl VelocityBins {
         let zeros = vec![vec![0.0; edges_mm.len() - 1]; fpp];
         let views: Vec<(String, ViewCamera)> = views
             .iter()
-            .map(|n| Ok((n.clone(), camera.view(n).ok_or_else(|| anyhow::anyhow!("the camera has no {n} view"))?.clone())))
+            .map(|n| {
+                Ok((n.clone(), camera.view(n).ok_or_else(|| anyhow::anyhow!("the camera has no {n} view"))?.clone()))
+            })
             .collect::<Result<_>>()?;
         Ok(VelocityBins {
             camera: camera.clone(),
@@ -122,7 +124,13 @@ pub fn sparse_params(v: &VelocityAnalysis) -> SparseParams {
             min_distance: v.min_distance_px,
             block_size: v.block_size,
         },
-        lk: LkParams { window_px: v.window_px, max_level: v.max_level, iterations: v.iterations, eps: v.eps, min_eig: v.min_eig },
+        lk: LkParams {
+            window_px: v.window_px,
+            max_level: v.max_level,
+            iterations: v.iterations,
+            eps: v.eps,
+            min_eig: v.min_eig,
+        },
         backtrack_px: v.backtrack_px as f32,
         equalization: v.equalize.then_some(Equalization::Pil),
     }
@@ -173,10 +181,17 @@ pub struct VelocityStreams {
 impl VelocityStreams {
     /// For `views` of `camera`, binned with slice edges `edges_mm`, over a recording of
     /// `frames` frames (only the first `v.periods` periods when that is not 0).
-    pub fn new(camera: &CameraFile, views: &[String], v: &VelocityAnalysis, edges_mm: Vec<f64>, frames: usize) -> Result<Self> {
+    pub fn new(
+        camera: &CameraFile,
+        views: &[String],
+        v: &VelocityAnalysis,
+        edges_mm: Vec<f64>,
+        frames: usize,
+    ) -> Result<Self> {
         let bins = VelocityBins::new(camera, views, edges_mm)?;
         let fpp = bins.fpp;
-        let last_pair = if v.periods == 0 { frames.saturating_sub(1) } else { (v.periods * fpp).min(frames.saturating_sub(1)) };
+        let last_pair =
+            if v.periods == 0 { frames.saturating_sub(1) } else { (v.periods * fpp).min(frames.saturating_sub(1)) };
         Ok(VelocityStreams {
             camera: camera.clone(),
             views: bins.views.clone(),
@@ -199,7 +214,9 @@ impl VelocityStreams {
     /// Tracks every pair ending in `batch` (consecutive frames; the first pairs with the
     /// previous batch's last frame), in parallel over pairs and views, and bins the features.
     pub fn add_batch(&mut self, batch: &[FrameViews]) -> Result<()> {
-        let Some(last) = batch.last() else { return Ok(()) };
+        let Some(last) = batch.last() else {
+            return Ok(());
+        };
         let mut frames: Vec<FrameViews> = Vec::with_capacity(batch.len() + 1);
         if let Some((k, imgs)) = &self.prev {
             frames.push((*k, imgs.iter().map(|v| v.as_slice()).collect()));
@@ -319,7 +336,12 @@ impl VelocityResult {
 
 /// Velocity profiles of every consecutive frame pair of `source` (the first `v.periods`
 /// periods when not 0), binned with slice edges `edges_mm`.
-pub fn velocity_of_source(source: &dyn formats::FrameSource, v: &VelocityAnalysis, edges_mm: Vec<f64>, quiet: bool) -> Result<VelocityResult> {
+pub fn velocity_of_source(
+    source: &dyn formats::FrameSource,
+    v: &VelocityAnalysis,
+    edges_mm: Vec<f64>,
+    quiet: bool,
+) -> Result<VelocityResult> {
     let streams = VelocityStreams::new(source.camera(), &source.views(), v, edges_mm, source.len())?;
     stream_source(source, streams, quiet)?.finish()
 }
@@ -336,7 +358,11 @@ pub fn tracks_of_source(
 }
 
 /// Feeds every frame `streams` needs from `source`, in parallel batches.
-fn stream_source(source: &dyn formats::FrameSource, mut streams: VelocityStreams, quiet: bool) -> Result<VelocityStreams> {
+fn stream_source(
+    source: &dyn formats::FrameSource,
+    mut streams: VelocityStreams,
+    quiet: bool,
+) -> Result<VelocityStreams> {
     let views = source.views();
     let n = streams.last_pair + 1;
     let pb = crate::progress::bar(n as u64, "frames", quiet);
@@ -346,7 +372,8 @@ fn stream_source(source: &dyn formats::FrameSource, mut streams: VelocityStreams
         let frames: Vec<(usize, Vec<formats::GrayFrame>)> = (start..(start + batch).min(n))
             .map(|k| Ok((k, views.iter().map(|view| source.read(view, k)).collect::<formats::Result<Vec<_>>>()?)))
             .collect::<Result<_>>()?;
-        let refs: Vec<FrameViews> = frames.iter().map(|(k, f)| (*k, f.iter().map(|g| g.data.as_slice()).collect())).collect();
+        let refs: Vec<FrameViews> =
+            frames.iter().map(|(k, f)| (*k, f.iter().map(|g| g.data.as_slice()).collect())).collect();
         streams.add_batch(&refs)?;
         pb.inc(refs.len() as u64);
     }

@@ -16,16 +16,8 @@ fn random_gas(cfg: &Config, seed: u64) -> Snapshot {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let g = cfg.geometry();
     let reach = cfg.particles.length_mm * 0.5e-3;
-    let half = [
-        g.gap_m / 2.0 - reach,
-        g.half_y_m - reach,
-        g.half_z_m - reach,
-    ];
-    let mut snap = Snapshot {
-        time: 0.0,
-        piston_x: g.pistons(0.0).0,
-        ..Snapshot::default()
-    };
+    let half = [g.gap_m / 2.0 - reach, g.half_y_m - reach, g.half_z_m - reach];
+    let mut snap = Snapshot { time: 0.0, piston_x: g.pistons(0.0).0, ..Snapshot::default() };
     for _ in 0..cfg.particles.count {
         snap.position.push(half.map(|h| rng.random_range(-h..h)));
         let axis = loop {
@@ -57,9 +49,7 @@ fn bench(c: &mut Criterion) {
                 r.render(&snap, k)
             })
         });
-        group.bench_function(format!("{}_coverage_only", view.name()), |b| {
-            b.iter(|| r.shadow_coverage(&snap))
-        });
+        group.bench_function(format!("{}_coverage_only", view.name()), |b| b.iter(|| r.shadow_coverage(&snap)));
     }
     group.finish();
 }

@@ -40,11 +40,7 @@ impl Capsule {
         let (dx, dy) = (self.b[0] - self.a[0], self.b[1] - self.a[1]);
         let (px, py) = (p[0] - self.a[0], p[1] - self.a[1]);
         let len2 = dx * dx + dy * dy;
-        let t = if len2 > 0.0 {
-            ((px * dx + py * dy) / len2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
+        let t = if len2 > 0.0 { ((px * dx + py * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
         (px - t * dx).hypot(py - t * dy)
     }
 
@@ -62,28 +58,18 @@ impl Capsule {
         }
         let height = coverage.len() / width;
         let len = self.length();
-        let (ux, uy) = if len > 0.0 {
-            ((self.b[0] - self.a[0]) / len, (self.b[1] - self.a[1]) / len)
-        } else {
-            (1.0, 0.0)
-        };
+        let (ux, uy) =
+            if len > 0.0 { ((self.b[0] - self.a[0]) / len, (self.b[1] - self.a[1]) / len) } else { (1.0, 0.0) };
         let (nx, ny) = (-uy, ux);
         let (inv_ux, inv_nx) = (1.0 / ux, 1.0 / nx);
         let reach = self.radius + std::f64::consts::FRAC_1_SQRT_2;
         let inner = self.radius - std::f64::consts::FRAC_1_SQRT_2;
         let r0 = (self.a[1].min(self.b[1]) - reach).ceil().max(0.0);
-        let r1 = (self.a[1].max(self.b[1]) + reach)
-            .floor()
-            .min(height as f64 - 1.0);
+        let r1 = (self.a[1].max(self.b[1]) + reach).floor().min(height as f64 - 1.0);
         if r0 > r1 {
             return;
         }
-        let ramp = Edge {
-            len: len as f32,
-            radius: self.radius as f32,
-            ux: ux as f32,
-            uy: uy as f32,
-        };
+        let ramp = Edge { len: len as f32, radius: self.radius as f32, ux: ux as f32, uy: uy as f32 };
         let last_col = width as f64 - 1.0;
         for row in r0 as usize..=r1 as usize {
             let qy = row as f64 - self.a[1];
@@ -100,10 +86,7 @@ impl Capsule {
             }
             // Columns with |across| ≤ r − √2/2 and 0 ≤ along ≤ len have coverage 1.
             let full = (inner > 0.0)
-                .then(|| {
-                    clip((c0, c1), nx, inv_nx, kn, -inner, inner)
-                        .and_then(|s| clip(s, ux, inv_ux, ku, 0.0, len))
-                })
+                .then(|| clip((c0, c1), nx, inv_nx, kn, -inner, inner).and_then(|s| clip(s, ux, inv_ux, ku, 0.0, len)))
                 .flatten()
                 .map(|(a, b)| (a.ceil(), b.floor()))
                 .filter(|(a, b)| a <= b);
@@ -113,26 +96,11 @@ impl Capsule {
             match full {
                 Some((f0, f1)) => {
                     let (f0, f1) = (f0 as usize, f1 as usize);
-                    ramp.draw(
-                        &mut line[c0..f0],
-                        (c0 as f64 - self.a[0]) as f32,
-                        along0,
-                        across0,
-                    );
+                    ramp.draw(&mut line[c0..f0], (c0 as f64 - self.a[0]) as f32, along0, across0);
                     line[f0..=f1].fill(1.0);
-                    ramp.draw(
-                        &mut line[f1 + 1..=c1],
-                        (f1 as f64 + 1.0 - self.a[0]) as f32,
-                        along0,
-                        across0,
-                    );
+                    ramp.draw(&mut line[f1 + 1..=c1], (f1 as f64 + 1.0 - self.a[0]) as f32, along0, across0);
                 }
-                None => ramp.draw(
-                    &mut line[c0..=c1],
-                    (c0 as f64 - self.a[0]) as f32,
-                    along0,
-                    across0,
-                ),
+                None => ramp.draw(&mut line[c0..=c1], (c0 as f64 - self.a[0]) as f32, along0, across0),
             }
         }
     }
@@ -185,11 +153,7 @@ impl Edge {
         let (half, flat) = (0.5 * (a + b), 0.5 * (a - b));
         let at = t.abs();
         let corner = (half - at).max(0.0);
-        let inside = if at <= flat {
-            0.5 + at / a
-        } else {
-            1.0 - corner * corner / (2.0 * a * b).max(1e-12)
-        };
+        let inside = if at <= flat { 0.5 + at / a } else { 1.0 - corner * corner / (2.0 * a * b).max(1e-12) };
         let c = if t >= 0.0 { inside } else { 1.0 - inside };
         c.max(0.0).min(1.0)
     }

@@ -38,10 +38,7 @@ impl Dirty {
         if c1 < 0.0 || r1 < 0.0 || c0 > (self.blocks * BLOCK) as f64 || r0 >= self.rows as f64 {
             return;
         }
-        let (b0, b1) = (
-            clamp(c0, self.blocks * BLOCK) / BLOCK,
-            clamp(c1, self.blocks * BLOCK) / BLOCK,
-        );
+        let (b0, b1) = (clamp(c0, self.blocks * BLOCK) / BLOCK, clamp(c1, self.blocks * BLOCK) / BLOCK);
         for row in clamp(r0, self.rows)..=clamp(r1, self.rows) {
             self.flags[row * self.blocks + b0..=row * self.blocks + b1].fill(true);
         }
@@ -54,10 +51,7 @@ impl Dirty {
         let nb = self.blocks;
         self.any.clear();
         self.any.resize(nb, false);
-        let (r0, r1) = (
-            row.saturating_sub(radius),
-            (row + radius).min(self.rows - 1),
-        );
+        let (r0, r1) = (row.saturating_sub(radius), (row + radius).min(self.rows - 1));
         for rr in r0..=r1 {
             for (a, &f) in self.any.iter_mut().zip(&self.flags[rr * nb..(rr + 1) * nb]) {
                 *a |= f;

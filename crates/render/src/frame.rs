@@ -78,8 +78,6 @@ impl Frame<u16> {
             image::ImageBuffer::from_raw(self.width as u32, self.height as u32, &self.data[..])
                 .expect("frame data matches its size");
         img.save_with_format(path, image::ImageFormat::Png)
-            .map_err(|e| {
-                std::io::Error::other(format!("{}: cannot write PNG: {e}", path.display()))
-            })
+            .map_err(|e| std::io::Error::other(format!("{}: cannot write PNG: {e}", path.display())))
     }
 }

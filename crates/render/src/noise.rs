@@ -38,9 +38,7 @@ pub fn gaussian_table() -> &'static [f32] {
     static TABLE: OnceLock<Vec<f32>> = OnceLock::new();
     TABLE.get_or_init(|| {
         let q: Vec<f64> = (0..TABLE_LEN as u64)
-            .map(|i| {
-                inverse_normal_cdf(((mix64(i ^ GOLDEN) >> 11) as f64 + 0.5) / (1u64 << 53) as f64)
-            })
+            .map(|i| inverse_normal_cdf(((mix64(i ^ GOLDEN) >> 11) as f64 + 0.5) / (1u64 << 53) as f64))
             .collect();
         let n = q.len() as f64;
         let mean = q.iter().sum::<f64>() / n;
@@ -75,12 +73,7 @@ pub fn inverse_normal_cdf(p: f64) -> f64 {
         4.374664141464968e+00,
         2.938163982698783e+00,
     ];
-    const D: [f64; 4] = [
-        7.784695709041462e-03,
-        3.224671290700398e-01,
-        2.445134137142996e+00,
-        3.754408661907416e+00,
-    ];
+    const D: [f64; 4] = [7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00, 3.754408661907416e+00];
     let tail = |q: f64| {
         (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
             / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
@@ -119,10 +112,7 @@ impl Noise {
         for (run, chunk) in line.chunks_mut(RUN).enumerate() {
             let h = mix64(base.wrapping_add(run as u64).wrapping_mul(GOLDEN));
             let span = (TABLE_LEN - chunk.len() + 1) as u64;
-            let (o1, o2) = (
-                ((h & 0xFFFF_FFFF) % span) as usize,
-                ((h >> 32) % span) as usize,
-            );
+            let (o1, o2) = (((h & 0xFFFF_FFFF) % span) as usize, ((h >> 32) % span) as usize);
             let (t1, t2) = (&table[o1..o1 + chunk.len()], &table[o2..o2 + chunk.len()]);
             if self.shot == 0.0 {
                 let k = self.read_sigma * std::f32::consts::FRAC_1_SQRT_2;

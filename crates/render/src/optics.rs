@@ -18,12 +18,8 @@ impl Illumination {
         let (hx, hy) = ((width as f64 - 1.0) / 2.0, (height as f64 - 1.0) / 2.0);
         let corner2 = (hx * hx + hy * hy).max(f64::MIN_POSITIVE);
         let k = background * falloff / corner2;
-        let row_term = (0..height)
-            .map(|r| (background - k * (r as f64 - hy).powi(2)) as f32)
-            .collect();
-        let col_term = (0..width)
-            .map(|c| (k * (c as f64 - hx).powi(2)) as f32)
-            .collect();
+        let row_term = (0..height).map(|r| (background - k * (r as f64 - hy).powi(2)) as f32).collect();
+        let col_term = (0..width).map(|c| (k * (c as f64 - hx).powi(2)) as f32).collect();
         Illumination { row_term, col_term }
     }
 
@@ -46,13 +42,9 @@ impl Gaussian {
             return None;
         }
         let radius = (3.0 * sigma_px).ceil() as i64;
-        let raw: Vec<f64> = (-radius..=radius)
-            .map(|i| (-(i * i) as f64 / (2.0 * sigma_px * sigma_px)).exp())
-            .collect();
+        let raw: Vec<f64> = (-radius..=radius).map(|i| (-(i * i) as f64 / (2.0 * sigma_px * sigma_px)).exp()).collect();
         let sum: f64 = raw.iter().sum();
-        Some(Gaussian {
-            weights: raw.iter().map(|w| (w / sum) as f32).collect(),
-        })
+        Some(Gaussian { weights: raw.iter().map(|w| (w / sum) as f32).collect() })
     }
 
     pub fn radius(&self) -> usize {
@@ -74,9 +66,7 @@ impl Gaussian {
         let mut padded = vec![0.0; width + 2 * self.radius()];
         for (row, out) in image.chunks_exact_mut(width).enumerate() {
             slots.clear();
-            slots.extend(
-                (-r..=r).map(|k| (row as isize + k).clamp(0, height as isize - 1) as usize),
-            );
+            slots.extend((-r..=r).map(|k| (row as isize + k).clamp(0, height as isize - 1) as usize));
             self.vertical(&source, width, &slots, 0..width, &mut padded);
             self.horizontal(&padded, 0..width, out);
         }
@@ -88,14 +78,7 @@ impl Gaussian {
     /// pads beyond it are filled with the border value, as [`Gaussian::horizontal`] expects.
     /// The kernel is symmetric, so rows r ± k are added before their weight is applied.
     #[inline(always)]
-    pub fn vertical(
-        &self,
-        rows: &[f32],
-        width: usize,
-        slots: &[usize],
-        cols: Range<usize>,
-        padded: &mut [f32],
-    ) {
+    pub fn vertical(&self, rows: &[f32], width: usize, slots: &[usize], cols: Range<usize>, padded: &mut [f32]) {
         let r = self.radius();
         let at = |k: usize, c: usize| slots[k] * width + c;
         let mut c = cols.start;
@@ -104,10 +87,8 @@ impl Gaussian {
             let mut acc = centre.map(|v| self.weights[r] * v);
             for k in 1..=r {
                 let w = self.weights[r + k];
-                let above: &[f32; LANES] =
-                    rows[at(r - k, c)..at(r - k, c) + LANES].try_into().unwrap();
-                let below: &[f32; LANES] =
-                    rows[at(r + k, c)..at(r + k, c) + LANES].try_into().unwrap();
+                let above: &[f32; LANES] = rows[at(r - k, c)..at(r - k, c) + LANES].try_into().unwrap();
+                let below: &[f32; LANES] = rows[at(r + k, c)..at(r + k, c) + LANES].try_into().unwrap();
                 for j in 0..LANES {
                     acc[j] += w * (above[j] + below[j]);
                 }

@@ -71,19 +71,10 @@ impl Renderer {
         seed: u64,
     ) -> Renderer {
         let (w, h) = (camera.width_px, camera.height_px);
-        let response8 = Response {
-            gamma: camera.gamma as f32,
-            full: 255.0,
-        };
+        let response8 = Response { gamma: camera.gamma as f32, full: 255.0 };
         let px_per_m = camera.px_per_mm * 1e3;
         let wall_rows = camera.container_edges.then(|| {
-            pistons::wall_rows(
-                h,
-                camera.center()[1],
-                px_per_m,
-                view.wall_half_extent(&geometry),
-                WALL_LINE_PX,
-            )
+            pistons::wall_rows(h, camera.center()[1], px_per_m, view.wall_half_extent(&geometry), WALL_LINE_PX)
         });
         Renderer {
             camera: camera.clone(),
@@ -94,12 +85,7 @@ impl Renderer {
             radius_m: rod_diameter_m / 2.0,
             center: camera.center(),
             px_per_m,
-            illumination: Illumination::new(
-                w,
-                h,
-                response8.linear(camera.background) as f64,
-                camera.falloff,
-            ),
+            illumination: Illumination::new(w, h, response8.linear(camera.background) as f64, camera.falloff),
             shadow_linear: response8.linear(camera.shadow),
             piston_linear: response8.linear(camera.piston),
             blur: Gaussian::new(camera.blur_sigma_px),
@@ -132,10 +118,7 @@ impl Renderer {
     pub fn capsule(&self, position: [f64; 3], axis: [f64; 3]) -> Capsule {
         let p = self.view.project(position);
         let a = self.view.project(axis);
-        let c = [
-            self.center[0] + p[0] * self.px_per_m,
-            self.center[1] + p[1] * self.px_per_m,
-        ];
+        let c = [self.center[0] + p[0] * self.px_per_m, self.center[1] + p[1] * self.px_per_m];
         let h = self.half_segment_m * self.px_per_m;
         Capsule {
             a: [c[0] - a[0] * h, c[1] - a[1] * h],
@@ -151,13 +134,7 @@ impl Renderer {
         let mut columns = vec![0.0; self.width()];
         let mut dirty = Dirty::default();
         dirty.reset(self.width(), self.height());
-        self.draw_coverage(
-            snapshot,
-            &mut coverage,
-            &mut Vec::new(),
-            &mut columns,
-            &mut dirty,
-        );
+        self.draw_coverage(snapshot, &mut coverage, &mut Vec::new(), &mut columns, &mut dirty);
         coverage
     }
 
@@ -179,12 +156,7 @@ impl Renderer {
         })
     }
 
-    fn render_with<P: Pixel>(
-        &self,
-        snapshot: &Snapshot,
-        frame_index: u64,
-        s: &mut Scratch,
-    ) -> Frame<P> {
+    fn render_with<P: Pixel>(&self, snapshot: &Snapshot, frame_index: u64, s: &mut Scratch) -> Frame<P> {
         let (w, h) = (self.width(), self.height());
         if !s.clean {
             s.coverage.fill(0.0);
@@ -194,20 +166,8 @@ impl Renderer {
         s.columns.clear();
         s.columns.resize(w, 0.0);
         s.dirty.reset(w, h);
-        self.draw_coverage(
-            snapshot,
-            &mut s.coverage,
-            &mut s.sub_exposure,
-            &mut s.columns,
-            &mut s.dirty,
-        );
-        let frame = dispatch!(
-            compose_rows_avx2::<P>,
-            compose_rows::<P>,
-            self,
-            s,
-            frame_index
-        );
+        self.draw_coverage(snapshot, &mut s.coverage, &mut s.sub_exposure, &mut s.columns, &mut s.dirty);
+        let frame = dispatch!(compose_rows_avx2::<P>, compose_rows::<P>, self, s, frame_index);
         s.clean = true;
         frame
     }
@@ -227,26 +187,10 @@ impl Renderer {
         let moving = snap.velocity.len() == snap.len() && snap.angular_velocity.len() == snap.len();
         let n = if exposure_s > 0.0 && moving {
             let reach = self.half_segment_m + self.radius_m;
-            let piston_speed = self
-                .geometry
-                .pistons(snap.time)
-                .1
-                .iter()
-                .fold(0.0f64, |m, v| m.max(v.abs()));
-            let rods = motion::sub_exposures(
-                &snap.velocity,
-                &snap.angular_velocity,
-                reach,
-                exposure_s,
-                self.px_per_m,
-            );
-            let pistons = motion::sub_exposures(
-                &[[piston_speed, 0.0, 0.0]],
-                &[[0.0; 3]],
-                0.0,
-                exposure_s,
-                self.px_per_m,
-            );
+            let piston_speed = self.geometry.pistons(snap.time).1.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let rods = motion::sub_exposures(&snap.velocity, &snap.angular_velocity, reach, exposure_s, self.px_per_m);
+            let pistons =
+                motion::sub_exposures(&[[piston_speed, 0.0, 0.0]], &[[0.0; 3]], 0.0, exposure_s, self.px_per_m);
             rods.max(pistons)
         } else {
             1
@@ -258,15 +202,7 @@ impl Renderer {
             }
         }
         if n == 1 {
-            dispatch!(
-                rasterise_rods_avx2,
-                rasterise_rods,
-                self,
-                &snap.position,
-                &snap.axis,
-                coverage,
-                dirty
-            );
+            dispatch!(rasterise_rods_avx2, rasterise_rods, self, &snap.position, &snap.axis, coverage, dirty);
             pistons::add_piston_columns(columns, cx, self.px_per_m, snap.piston_x, 1.0);
             for face in snap.piston_x {
                 let col = cx + face * self.px_per_m;
@@ -287,15 +223,7 @@ impl Renderer {
                 .zip(snap.velocity.iter().zip(&snap.angular_velocity))
                 .map(|((&p, &a), (&v, &o))| motion::advance(p, a, v, o, dt))
                 .unzip();
-            dispatch!(
-                rasterise_rods_avx2,
-                rasterise_rods,
-                self,
-                &positions,
-                &axes,
-                sub,
-                dirty
-            );
+            dispatch!(rasterise_rods_avx2, rasterise_rods, self, &positions, &axes, sub, dirty);
             for (c, &v) in coverage.iter_mut().zip(sub.iter()) {
                 *c += weight * v;
             }
@@ -329,15 +257,9 @@ fn compose_rows<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Fr
     s.line.resize(w, 0.0);
     s.padded.resize(w + 2 * radius, 0.0);
 
-    let noise = Noise {
-        read_sigma: (r.camera.noise_sigma as f32) * scale,
-        shot: (r.camera.shot_noise as f32) * scale,
-    };
+    let noise = Noise { read_sigma: (r.camera.noise_sigma as f32) * scale, shot: (r.camera.shot_noise as f32) * scale };
     let key = noise::frame_key(r.seed, r.view.id(), frame_index);
-    let response = Response {
-        gamma: r.camera.gamma as f32,
-        full: P::FULL,
-    };
+    let response = Response { gamma: r.camera.gamma as f32, full: P::FULL };
     let mut data = vec![P::quantise(0.0); w * h];
     let mut next = 0;
     for row in 0..h {
@@ -346,12 +268,7 @@ fn compose_rows<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Fr
             let wall = r.wall_rows.as_ref().map_or(0.0, |e| e[next]);
             let cover = &mut s.coverage[next * w..(next + 1) * w];
             let slot = &mut s.ring[(next % ring_rows) * w..(next % ring_rows + 1) * w];
-            for (((v, c), &m), &k) in slot
-                .iter_mut()
-                .zip(cover.iter_mut())
-                .zip(&open)
-                .zip(&piston_part)
-            {
+            for (((v, c), &m), &k) in slot.iter_mut().zip(cover.iter_mut()).zip(&open).zip(&piston_part) {
                 let base = light * m + k;
                 let base = base + (piston - base) * wall;
                 *v = base + (shadow - base) * *c;
@@ -364,9 +281,7 @@ fn compose_rows<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Fr
         line.copy_from_slice(&s.ring[here..here + w]);
         if let Some(g) = &r.blur {
             s.slots.clear();
-            s.slots.extend(
-                (0..ring_rows).map(|k| (row + k).saturating_sub(radius).min(h - 1) % ring_rows),
-            );
+            s.slots.extend((0..ring_rows).map(|k| (row + k).saturating_sub(radius).min(h - 1) % ring_rows));
             s.dirty.runs(row, radius, w, &mut s.runs);
             for run in &s.runs {
                 let wide = run.start.saturating_sub(radius)..(run.end + radius).min(w);
@@ -388,11 +303,7 @@ fn compose_rows<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Fr
             }
         }
     }
-    Frame {
-        width: w,
-        height: h,
-        data,
-    }
+    Frame { width: w, height: h, data }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -403,13 +314,7 @@ unsafe fn compose_rows_avx2<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index
 
 /// The union of the rods' shadows at the given poses; their bounding boxes go to `dirty`.
 #[inline(always)]
-fn rasterise_rods(
-    r: &Renderer,
-    positions: &[[f64; 3]],
-    axes: &[[f64; 3]],
-    coverage: &mut [f32],
-    dirty: &mut Dirty,
-) {
+fn rasterise_rods(r: &Renderer, positions: &[[f64; 3]], axes: &[[f64; 3]], coverage: &mut [f32], dirty: &mut Dirty) {
     let w = r.width();
     for (&p, &a) in positions.iter().zip(axes) {
         let c = r.capsule(p, a);

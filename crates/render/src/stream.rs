@@ -47,13 +47,7 @@ where
 {
     fn new(renderer: R, input: I) -> Self {
         let batch = 2 * rayon::current_num_threads();
-        Stream {
-            renderer,
-            input,
-            batch,
-            ready: VecDeque::new(),
-            pixel: PhantomData,
-        }
+        Stream { renderer, input, batch, ready: VecDeque::new(), pixel: PhantomData }
     }
 
     /// Sets how many frames are rendered (and held) at once; at least 1.
@@ -75,10 +69,8 @@ where
         if self.ready.is_empty() {
             let batch: Vec<(u64, Snapshot)> = self.input.by_ref().take(self.batch).collect();
             let renderer = self.renderer.borrow();
-            let frames: Vec<(u64, Frame<P>)> = batch
-                .into_par_iter()
-                .map(|(k, snap)| (k, renderer.render_as::<P>(&snap, k)))
-                .collect();
+            let frames: Vec<(u64, Frame<P>)> =
+                batch.into_par_iter().map(|(k, snap)| (k, renderer.render_as::<P>(&snap, k))).collect();
             self.ready.extend(frames);
         }
         self.ready.pop_front()

@@ -58,11 +58,7 @@ pub struct ParseViewError(pub String);
 
 impl fmt::Display for ParseViewError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "unknown view `{}`: expected \"bottom\" or \"front\"",
-            self.0
-        )
+        write!(f, "unknown view `{}`: expected \"bottom\" or \"front\"", self.0)
     }
 }
 

@@ -9,11 +9,7 @@ use render::View;
 fn piston_frame(view: View, t: f64) -> (Vec<f64>, [f64; 2]) {
     let g = geometry();
     let faces = g.pistons(t).0;
-    let snap = config::Snapshot {
-        time: t,
-        piston_x: faces,
-        ..rods(&[])
-    };
+    let snap = config::Snapshot { time: t, piston_x: faces, ..rods(&[]) };
     let frame = renderer(&clean_camera(), view).render_u16(&snap, 0);
     // Fraction of piston darkness per column, read on a middle and an edge row.
     let (bg, piston) = (220.0 * 257.0, 90.0 * 257.0);
@@ -45,32 +41,15 @@ fn pistons_cover_the_columns_outside_their_faces() {
         for (phase, left_full, left_next, right_full, right_prev) in cases {
             let (cols, faces) = piston_frame(view, t_of(phase));
             for (c, v) in cols.iter().enumerate().take(left_full + 1) {
-                assert!(
-                    (v - 1.0).abs() < 1e-4,
-                    "{view} phase {phase}: col {c} = {v}"
-                );
+                assert!((v - 1.0).abs() < 1e-4, "{view} phase {phase}: col {c} = {v}");
             }
-            assert!(
-                (cols[left_full + 1] - left_next).abs() < 1e-4,
-                "{view} phase {phase}: faces {faces:?}"
-            );
-            for (c, v) in cols
-                .iter()
-                .enumerate()
-                .take(right_full - 1)
-                .skip(left_full + 2)
-            {
+            assert!((cols[left_full + 1] - left_next).abs() < 1e-4, "{view} phase {phase}: faces {faces:?}");
+            for (c, v) in cols.iter().enumerate().take(right_full - 1).skip(left_full + 2) {
                 assert!(v.abs() < 1e-4, "{view} phase {phase}: open col {c} = {v}");
             }
-            assert!(
-                (cols[right_full - 1] - right_prev).abs() < 1e-4,
-                "{view} phase {phase}"
-            );
+            assert!((cols[right_full - 1] - right_prev).abs() < 1e-4, "{view} phase {phase}");
             for (c, v) in cols.iter().enumerate().skip(right_full) {
-                assert!(
-                    (v - 1.0).abs() < 1e-4,
-                    "{view} phase {phase}: col {c} = {v}"
-                );
+                assert!((v - 1.0).abs() < 1e-4, "{view} phase {phase}: col {c} = {v}");
             }
         }
     }
@@ -78,10 +57,7 @@ fn pistons_cover_the_columns_outside_their_faces() {
 
 #[test]
 fn container_edges_are_drawn_on_the_wall_rows() {
-    let camera = Camera {
-        container_edges: true,
-        ..clean_camera()
-    };
+    let camera = Camera { container_edges: true, ..clean_camera() };
     // Walls at y (bottom) or z (front) = ±15 mm: rows 449.5 ∓ 300, drawn 2 px wide.
     for view in View::ALL {
         let frame = renderer(&camera, view).render(&rods(&[]), 0);

@@ -24,19 +24,10 @@ fn expected(view: View, p: [f64; 3], a: [f64; 3]) -> (f64, [f64; 2]) {
     let r = 0.5 * 1.0 * ppmm;
     let h = 0.5 * (3.0 - 1.0) * ppmm;
     let (in_plane, centre) = match view {
-        View::Bottom => (
-            a[0].hypot(a[1]),
-            [cx + p[0] * 1e3 * ppmm, cy + p[1] * 1e3 * ppmm],
-        ),
-        View::Front => (
-            a[0].hypot(a[2]),
-            [cx + p[0] * 1e3 * ppmm, cy - p[2] * 1e3 * ppmm],
-        ),
+        View::Bottom => (a[0].hypot(a[1]), [cx + p[0] * 1e3 * ppmm, cy + p[1] * 1e3 * ppmm]),
+        View::Front => (a[0].hypot(a[2]), [cx + p[0] * 1e3 * ppmm, cy - p[2] * 1e3 * ppmm]),
     };
-    (
-        std::f64::consts::PI * r * r + 2.0 * r * 2.0 * h * in_plane,
-        centre,
-    )
+    (std::f64::consts::PI * r * r + 2.0 * r * 2.0 * h * in_plane, centre)
 }
 
 fn area_and_centroid(cov: &[f32], width: usize) -> (f64, [f64; 2]) {
@@ -63,26 +54,17 @@ fn single_rod_coverage_has_the_analytic_area_and_centre() {
             let rel = (got - area).abs() / area;
             let off = (centroid[0] - centre[0]).hypot(centroid[1] - centre[1]);
             assert!(rel < 0.005, "{view} {p:?} {a:?}: area {got} vs {area}");
-            assert!(
-                off < 0.005,
-                "{view} {p:?} {a:?}: centroid {centroid:?} vs {centre:?}"
-            );
+            assert!(off < 0.005, "{view} {p:?} {a:?}: centroid {centroid:?} vs {centre:?}");
             worst = (worst.0.max(rel), worst.1.max(off));
         }
     }
-    println!(
-        "worst relative area error {:.2e}, worst centroid offset {:.2e} px",
-        worst.0, worst.1
-    );
+    println!("worst relative area error {:.2e}, worst centroid offset {:.2e} px", worst.0, worst.1);
 }
 
 #[test]
 fn single_rod_darkness_in_the_rendered_frame_is_its_area() {
     // Blur on, noise and fall-off off: the integrated darkness of the 16-bit frame.
-    let camera = Camera {
-        blur_sigma_px: 1.0,
-        ..clean_camera()
-    };
+    let camera = Camera { blur_sigma_px: 1.0, ..clean_camera() };
     let (bg, sh) = (220.0 * 257.0, 30.0 * 257.0);
     for view in View::ALL {
         let r = renderer(&camera, view);
@@ -91,10 +73,7 @@ fn single_rod_darkness_in_the_rendered_frame_is_its_area() {
             let (area, _) = expected(view, p, a);
             let frame = r.render_u16(&rods(&[(p, a)]), 0);
             let got = darkness(&frame.data, bg, sh);
-            assert!(
-                (got - area).abs() / area < 0.005,
-                "{view} {p:?}: darkness {got} vs area {area}"
-            );
+            assert!((got - area).abs() / area < 0.005, "{view} {p:?}: darkness {got} vs area {area}");
         }
     }
 }
@@ -121,8 +100,7 @@ fn coverage_is_one_inside_zero_outside_and_a_ramp_on_the_edge() {
 /// Area of the unit pixel square centred on `p` on the side n·x ≤ k of a line, by clipping
 /// the square (Sutherland–Hodgman) and the shoelace formula.
 fn square_under_line(p: [f64; 2], n: [f64; 2], k: f64) -> f64 {
-    let sq =
-        [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]].map(|c| [p[0] + c[0], p[1] + c[1]]);
+    let sq = [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]].map(|c| [p[0] + c[0], p[1] + c[1]]);
     let f = |q: [f64; 2]| n[0] * q[0] + n[1] * q[1] - k;
     let mut poly = Vec::new();
     for i in 0..4 {
@@ -137,25 +115,14 @@ fn square_under_line(p: [f64; 2], n: [f64; 2], k: f64) -> f64 {
         }
     }
     let n = poly.len();
-    (0..n)
-        .map(|i| poly[i][0] * poly[(i + 1) % n][1] - poly[(i + 1) % n][0] * poly[i][1])
-        .sum::<f64>()
-        .abs()
-        / 2.0
+    (0..n).map(|i| poly[i][0] * poly[(i + 1) % n][1] - poly[(i + 1) % n][0] * poly[i][1]).sum::<f64>().abs() / 2.0
 }
 
 #[test]
 fn straight_edges_have_the_exact_pixel_area_at_any_angle() {
     // Along the straight sides, away from the caps, the shadow is a half-plane: every edge
     // pixel's coverage must be the exact area of the pixel square inside it.
-    let r_long = render::Renderer::new(
-        &clean_camera(),
-        View::Bottom,
-        10e-3,
-        DIAMETER_M,
-        geometry(),
-        1,
-    );
+    let r_long = render::Renderer::new(&clean_camera(), View::Bottom, 10e-3, DIAMETER_M, geometry(), 1);
     let mut checked = 0;
     for deg in [0.0f64, 7.0, 22.5, 30.0, 45.0, 61.0, 90.0, 133.0] {
         let (s, c) = deg.to_radians().sin_cos();
@@ -176,10 +143,7 @@ fn straight_edges_have_the_exact_pixel_area_at_any_angle() {
             let side = if across > 0.0 { n } else { [-n[0], -n[1]] };
             let k = side[0] * mid[0] + side[1] * mid[1] + cap.radius;
             let want = square_under_line(q, side, k);
-            assert!(
-                (v as f64 - want).abs() < 2e-5,
-                "{deg}°: pixel {q:?} coverage {v} vs {want}"
-            );
+            assert!((v as f64 - want).abs() < 2e-5, "{deg}°: pixel {q:?} coverage {v} vs {want}");
             if v > 0.0 && v < 1.0 {
                 checked += 1;
             }
@@ -191,28 +155,15 @@ fn straight_edges_have_the_exact_pixel_area_at_any_angle() {
 #[test]
 fn overlapping_rods_shadow_their_union() {
     let pairs = [
-        (
-            ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
-            ([0.3e-3, 0.2e-3, 0.0], [0.0, 1.0, 0.0]),
-        ),
-        (
-            ([1.1e-3, -0.4e-3, 0.7e-3], [1.0, 0.3, 0.2]),
-            ([1.6e-3, 0.1e-3, 0.3e-3], [0.2, 1.0, -0.6]),
-        ),
-        (
-            ([-2.0e-3, 1.0e-3, 0.0], [1.0, 0.0, 0.0]),
-            ([-1.5e-3, 1.3e-3, 0.6e-3], [1.0, 0.1, 0.0]),
-        ),
+        (([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]), ([0.3e-3, 0.2e-3, 0.0], [0.0, 1.0, 0.0])),
+        (([1.1e-3, -0.4e-3, 0.7e-3], [1.0, 0.3, 0.2]), ([1.6e-3, 0.1e-3, 0.3e-3], [0.2, 1.0, -0.6])),
+        (([-2.0e-3, 1.0e-3, 0.0], [1.0, 0.0, 0.0]), ([-1.5e-3, 1.3e-3, 0.6e-3], [1.0, 0.1, 0.0])),
     ];
     for view in View::ALL {
         let r = renderer(&clean_camera(), view);
         for ((p1, a1), (p2, a2)) in pairs {
             let (c1, c2) = (r.capsule(p1, normalise(a1)), r.capsule(p2, normalise(a2)));
-            let got: f64 = r
-                .shadow_coverage(&rods(&[(p1, a1), (p2, a2)]))
-                .iter()
-                .map(|&c| c as f64)
-                .sum();
+            let got: f64 = r.shadow_coverage(&rods(&[(p1, a1), (p2, a2)])).iter().map(|&c| c as f64).sum();
             // Reference: 24 x 24 samples per pixel over the pair's bounding box.
             let n = 24;
             let lo = [0, 1].map(|k| c1.a[k].min(c1.b[k]).min(c2.a[k]).min(c2.b[k]) - 11.0);
@@ -232,14 +183,8 @@ fn overlapping_rods_shadow_their_union() {
             }
             let union = inside as f64 * step * step;
             let sum = c1.area() + c2.area();
-            assert!(
-                sum - union > 0.1 * c1.area(),
-                "{view} {p1:?} {p2:?}: the pair should overlap substantially"
-            );
-            assert!(
-                (got - union).abs() / union < 0.005,
-                "{view}: union {got} vs reference {union} (sum {sum})"
-            );
+            assert!(sum - union > 0.1 * c1.area(), "{view} {p1:?} {p2:?}: the pair should overlap substantially");
+            assert!((got - union).abs() / union < 0.005, "{view}: union {got} vs reference {union} (sum {sum})");
         }
     }
 }
@@ -255,8 +200,5 @@ fn shadows_clip_at_the_image_border() {
     // Column 0 is centred on the axis and reaches 0.5 px left of it: half the area plus a
     // 0.5 px strip of the rod's 60 px extent.
     let half_plus = area / 2.0 + 0.5 * 60.0;
-    assert!(
-        (got - half_plus).abs() / area < 0.01,
-        "clipped {got} vs {half_plus}"
-    );
+    assert!((got - half_plus).abs() / area < 0.01, "clipped {got} vs {half_plus}");
 }

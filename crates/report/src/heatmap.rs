@@ -107,7 +107,13 @@ fn draw(root: &Root, plot: &HeatmapPlot, scale: Scale, best: Option<(usize, usiz
         .draw()?;
     let y0 = |r: usize| (rows - 1 - r) as f64;
     let cell = |r: usize, c: usize| [(c as f64, y0(r)), (c as f64 + 1.0, y0(r) + 1.0)];
-    let colour = |v: f64| if v.is_finite() { scale.colour(v) } else { NAN_GREY };
+    let colour = |v: f64| {
+        if v.is_finite() {
+            scale.colour(v)
+        } else {
+            NAN_GREY
+        }
+    };
     let cells = || (0..rows).flat_map(|r| (0..cols).map(move |c| (r, c, plot.values[r][c])));
     chart.draw_series(cells().map(|(r, c, v)| Rectangle::new(cell(r, c), colour(v).filled())))?;
     let (xr, yr) = chart.plotting_area().get_pixel_range();

@@ -115,14 +115,19 @@ fn write_table(page: &mut String, out: &Path, heading: &str, k: usize, table: &T
     if let Some((r, row)) = table.rows.iter().enumerate().find(|(_, row)| row.len() != table.header.len()) {
         return Err(Error::invalid(
             out,
-            format!("section \"{heading}\", table {k}: row {r} has {} cells for {} header cells", row.len(), table.header.len()),
+            format!(
+                "section \"{heading}\", table {k}: row {r} has {} cells for {} header cells",
+                row.len(),
+                table.header.len()
+            ),
         ));
     }
     page.push_str("<table>\n");
     if !table.caption.is_empty() {
         let _ = writeln!(page, "<caption>{}</caption>", escape(&table.caption));
     }
-    let cells = |tag: &str, row: &[String]| row.iter().map(|c| format!("<{tag}>{}</{tag}>", escape(c))).collect::<String>();
+    let cells =
+        |tag: &str, row: &[String]| row.iter().map(|c| format!("<{tag}>{}</{tag}>", escape(c))).collect::<String>();
     let _ = writeln!(page, "<thead><tr>{}</tr></thead>\n<tbody>", cells("th", &table.header));
     for row in &table.rows {
         let _ = writeln!(page, "<tr>{}</tr>", cells("td", row));

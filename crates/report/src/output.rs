@@ -18,17 +18,10 @@ pub(crate) type Root<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 const MAX_SIDE: u32 = 16384;
 
 /// Draw a `size` figure on white with `draw`, encode it as PNG and write it atomically to `path`.
-pub(crate) fn render_png(
-    path: &Path,
-    size: (u32, u32),
-    draw: impl FnOnce(&Root) -> DrawResult,
-) -> Result<(), Error> {
+pub(crate) fn render_png(path: &Path, size: (u32, u32), draw: impl FnOnce(&Root) -> DrawResult) -> Result<(), Error> {
     let (w, h) = size;
     if w < 64 || h < 64 || w > MAX_SIDE || h > MAX_SIDE {
-        return Err(Error::invalid(
-            path,
-            format!("figure size {w} x {h} px is outside 64..={MAX_SIDE} px per side"),
-        ));
+        return Err(Error::invalid(path, format!("figure size {w} x {h} px is outside 64..={MAX_SIDE} px per side")));
     }
     font::register().map_err(|message| Error::Draw { path: path.to_path_buf(), message })?;
     let mut pixels = vec![255u8; w as usize * h as usize * 3];
@@ -48,10 +41,7 @@ pub(crate) fn render_png(
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let io = |action, cause| Error::Io { path: path.to_path_buf(), action, cause };
-    let name = path
-        .file_name()
-        .ok_or_else(|| Error::invalid(path, "the output path names no file"))?
-        .to_string_lossy();
+    let name = path.file_name().ok_or_else(|| Error::invalid(path, "the output path names no file"))?.to_string_lossy();
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),

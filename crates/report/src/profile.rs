@@ -65,7 +65,13 @@ impl ProfilePlot {
 
     /// A plot with no curves yet, of the default size.
     pub fn new(title: impl Into<String>, x_label: impl Into<String>, y_label: impl Into<String>) -> Self {
-        ProfilePlot { title: title.into(), x_label: x_label.into(), y_label: y_label.into(), curves: Vec::new(), size: Self::SIZE }
+        ProfilePlot {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            curves: Vec::new(),
+            size: Self::SIZE,
+        }
     }
 }
 
@@ -90,11 +96,17 @@ fn ranges(path: &Path, plot: &ProfilePlot) -> Result<(Span, Span), Error> {
     }
     for c in &plot.curves {
         if c.x.len() != c.y.len() {
-            return Err(Error::invalid(path, format!("curve \"{}\": {} x values but {} y values", c.label, c.x.len(), c.y.len())));
+            return Err(Error::invalid(
+                path,
+                format!("curve \"{}\": {} x values but {} y values", c.label, c.x.len(), c.y.len()),
+            ));
         }
         if let Some(s) = &c.std {
             if s.len() != c.y.len() {
-                return Err(Error::invalid(path, format!("curve \"{}\": {} std values for {} points", c.label, s.len(), c.y.len())));
+                return Err(Error::invalid(
+                    path,
+                    format!("curve \"{}\": {} std values for {} points", c.label, s.len(), c.y.len()),
+                ));
             }
         }
     }
@@ -196,7 +208,9 @@ fn draw(root: &Root, plot: &ProfilePlot, x: Span, y: Span) -> DrawResult {
                         EmptyElement::at((x, y + sign * s)) + PathElement::new(vec![(-3, 0), (3, 0)], bar)
                     }))?;
                 }
-                chart.draw_series(points(c).map(|(x, y, _)| EmptyElement::at((x + dx, y)) + Polygon::new(marker_outline(k), colour.filled())))?;
+                chart.draw_series(points(c).map(|(x, y, _)| {
+                    EmptyElement::at((x + dx, y)) + Polygon::new(marker_outline(k), colour.filled())
+                }))?;
                 legend.push((c, Some(k)));
             }
         }

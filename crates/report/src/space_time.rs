@@ -92,15 +92,24 @@ impl Geometry {
         }
         for p in &plot.panels {
             if p.values.len() != phases {
-                return Err(Error::invalid(path, format!("panel \"{}\" has {} phase bins, the first panel {phases}", p.title, p.values.len())));
+                return Err(Error::invalid(
+                    path,
+                    format!("panel \"{}\" has {} phase bins, the first panel {phases}", p.title, p.values.len()),
+                ));
             }
             if let Some((k, row)) = p.values.iter().enumerate().find(|(_, r)| r.len() != s) {
-                return Err(Error::invalid(path, format!("panel \"{}\", phase bin {k}: {} values for {s} slices", p.title, row.len())));
+                return Err(Error::invalid(
+                    path,
+                    format!("panel \"{}\", phase bin {k}: {} values for {s} slices", p.title, row.len()),
+                ));
             }
         }
         if let Some(pistons) = &plot.pistons_mm {
             if pistons.len() != phases {
-                return Err(Error::invalid(path, format!("{} piston positions for {phases} phase bins", pistons.len())));
+                return Err(Error::invalid(
+                    path,
+                    format!("{} piston positions for {phases} phase bins", pistons.len()),
+                ));
             }
             if pistons.iter().flatten().any(|x| !x.is_finite()) {
                 return Err(Error::invalid(path, "piston positions must be finite"));
@@ -117,8 +126,12 @@ impl Geometry {
         }
         let (lo, hi) = match plot.range {
             Some((lo, hi)) if lo.is_finite() && hi.is_finite() && lo < hi => (lo, hi),
-            Some((lo, hi)) => return Err(Error::invalid(path, format!("colour range ({lo}, {hi}) must be finite and increasing"))),
-            None => finite_range(plot.panels.iter().flat_map(|p| p.values.iter().flatten().copied())).unwrap_or((0.0, 1.0)),
+            Some((lo, hi)) => {
+                return Err(Error::invalid(path, format!("colour range ({lo}, {hi}) must be finite and increasing")))
+            }
+            None => {
+                finite_range(plot.panels.iter().flat_map(|p| p.values.iter().flatten().copied())).unwrap_or((0.0, 1.0))
+            }
         };
         Ok(Geometry { edges, x_range, phases, scale: Scale { lo, hi } })
     }
@@ -194,7 +207,12 @@ mod tests {
 
     #[test]
     fn x_range_covers_pistons() {
-        let mut plot = SpaceTimePlot::new("t", vec![-1.0, 0.0, 1.0], vec![Panel { title: "p".into(), values: vec![vec![0.0; 3]; 2] }], "v");
+        let mut plot = SpaceTimePlot::new(
+            "t",
+            vec![-1.0, 0.0, 1.0],
+            vec![Panel { title: "p".into(), values: vec![vec![0.0; 3]; 2] }],
+            "v",
+        );
         plot.pistons_mm = Some(vec![[-3.0, 2.0], [-2.0, 4.0]]);
         let g = Geometry::new(Path::new("st.png"), &plot).unwrap();
         assert_eq!(g.x_range, (-4.0, 5.0));

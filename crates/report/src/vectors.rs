@@ -23,9 +23,19 @@ const BOTTOM: u32 = 60;
 /// colour bar of displacement length in px per frame. Lines are magnified by a whole factor,
 /// given in the title, when displacements are too short to see; pairs with an end outside
 /// the frame or a non-finite length are left out.
-pub fn vectors_figure(path: &Path, image: &[u8], width: u32, height: u32, p0: &[[f32; 2]], p1: &[[f32; 2]]) -> Result<(), Error> {
+pub fn vectors_figure(
+    path: &Path,
+    image: &[u8],
+    width: u32,
+    height: u32,
+    p0: &[[f32; 2]],
+    p1: &[[f32; 2]],
+) -> Result<(), Error> {
     if width == 0 || height == 0 || image.len() != width as usize * height as usize {
-        return Err(Error::invalid(path, format!("image of {} bytes is not {width} x {height} 8-bit pixels", image.len())));
+        return Err(Error::invalid(
+            path,
+            format!("image of {} bytes is not {width} x {height} 8-bit pixels", image.len()),
+        ));
     }
     if p0.len() != p1.len() {
         return Err(Error::invalid(path, format!("{} start points but {} end points", p0.len(), p1.len())));
@@ -35,10 +45,8 @@ pub fn vectors_figure(path: &Path, image: &[u8], width: u32, height: u32, p0: &[
     let (_, hi) = finite_range(lengths.iter().copied().chain([0.0])).unwrap_or((0.0, 1.0));
     let scale = Scale { lo: 0.0, hi: if hi > 0.0 { hi } else { 1.0 } };
     let s = (f64::from(MAX_FRAME_SIDE) / f64::from(width.max(height))).min(1.0);
-    let size = (
-        (f64::from(width) * s).round() as u32 + LEFT + RIGHT,
-        (f64::from(height) * s).round() as u32 + TOP + BOTTOM,
-    );
+    let size =
+        ((f64::from(width) * s).round() as u32 + LEFT + RIGHT, (f64::from(height) * s).round() as u32 + TOP + BOTTOM);
     render_png(path, size, |root| draw(root, &frame, p0, p1, &lengths, scale, s))
 }
 
@@ -82,7 +90,15 @@ fn magnification(lengths: &[f64], s: f64) -> u32 {
     (12.0 / p90).ceil().clamp(1.0, 20.0) as u32
 }
 
-fn draw(root: &Root, frame: &Frame, p0: &[[f32; 2]], p1: &[[f32; 2]], lengths: &[f64], scale: Scale, s: f64) -> DrawResult {
+fn draw(
+    root: &Root,
+    frame: &Frame,
+    p0: &[[f32; 2]],
+    p1: &[[f32; 2]],
+    lengths: &[f64],
+    scale: Scale,
+    s: f64,
+) -> DrawResult {
     let m = magnification(lengths, s);
     let title = match m {
         1 => format!("tracked displacements: {} features", p0.len()),
@@ -114,9 +130,12 @@ fn draw(root: &Root, frame: &Frame, p0: &[[f32; 2]], p1: &[[f32; 2]], lengths: &
         .label_style(text(14.0))
         .axis_desc_style(text(16.0))
         .draw()?;
-    let inside = |p: [f32; 2]| (-0.5..=fw - 0.5).contains(&f64::from(p[0])) && (-0.5..=fh - 0.5).contains(&f64::from(p[1]));
+    let inside =
+        |p: [f32; 2]| (-0.5..=fw - 0.5).contains(&f64::from(p[0])) && (-0.5..=fh - 0.5).contains(&f64::from(p[1]));
     let visible = |i: &usize| lengths[*i].is_finite() && inside(p0[*i]) && inside(p1[*i]);
-    chart.draw_series((0..p0.len()).filter(visible).map(|i| Circle::new(at(p0[i]), 2, scale.colour(lengths[i]).filled())))?;
+    chart.draw_series(
+        (0..p0.len()).filter(visible).map(|i| Circle::new(at(p0[i]), 2, scale.colour(lengths[i]).filled())),
+    )?;
     let mf = f64::from(m);
     chart.draw_series((0..p0.len()).filter(visible).map(|i| {
         let (a, b) = (at(p0[i]), at(p1[i]));

@@ -172,11 +172,16 @@ fn space_time_figure_draws_pistons_and_nan_cells_grey() {
     for row in values.iter_mut().take(30) {
         row[9] = f64::NAN;
     }
-    let mut plot = SpaceTimePlot::new("E_T", x.clone(), vec![Panel { title: "synthetic".into(), values }], "E_T ((cm/s)²)");
-    plot.pistons_mm = Some((0..60).map(|k| {
-        let c = 20.0 + 4.0 * (TAU * k as f64 / 60.0).cos();
-        [-c, c]
-    }).collect());
+    let mut plot =
+        SpaceTimePlot::new("E_T", x.clone(), vec![Panel { title: "synthetic".into(), values }], "E_T ((cm/s)²)");
+    plot.pistons_mm = Some(
+        (0..60)
+            .map(|k| {
+                let c = 20.0 + 4.0 * (TAU * k as f64 / 60.0).cos();
+                [-c, c]
+            })
+            .collect(),
+    );
     plot.range = Some((0.0, 2.0));
     space_time_figure(&path, &plot).unwrap();
     let img = decode(&path);
@@ -184,7 +189,10 @@ fn space_time_figure_draws_pistons_and_nan_cells_grey() {
     let panel = (0, 60, w - 130, h - 60);
     // Pistons: x beyond ±24 mm is always inside a piston, on both sides of the map.
     let piston = rgb(PISTON_GREY);
-    let (left, right) = (count(&img, (0, 60, (w - 130) / 3, h - 60), |p| p == piston), count(&img, ((w - 130) * 2 / 3, 60, w - 130, h - 60), |p| p == piston));
+    let (left, right) = (
+        count(&img, (0, 60, (w - 130) / 3, h - 60), |p| p == piston),
+        count(&img, ((w - 130) * 2 / 3, 60, w - 130, h - 60), |p| p == piston),
+    );
     assert!(left > 5000 && right > 5000, "piston bands: {left} {right} px");
     // The NaN column in the lower half is blank grey, and with the range (0, 2) a value of 1
     // is the middle of the map.
@@ -204,7 +212,8 @@ fn space_time_figure_rejects_mismatched_panels() {
     let plot = SpaceTimePlot::new("t", x.clone(), vec![Panel { title: "truth".into(), values: short }], "v");
     let msg = space_time_figure(&path, &plot).unwrap_err().to_string();
     assert!(msg.contains("phase bin 7") && msg.contains(path.to_str().unwrap()), "{msg}");
-    let mut plot = SpaceTimePlot::new("t", x.clone(), vec![Panel { title: "truth".into(), values: halves(60, x.len()) }], "v");
+    let mut plot =
+        SpaceTimePlot::new("t", x.clone(), vec![Panel { title: "truth".into(), values: halves(60, x.len()) }], "v");
     plot.pistons_mm = Some(vec![[-20.0, 20.0]; 59]);
     assert!(space_time_figure(&path, &plot).unwrap_err().to_string().contains("59 piston positions"));
     assert!(!path.exists());
@@ -216,7 +225,8 @@ fn vectors_figure_draws_frame_dots_by_length_and_lines() {
     let path = dir.path().join("vectors.png");
     let (w, h) = (400u32, 300u32);
     // A bright frame with a dark rod shadow in the middle.
-    let frame: Vec<u8> = (0..w * h).map(|i| if (i % w).abs_diff(200) < 60 && (i / w).abs_diff(150) < 10 { 30 } else { 220 }).collect();
+    let frame: Vec<u8> =
+        (0..w * h).map(|i| if (i % w).abs_diff(200) < 60 && (i / w).abs_diff(150) < 10 { 30 } else { 220 }).collect();
     let mut p0 = Vec::new();
     let mut p1 = Vec::new();
     for r in (20..280).step_by(40) {
@@ -311,7 +321,10 @@ fn heatmap_figure_numbers_cells_and_marks_the_best() {
     // The lowest value, at (1, 1), is outlined in red; the highest is not.
     let red = |p: Rgb<u8>| p.0[0] > 200 && p.0[1] < 60 && p.0[2] < 60;
     let (x0, y0, x1, y1) = at((1, 1));
-    assert!(count(&img, (x0.saturating_sub(3), y0.saturating_sub(3), x1 + 3, y1 + 3), red) > 400, "best cell not outlined");
+    assert!(
+        count(&img, (x0.saturating_sub(3), y0.saturating_sub(3), x1 + 3, y1 + 3), red) > 400,
+        "best cell not outlined"
+    );
     let (x0, y0, x1, y1) = at((0, 2));
     assert_eq!(count(&img, (x0 + 3, y0 + 3, x1 - 3, y1 - 3), red), 0);
     // The NaN cell is grey.

@@ -45,7 +45,8 @@ fn report(dir: &Path) -> Report {
 }
 
 fn files_in(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let mut names: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     names.sort();
     names
 }
@@ -119,7 +120,10 @@ fn missing_or_non_png_figure_is_an_error_and_leaves_no_page() {
     rep.sections[0].figures.pop();
     rep.sections[0].figures.push(Figure { path: text.clone(), caption: "text".into() });
     let err = write_report_html(&path, &rep).unwrap_err();
-    assert!(err.to_string().contains("notes.png is not a PNG file") && err.to_string().contains(path.to_str().unwrap()), "{err}");
+    assert!(
+        err.to_string().contains("notes.png is not a PNG file") && err.to_string().contains(path.to_str().unwrap()),
+        "{err}"
+    );
     assert!(!path.exists());
     assert_eq!(files_in(dir.path()), ["density.png", "notes.png", "space_time.png"]);
 }

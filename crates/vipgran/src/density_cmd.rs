@@ -1,29 +1,19 @@
 //! `vipgran density`: shadow-density profiles of footage (frames.h5 or an image folder with
 //! camera.toml), phase-averaged, with the KS test, against the ground truth when given.
 
+use crate::footage::{figures_beside, Footage, Opened};
 use anyhow::Result;
-use config::Config;
-use formats::{open_frames, ProfilesWriter, TrajectoryReader};
-use pipeline::{density_figures, density_of_source, pistons_mm, truth_of_trajectory, write_density, write_density_csv, DensityFigureData};
+use formats::ProfilesWriter;
+use pipeline::{
+    density_figures, density_of_source, pistons_mm, truth_of_trajectory, write_density, write_density_csv,
+    DensityFigureData,
+};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// frames.h5, or a folder of PNG/TIFF/BMP/JPEG frames.
-    frames: PathBuf,
-    /// camera.toml (default: the one stored with the frames, or FOLDER/camera.toml).
-    #[arg(long)]
-    camera: Option<PathBuf>,
-    /// trajectory.h5 of a simulation: adds the ground truth and the L1 distance to it.
-    #[arg(long)]
-    truth: Option<PathBuf>,
-    /// Analysis configuration ([density] and [particles] keys); default: the trajectory's
-    /// config with --truth, else the embedded default.
-    #[arg(long)]
-    config: Option<PathBuf>,
-    /// Override a key, e.g. --set density.estimator=linear (repeatable).
-    #[arg(long)]
-    set: Vec<String>,
+    #[command(flatten)]
+    footage: Footage,
     /// Skip frames that cannot be read (and report how many) instead of stopping.
     #[arg(long)]
     skip_bad: bool,
@@ -35,14 +25,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let source = open_frames(&a.frames, a.camera.as_deref())?;
-    let reader = a.truth.as_deref().map(TrajectoryReader::open).transpose()?;
-    let cfg = match (&a.config, &reader) {
-        (Some(p), _) => Config::from_file(p)?,
-        (None, Some(r)) => r.config()?,
-        (None, None) => Config::embedded_default(),
-    }
-    .with_overrides(&a.set)?;
+    let Opened { source, truth: reader, cfg } = a.footage.open()?;
     let p = &cfg.particles;
     let result = density_of_source(source.as_ref(), &cfg.density, p.length_mm, p.diameter_mm, a.skip_bad, a.quiet)?;
     let truth = match &reader {
@@ -57,13 +40,15 @@ pub fn run(a: Args) -> Result<()> {
     let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
     let data = DensityFigureData {
         x: result.views[0].density.x_mm.clone(),
-        views: result.views.iter().map(|v| (v.view.clone(), v.density.density.clone(), v.density.density_std.clone())).collect(),
+        views: result
+            .views
+            .iter()
+            .map(|v| (v.view.clone(), v.density.density.clone(), v.density.density_std.clone()))
+            .collect(),
         both: result.both.as_ref().map(|b| b.density.clone()),
         truth: truth.as_ref().map(|t| (t.density.density.clone(), t.density_spread.density.clone())),
     };
-    let dir = a.output.parent().map(|p| p.join("figures")).unwrap_or_else(|| "figures".into());
-    std::fs::create_dir_all(&dir)?;
-    density_figures(&dir, &data, &pistons_mm(&camera.geometry(), camera.fps, fpp), fpp)?;
+    density_figures(&figures_beside(&a.output)?, &data, &pistons_mm(&camera.geometry(), camera.fps, fpp), fpp)?;
     if !result.skipped.is_empty() {
         eprintln!("skipped {} unreadable frames:", result.skipped.len());
         for s in result.skipped.iter().take(10) {

@@ -6,6 +6,7 @@ mod bench;
 mod calibrate_cmd;
 mod config_cmd;
 mod density_cmd;
+mod footage;
 mod render_cmd;
 mod run_cmd;
 mod simulate;
@@ -15,7 +16,11 @@ mod truth_cmd;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "vipgran", version, about = "Density and velocity profiles of dense granular gases, validated against simulation")]
+#[command(
+    name = "vipgran",
+    version,
+    about = "Density and velocity profiles of dense granular gases, validated against simulation"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

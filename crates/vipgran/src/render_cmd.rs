@@ -29,7 +29,8 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let opt = RenderOptions { views: parse_views(&a.views)?, png_dir: a.png, frames: a.frames, set: a.set, quiet: a.quiet };
+    let opt =
+        RenderOptions { views: parse_views(&a.views)?, png_dir: a.png, frames: a.frames, set: a.set, quiet: a.quiet };
     let n = render_to_file(&a.trajectory, &a.output, &opt)?;
     if !a.quiet {
         eprintln!("{}: {n} frames of {}", a.output.display(), a.views);

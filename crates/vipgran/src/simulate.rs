@@ -46,8 +46,10 @@ fn jobs(a: &Args) -> Result<Vec<Job>> {
     for path in &a.configs {
         let base = Config::from_file(path)?;
         let stem = path.file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or("run".into());
-        let seeds: Vec<Option<u64>> = if a.seeds.is_empty() { vec![None] } else { a.seeds.iter().map(|&s| Some(s)).collect() };
-        let counts: Vec<Option<usize>> = if a.counts.is_empty() { vec![None] } else { a.counts.iter().map(|&c| Some(c)).collect() };
+        let seeds: Vec<Option<u64>> =
+            if a.seeds.is_empty() { vec![None] } else { a.seeds.iter().map(|&s| Some(s)).collect() };
+        let counts: Vec<Option<usize>> =
+            if a.counts.is_empty() { vec![None] } else { a.counts.iter().map(|&c| Some(c)).collect() };
         for &seed in &seeds {
             for &count in &counts {
                 let mut cfg = base.clone();
@@ -93,10 +95,8 @@ pub fn run(a: Args) -> Result<()> {
     if jobs.len() == 1 {
         return run_one(&jobs[0], &opt);
     }
-    let failures: Vec<String> = jobs
-        .par_iter()
-        .filter_map(|j| run_one(j, &opt).err().map(|e| format!("{}: {e:#}", display(&j.out))))
-        .collect();
+    let failures: Vec<String> =
+        jobs.par_iter().filter_map(|j| run_one(j, &opt).err().map(|e| format!("{}: {e:#}", display(&j.out)))).collect();
     if !failures.is_empty() {
         bail!("{} of {} runs failed:\n{}", failures.len(), jobs.len(), failures.join("\n"));
     }

@@ -27,9 +27,16 @@ fn run_writes_everything_reuses_stages_and_resumes_after_kill() {
     let d = dir.path();
     std::fs::write(d.join("c.toml"), SMALL).unwrap();
     // kill -9 during the simulation, then run again: it resumes and completes
-    let mut child = Command::new(BIN).args(["run", "c.toml", "-o", "out", "-q"]).current_dir(d).stderr(Stdio::null()).spawn().unwrap();
+    let mut child = Command::new(BIN)
+        .args(["run", "c.toml", "-o", "out", "-q"])
+        .current_dir(d)
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
     let t = Instant::now();
-    while std::fs::metadata(d.join("out/trajectory.h5")).map_or(0, |m| m.len()) < 200_000 && t.elapsed() < Duration::from_secs(60) {
+    while std::fs::metadata(d.join("out/trajectory.h5")).map_or(0, |m| m.len()) < 200_000
+        && t.elapsed() < Duration::from_secs(60)
+    {
         std::thread::sleep(Duration::from_millis(5));
     }
     child.kill().unwrap();
@@ -40,7 +47,15 @@ fn run_writes_everything_reuses_stages_and_resumes_after_kill() {
     let o = vipgran(d, &["run", "c.toml", "-o", "out"]);
     ok(&o);
     assert!(!stderr(&o).contains("simulating again"), "resumed rather than restarted: {}", stderr(&o));
-    for f in ["trajectory.h5", "profiles.h5", "metrics.json", "report.html", "figures/density_profile.png", "figures/et_space_time.png", "figures/displacements.png"] {
+    for f in [
+        "trajectory.h5",
+        "profiles.h5",
+        "metrics.json",
+        "report.html",
+        "figures/density_profile.png",
+        "figures/et_space_time.png",
+        "figures/displacements.png",
+    ] {
         assert!(d.join("out").join(f).metadata().unwrap().len() > 0, "{f}");
     }
     let m1 = std::fs::read_to_string(d.join("out/metrics.json")).unwrap();
@@ -77,12 +92,21 @@ fn image_folder_footage_gives_profiles_and_figures_and_bad_frames_are_named_or_s
     std::fs::copy(d.join("camera.toml"), d.join("footage/camera.toml")).unwrap();
     ok(&vipgran(d, &["density", "footage", "-o", "res/density.h5"]));
     ok(&vipgran(d, &["track", "footage", "-o", "res/velocity.h5"]));
-    for f in ["res/density.h5", "res/density.csv", "res/figures/density_profile.png", "res/velocity.h5", "res/figures/et_profiles.png"] {
+    for f in [
+        "res/density.h5",
+        "res/density.csv",
+        "res/figures/density_profile.png",
+        "res/velocity.h5",
+        "res/figures/et_profiles.png",
+    ] {
         assert!(d.join(f).exists(), "{f}");
     }
     // the same frames from frames.h5 and from the folder give the same profiles
     ok(&vipgran(d, &["density", "frames.h5", "-o", "h5/density.h5"]));
-    assert_eq!(std::fs::read_to_string(d.join("res/density.csv")).unwrap(), std::fs::read_to_string(d.join("h5/density.csv")).unwrap());
+    assert_eq!(
+        std::fs::read_to_string(d.join("res/density.csv")).unwrap(),
+        std::fs::read_to_string(d.join("h5/density.csv")).unwrap()
+    );
     std::fs::write(d.join("footage/bottom-000003.png"), b"not a png").unwrap();
     let o = vipgran(d, &["density", "footage", "-o", "res/d2.h5"]);
     assert!(!o.status.success() && stderr(&o).contains("bottom-000003.png"), "{}", stderr(&o));

@@ -7,15 +7,11 @@ use std::time::{Duration, Instant};
 
 const BIN: &str = env!("CARGO_BIN_EXE_vipgran");
 
-const CFG: &str = "seed = 7\n[particles]\ncount = 100\n[run]\nwarmup_periods = 1\nframes = 600\nflush_interval_s = 0.1\n";
+const CFG: &str =
+    "seed = 7\n[particles]\ncount = 100\n[run]\nwarmup_periods = 1\nframes = 600\nflush_interval_s = 0.1\n";
 
 fn simulate(dir: &Path, out: &str, extra: &[&str]) -> std::process::Output {
-    Command::new(BIN)
-        .args(["simulate", "c.toml", "-o", out, "-q"])
-        .args(extra)
-        .current_dir(dir)
-        .output()
-        .unwrap()
+    Command::new(BIN).args(["simulate", "c.toml", "-o", out, "-q"]).args(extra).current_dir(dir).output().unwrap()
 }
 
 fn file_size(path: &Path) -> u64 {

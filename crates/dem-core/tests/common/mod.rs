@@ -17,12 +17,7 @@ pub struct Body {
 }
 
 pub fn body(x_mm: [f64; 3], axis: [f64; 3], v: [f64; 3]) -> Body {
-    Body {
-        x_mm,
-        axis,
-        v,
-        w: [0.0; 3],
-    }
+    Body { x_mm, axis, v, w: [0.0; 3] }
 }
 
 /// A configuration with fixed pistons, no warm-up and the given rods; `extra` is appended
@@ -49,12 +44,7 @@ pub fn v3(a: [f64; 3]) -> V {
 pub fn closest(sim: &Simulation) -> (V, V) {
     let s = sim.snapshot();
     let h = sim.rod().half_length;
-    let (x0, u0, x1, u1) = (
-        v3(s.position[0]),
-        v3(s.axis[0]),
-        v3(s.position[1]),
-        v3(s.axis[1]),
-    );
+    let (x0, u0, x1, u1) = (v3(s.position[0]), v3(s.axis[0]), v3(s.position[1]), v3(s.axis[1]));
     let (a, b) = closest_axis_points(&x0, &u0, h, &x1, &u1, h);
     (x0 + u0 * a, x1 + u1 * b)
 }
@@ -66,8 +56,7 @@ pub fn pair_approach_speed(sim: &Simulation) -> f64 {
     let (p0, p1) = closest(sim);
     let n = (p1 - p0).normalize();
     let c = (p0 + p1) / 2.0;
-    let vel =
-        |i: usize| v3(s.velocity[i]) + v3(s.angular_velocity[i]).cross(&(c - v3(s.position[i])));
+    let vel = |i: usize| v3(s.velocity[i]) + v3(s.angular_velocity[i]).cross(&(c - v3(s.position[i])));
     (vel(0) - vel(1)).dot(&n)
 }
 

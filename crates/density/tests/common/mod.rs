@@ -18,8 +18,14 @@ impl Canvas {
     /// A capsule: the points within `r` px of the segment (x0, y0)-(x1, y1) (pixel
     /// coordinates, centre of pixel (c, r) at (c, r)); coverage ramps over one pixel.
     pub fn capsule(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, r: f64) {
-        let (c0, c1) = ((x0.min(x1) - r - 1.0).floor().max(0.0) as usize, ((x0.max(x1) + r + 1.0).ceil() as usize).min(self.width - 1));
-        let (r0, r1) = ((y0.min(y1) - r - 1.0).floor().max(0.0) as usize, ((y0.max(y1) + r + 1.0).ceil() as usize).min(self.height - 1));
+        let (c0, c1) = (
+            (x0.min(x1) - r - 1.0).floor().max(0.0) as usize,
+            ((x0.max(x1) + r + 1.0).ceil() as usize).min(self.width - 1),
+        );
+        let (r0, r1) = (
+            (y0.min(y1) - r - 1.0).floor().max(0.0) as usize,
+            ((y0.max(y1) + r + 1.0).ceil() as usize).min(self.height - 1),
+        );
         let (dx, dy) = (x1 - x0, y1 - y0);
         let len2 = dx * dx + dy * dy;
         for row in r0..=r1 {
@@ -100,14 +106,27 @@ impl Rod {
 
 /// `n` rods of 3 mm x 1 mm at random in the projection (centre x within `x_mm`, the other
 /// coordinate within `y_mm`), in-plane orientation random; draws them and returns them.
-pub fn random_rods(canvas: &mut Canvas, cam: &config::Camera, n: usize, x_mm: (f64, f64), y_mm: (f64, f64), rng: &mut impl Rng) -> Vec<Rod> {
+pub fn random_rods(
+    canvas: &mut Canvas,
+    cam: &config::Camera,
+    n: usize,
+    x_mm: (f64, f64),
+    y_mm: (f64, f64),
+    rng: &mut impl Rng,
+) -> Vec<Rod> {
     let xs: Vec<f64> = (0..n).map(|_| rng.random_range(x_mm.0..x_mm.1)).collect();
     rods_at(canvas, cam, &xs, y_mm, rng)
 }
 
 /// Rods of 3 mm x 1 mm with centres at `xs` (mm), the other coordinate uniform in `y_mm`,
 /// in-plane orientation random; draws them and returns them.
-pub fn rods_at(canvas: &mut Canvas, cam: &config::Camera, xs: &[f64], y_mm: (f64, f64), rng: &mut impl Rng) -> Vec<Rod> {
+pub fn rods_at(
+    canvas: &mut Canvas,
+    cam: &config::Camera,
+    xs: &[f64],
+    y_mm: (f64, f64),
+    rng: &mut impl Rng,
+) -> Vec<Rod> {
     let [cx, cy] = cam.center();
     let s = cam.px_per_mm;
     xs.iter()

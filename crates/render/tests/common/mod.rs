@@ -13,12 +13,7 @@ pub fn geometry() -> Geometry {
 
 /// The default camera with noise, blur and fall-off off: pixel values are exact.
 pub fn clean_camera() -> Camera {
-    Camera {
-        noise_sigma: 0.0,
-        blur_sigma_px: 0.0,
-        falloff: 0.0,
-        ..Camera::default()
-    }
+    Camera { noise_sigma: 0.0, blur_sigma_px: 0.0, falloff: 0.0, ..Camera::default() }
 }
 
 pub fn renderer(camera: &Camera, view: View) -> Renderer {
@@ -44,7 +39,5 @@ pub fn normalise(v: [f64; 3]) -> [f64; 3] {
 
 /// Σ (background − pixel) / (background − shadow) over a frame: the shadowed area in px².
 pub fn darkness(data: &[u16], background: f64, shadow: f64) -> f64 {
-    data.iter()
-        .map(|&v| (background - v as f64) / (background - shadow))
-        .sum()
+    data.iter().map(|&v| (background - v as f64) / (background - shadow)).sum()
 }
