@@ -247,12 +247,19 @@ pub(crate) fn mismatch_scalar(
 /// Extracts the template around `(ix, iy) + (a, b)` from level `prev` and returns the
 /// gradient matrix `(A11, A12, A22)` in OpenCV's summation order.
 #[inline(always)]
-fn template(t: &mut Template, prev: &Level, ix: i32, iy: i32, w: [i32; 4], win: usize) -> (f32, f32, f32) {
+fn template<const AVX2: bool>(
+    t: &mut Template,
+    prev: &Level,
+    ix: i32,
+    iy: i32,
+    w: [i32; 4],
+    win: usize,
+) -> (f32, f32, f32) {
     let base = offset(prev, ix, iy);
     #[cfg(target_arch = "x86_64")]
     // SAFETY: SSE2 is part of the x86_64 baseline; the rows read are the ones the scalar
     // kernel bounds-checks (window + 1 samples of window + 1 rows inside the padded level).
-    let (l, tail) = unsafe { crate::lk_sse2::template(t, prev, base, w, win) };
+    let (l, tail) = unsafe { crate::lk_sse2::template::<AVX2>(t, prev, base, w, win) };
     #[cfg(not(target_arch = "x86_64"))]
     let (l, tail) = template_scalar(t, prev, base, w, win);
     (
@@ -337,7 +344,7 @@ fn track_point<const AVX2: bool>(
             continue;
         }
         let w = weights(prev_pt[0] - ipx as f32, prev_pt[1] - ipy as f32);
-        let (a11, a12, a22) = template(t, pl, ipx, ipy, w, win);
+        let (a11, a12, a22) = template::<AVX2>(t, pl, ipx, ipy, w, win);
         let det = a11 * a22 - a12 * a12;
         let eig = (a22 + a11 - ((a11 - a22) * (a11 - a22) + 4.0 * a12 * a12).sqrt()) / (2 * win * win) as f32;
         if eig < min_eig || det < f32::EPSILON {
@@ -502,8 +509,14 @@ mod tests {
             let (mut t1, mut t2) = (Template::new(win), Template::new(win));
             let s = template_scalar(&mut t1, level, base, wts, win);
             // SAFETY: SSE2 is in the x86_64 baseline; the window lies inside the padded level.
-            let v = unsafe { crate::lk_sse2::template(&mut t2, level, base, wts, win) };
+            let v = unsafe { crate::lk_sse2::template::<false>(&mut t2, level, base, wts, win) };
             assert_eq!((s, &t1.ival, &t1.ix, &t1.iy), (v, &t2.ival, &t2.ix, &t2.iy));
+            if std::arch::is_x86_feature_detected!("avx2") {
+                let mut t3 = Template::new(win);
+                // SAFETY: AVX2 checked just above.
+                let v = unsafe { crate::lk_sse2::template::<true>(&mut t3, level, base, wts, win) };
+                assert_eq!((s, &t1.ival, &t1.ix, &t1.iy), (v, &t3.ival, &t3.ix, &t3.iy));
+            }
             let shifted = offset(level, ix + 1, iy + 2);
             let s = mismatch_scalar(&t1, level, shifted, wts, win);
             // SAFETY: as above.

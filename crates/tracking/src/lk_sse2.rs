@@ -87,9 +87,60 @@ unsafe fn lanes(v: __m128) -> [f32; 4] {
     l
 }
 
-/// SSE2 version of `lk::template` (same arguments, same results).
+/// Sixteen pixels `x..x + 16` of a template row with AVX2 (pointers at `x`): the two
+/// groups of 8 in the two 128-bit halves, stored as the SSE2 step stores them; returns
+/// the gradient products `[Ix², IxIy, Iy²]` of pixels `[0..4 | 8..12]` and `[4..8 | 12..16]`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+#[allow(clippy::too_many_arguments)]
+unsafe fn template16(
+    r: [*const u8; 2],
+    dx: [*const i16; 2],
+    dy: [*const i16; 2],
+    ti: *mut i16,
+    tx: *mut i16,
+    ty: *mut i16,
+    w: [i32; 4],
+) -> ([__m256; 3], [__m256; 3]) {
+    let pair = |a: i32, b: i32| _mm256_set1_epi32((b << 16) | (a & 0xffff));
+    let (q0, q1) = (pair(w[0], w[1]), pair(w[2], w[3]));
+    let interp = |v00: __m256i, v01: __m256i, v10: __m256i, v11: __m256i, n: i32| {
+        let d = _mm256_set1_epi32(1 << (n - 1));
+        let c = _mm_cvtsi32_si128(n);
+        let lo = _mm256_add_epi32(
+            _mm256_madd_epi16(_mm256_unpacklo_epi16(v00, v01), q0),
+            _mm256_madd_epi16(_mm256_unpacklo_epi16(v10, v11), q1),
+        );
+        let hi = _mm256_add_epi32(
+            _mm256_madd_epi16(_mm256_unpackhi_epi16(v00, v01), q0),
+            _mm256_madd_epi16(_mm256_unpackhi_epi16(v10, v11), q1),
+        );
+        (_mm256_sra_epi32(_mm256_add_epi32(lo, d), c), _mm256_sra_epi32(_mm256_add_epi32(hi, d), c))
+    };
+    let lane_order = |lo: __m256i, hi: __m256i| {
+        let p = _mm256_packs_epi32(lo, hi);
+        _mm256_unpacklo_epi16(p, _mm256_srli_si256(p, 8))
+    };
+    let ld8 = |p: *const u8| _mm256_cvtepu8_epi16(_mm_loadu_si128(p as *const __m128i));
+    let ld16 = |p: *const i16| _mm256_loadu_si256(p as *const __m256i);
+    let (il, ih) = interp(ld8(r[0]), ld8(r[0].add(1)), ld8(r[1]), ld8(r[1].add(1)), W_BITS - 5);
+    _mm256_storeu_si256(ti as *mut __m256i, lane_order(il, ih));
+    let (xl, xh) = interp(ld16(dx[0]), ld16(dx[0].add(1)), ld16(dx[1]), ld16(dx[1].add(1)), W_BITS);
+    let (yl, yh) = interp(ld16(dy[0]), ld16(dy[0].add(1)), ld16(dy[1]), ld16(dy[1].add(1)), W_BITS);
+    _mm256_storeu_si256(tx as *mut __m256i, lane_order(xl, xh));
+    _mm256_storeu_si256(ty as *mut __m256i, lane_order(yl, yh));
+    let prods = |gx: __m256i, gy: __m256i| {
+        let (a, b) = (_mm256_cvtepi32_ps(gx), _mm256_cvtepi32_ps(gy));
+        [_mm256_mul_ps(a, a), _mm256_mul_ps(a, b), _mm256_mul_ps(b, b)]
+    };
+    (prods(xl, yl), prods(xh, yh))
+}
+
+/// SSE2 version of `lk::template` (same arguments, same results); `AVX2`: the caller
+/// runs with AVX2, pairs of groups go through [`template16`] (same sums, same order).
 #[inline(always)]
-pub(crate) unsafe fn template(
+pub(crate) unsafe fn template<const AVX2: bool>(
     t: &mut Template,
     prev: &Level,
     base: usize,
@@ -143,6 +194,27 @@ pub(crate) unsafe fn template(
             tail[2] = add_in_order(tail[2], _mm_mul_ps(bl, bl), _mm_mul_ps(bh, bh));
         }
         let mut x = 0;
+        if AVX2 {
+            while x + 16 <= simd {
+                let (lo, hi) = template16(
+                    [r0.add(x), r1.add(x)],
+                    [x0.add(x), x1.add(x)],
+                    [y0.add(x), y1.add(x)],
+                    ti.add(x),
+                    tx.add(x),
+                    ty.add(x),
+                    w,
+                );
+                // Pixels 0..4, 4..8 (first group), then 8..12, 12..16.
+                for (l, k) in [(&mut l11, 0), (&mut l12, 1), (&mut l22, 2)] {
+                    *l = _mm_add_ps(*l, _mm256_castps256_ps128(lo[k]));
+                    *l = _mm_add_ps(*l, _mm256_castps256_ps128(hi[k]));
+                    *l = _mm_add_ps(*l, _mm256_extractf128_ps(lo[k], 1));
+                    *l = _mm_add_ps(*l, _mm256_extractf128_ps(hi[k], 1));
+                }
+                x += 16;
+            }
+        }
         while x < simd {
             let (lo, hi) = bilinear(
                 load_u8x8(r0.add(x)),
