@@ -157,6 +157,8 @@ fn velocity_profiles<'py>(
     d.set_item("v2_x", matrix(py, &v.v2_x)?)?;
     d.set_item("v_perp", matrix(py, &v.v_perp)?)?;
     d.set_item("v2_perp", matrix(py, &v.v2_perp)?)?;
+    d.set_item("temperature_x", matrix(py, &v.temperature_x())?)?;
+    d.set_item("temperature_perp", matrix(py, &v.temperature_perp())?)?;
     d.set_item("pairs", r.pairs)?;
     d.set_item("features", r.features)?;
     Ok(d)

@@ -115,6 +115,23 @@ pub struct ViewVelocity {
     pub v2_perp: Vec<Vec<f64>>,
 }
 
+impl ViewVelocity {
+    /// The granular temperature along x: ⟨v_x²⟩ − ⟨v_x⟩² per bin, (cm/s)² (paper,
+    /// "Interpretation of the results": subtract the local mean velocity before squaring).
+    pub fn temperature_x(&self) -> Vec<Vec<f64>> {
+        fluctuation(&self.v2_x, &self.vx)
+    }
+
+    /// The granular temperature across the view, ⟨v_perp²⟩ − ⟨v_perp⟩².
+    pub fn temperature_perp(&self) -> Vec<Vec<f64>> {
+        fluctuation(&self.v2_perp, &self.v_perp)
+    }
+}
+
+fn fluctuation(v2: &[Vec<f64>], v: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    v2.iter().zip(v).map(|(a, b)| a.iter().zip(b).map(|(s, m)| s - m * m).collect()).collect()
+}
+
 /// The tracking parameters of `[velocity]`.
 pub fn sparse_params(v: &VelocityAnalysis) -> SparseParams {
     SparseParams {
@@ -301,6 +318,8 @@ impl VelocityResult {
             w.matrix(&format!("{}/v2_x", v.view), &v.v2_x)?;
             w.matrix(&format!("{}/v_perp", v.view), &v.v_perp)?;
             w.matrix(&format!("{}/v2_perp", v.view), &v.v2_perp)?;
+            w.matrix(&format!("{}/temperature_x", v.view), &v.temperature_x())?;
+            w.matrix(&format!("{}/temperature_perp", v.view), &v.temperature_perp())?;
         }
         w.matrix("et", &kinetic_energy(&self.views))?;
         let p = &self.params;

@@ -267,7 +267,8 @@ def velocity_profiles(frames: np.ndarray, camera: Union[str, PathLike], view: st
     and x slice; those outside the momentary container dropped.
 
     Returns ``x_mm`` [S] and [P, S] arrays ``count``, ``vx``, ``v_perp`` (cm/s), ``v2_x``,
-    ``v2_perp`` ((cm/s)²; perp is y for the bottom view, z for the front view), with NaN where
+    ``v2_perp`` ((cm/s)²; perp is y for the bottom view, z for the front view), ``temperature_x``,
+    ``temperature_perp`` (⟨v²⟩ − ⟨v⟩²), with NaN where
     a bin has no feature; and ``pairs``, ``features``.
     """
     frames = np.ascontiguousarray(frames, dtype=np.uint8)
