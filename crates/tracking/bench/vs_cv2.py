@@ -3,7 +3,7 @@
 forward and backward calcOpticalFlowPyrLK (window 30, maxLevel 2, 10 / 0.03), with
 cv2.setNumThreads(1) and (2), against `examples/pair_timing.rs` (one pair on one thread,
 and track_sparse_pairs over many pairs on all threads). The machine is shared, so the two
-are measured in alternating rounds and the medians over rounds are compared.
+are measured in alternating rounds; medians and minima over rounds are compared.
 Test-only reference (pip install opencv-python-headless numpy).
 
     cargo build --release -p tracking --example pair_timing
@@ -68,11 +68,13 @@ def main():
         r1, rn, threads = rust_ms(exe)
         rows.append((c1, c2, r1, rn))
         print(f"round {r}: cv2 {c1:.1f} ms (1 thread) {c2:.1f} ms (2 threads) | rust {r1:.1f} ms (1 thread) {rn:.1f} ms/pair ({threads} threads over pairs)")
-    c1, c2, r1, rn = np.median(np.array(rows), axis=0)
-    print(f"median of {rounds} rounds, {n} corners, cv2 {cv2.__version__}:")
-    print(f"  cv2   1 thread {c1:.2f} ms/pair, 2 threads {c2:.2f} ms/pair")
-    print(f"  rust  1 thread {r1:.2f} ms/pair, {threads} threads over pairs {rn:.2f} ms/pair")
-    print(f"  throughput vs cv2 with 2 threads: {c2 / rn:.2f}x (rust {threads} threads), {c2 / r1:.2f}x (rust 1 thread); 1 thread vs 1 thread: {c1 / r1:.2f}x")
+    # Median: the typical figure on the shared machine; minimum: the least disturbed one.
+    for name, stat in (("median", np.median), ("minimum", np.min)):
+        c1, c2, r1, rn = stat(np.array(rows), axis=0)
+        print(f"{name} of {rounds} rounds, {n} corners, cv2 {cv2.__version__}:")
+        print(f"  cv2   1 thread {c1:.2f} ms/pair, 2 threads {c2:.2f} ms/pair")
+        print(f"  rust  1 thread {r1:.2f} ms/pair, {threads} threads over pairs {rn:.2f} ms/pair")
+        print(f"  throughput vs cv2 with 2 threads: {c2 / rn:.2f}x (rust {threads} threads), {c2 / r1:.2f}x (rust 1 thread); 1 thread vs 1 thread: {c1 / r1:.2f}x")
 
 
 if __name__ == "__main__":
