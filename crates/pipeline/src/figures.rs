@@ -341,15 +341,15 @@ fn write_report(cfg: &Config, paths: &RunPaths, m: &Value, figures: Vec<(String,
                 .collect()
         })
         .unwrap_or_default();
-    let params: Vec<Vec<String>> = cfg
-        .to_toml()
-        .lines()
-        .filter(|l| l.contains('='))
-        .map(|l| {
-            let (k, v) = l.split_once('=').unwrap_or((l, ""));
-            vec![k.trim().to_string(), v.trim().to_string()]
-        })
-        .collect();
+    let mut section = String::new();
+    let mut params: Vec<Vec<String>> = Vec::new();
+    for line in cfg.to_toml().lines() {
+        if let Some(name) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
+            section = format!("{}.", name.trim_matches(|c| c == '['));
+        } else if let Some((k, v)) = line.split_once('=') {
+            params.push(vec![format!("{section}{}", k.trim()), v.trim().to_string()]);
+        }
+    }
     let table = |caption: &str, header: &[&str], rows: Vec<Vec<String>>| Table {
         caption: caption.into(),
         header: header.iter().map(|s| s.to_string()).collect(),
