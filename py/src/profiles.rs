@@ -20,15 +20,22 @@ fn matrix<'py>(py: Python<'py>, m: &[Vec<f64>]) -> PyResult<Bound<'py, PyAny>> {
     Ok(ArrayD::from_shape_vec(IxDyn(&[m.len(), cols]), m.concat()).map_err(value_error)?.into_pyarray(py).into_any())
 }
 
-/// run(config, out, keep_frames, quiet) -> metrics JSON text: the end-to-end pipeline.
+/// run(config, out, keep_frames, calibrate, quiet) -> metrics JSON text: the end-to-end pipeline.
 #[pyfunction]
-#[pyo3(signature = (config, out, keep_frames=false, quiet=true))]
-fn run(py: Python<'_>, config: Option<&str>, out: PathBuf, keep_frames: bool, quiet: bool) -> PyResult<String> {
+#[pyo3(signature = (config, out, keep_frames=false, calibrate=false, quiet=true))]
+fn run(
+    py: Python<'_>,
+    config: Option<&str>,
+    out: PathBuf,
+    keep_frames: bool,
+    calibrate: bool,
+    quiet: bool,
+) -> PyResult<String> {
     let cfg = match config {
         Some(c) => Config::from_path_or_text(c).map_err(value_error)?,
         None => Config::embedded_default(),
     };
-    let opt = pipeline::RunOptions { keep_frames, calibrate: false, quiet };
+    let opt = pipeline::RunOptions { keep_frames, calibrate, quiet };
     let m = py.detach(|| pipeline::run_pipeline(&cfg, &out, &opt)).map_err(err)?;
     Ok(m.to_string())
 }
@@ -149,16 +156,25 @@ fn velocity_profiles<'py>(
             Ok((x, pipeline::velocity_of_source(&src, &cfg.velocity, edges, true)?))
         })
         .map_err(err)?;
-    let v = &r.views[0];
+    let v = &r.views[0].p;
     let d = PyDict::new(py);
     d.set_item("x_mm", x.into_pyarray(py))?;
-    d.set_item("count", matrix(py, &v.count)?)?;
-    d.set_item("vx", matrix(py, &v.vx)?)?;
-    d.set_item("v2_x", matrix(py, &v.v2_x)?)?;
-    d.set_item("v_perp", matrix(py, &v.v_perp)?)?;
-    d.set_item("v2_perp", matrix(py, &v.v2_perp)?)?;
-    d.set_item("temperature_x", matrix(py, &v.temperature_x())?)?;
-    d.set_item("temperature_perp", matrix(py, &v.temperature_perp())?)?;
+    let count: Vec<Vec<f64>> = v.count.iter().map(|r| r.iter().map(|&n| n as f64).collect()).collect();
+    d.set_item("count", matrix(py, &count)?)?;
+    for (name, m) in [
+        ("vx", &v.vx),
+        ("v2_x", &v.v2_x),
+        ("v_perp", &v.v_perp),
+        ("v2_perp", &v.v2_perp),
+        ("temperature_x", &v.temperature_x),
+        ("temperature_perp", &v.temperature_perp),
+        ("vx_std", &v.vx_std),
+        ("v2_x_std", &v.v2_x_std),
+        ("v_perp_std", &v.v_perp_std),
+        ("v2_perp_std", &v.v2_perp_std),
+    ] {
+        d.set_item(name, matrix(py, m)?)?;
+    }
     d.set_item("pairs", r.pairs)?;
     d.set_item("features", r.features)?;
     Ok(d)

@@ -140,7 +140,44 @@ fn track_sparse<'py>(
     Ok(d)
 }
 
+/// track_dense(img0, img1, grid_px=20, template_px=10, search_px=50, min_correlation=0.8,
+/// min_peak_ratio=1.0, mask=None) -> {"p0", "p1": [K, 2], "correlation", "peak_ratio": [K]}:
+/// grid cross-correlation (PyTrx calcDenseVelocity without its half-pixel bias, with full
+/// windows and a sub-pixel Gaussian peak fit).
+#[allow(clippy::too_many_arguments)]
+#[pyfunction]
+#[pyo3(signature = (img0, img1, grid_px=20, template_px=10, search_px=50, min_correlation=0.8, min_peak_ratio=1.0, mask=None))]
+fn track_dense<'py>(
+    py: Python<'py>,
+    img0: PyReadonlyArray2<'py, u8>,
+    img1: PyReadonlyArray2<'py, u8>,
+    grid_px: usize,
+    template_px: usize,
+    search_px: usize,
+    min_correlation: f32,
+    min_peak_ratio: f32,
+    mask: Option<PyReadonlyArray2<'py, u8>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (a, w, h) = gray(&img0, "img0")?;
+    let (b, w1, h1) = gray(&img1, "img1")?;
+    let m = mask.as_ref().map(|m| gray(m, "mask")).transpose()?;
+    let params = tracking::DenseParams { grid_px, template_px, search_px, min_correlation, min_peak_ratio };
+    let t = py
+        .detach(|| {
+            let mk = m.as_ref().map(|(d, mw, mh)| GrayImage::new(d, *mw, *mh)).transpose()?;
+            tracking::track_dense(GrayImage::new(&a, w, h)?, GrayImage::new(&b, w1, h1)?, mk, &params)
+        })
+        .map_err(value_error)?;
+    let d = PyDict::new(py);
+    d.set_item("p0", points_array(py, &t.p0))?;
+    d.set_item("p1", points_array(py, &t.p1))?;
+    d.set_item("correlation", t.correlation.into_pyarray(py))?;
+    d.set_item("peak_ratio", t.peak_ratio.into_pyarray(py))?;
+    Ok(d)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(track_dense, m)?)?;
     m.add_function(wrap_pyfunction!(good_features, m)?)?;
     m.add_function(wrap_pyfunction!(lk, m)?)?;
     m.add_function(wrap_pyfunction!(track_sparse, m)?)?;

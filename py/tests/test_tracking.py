@@ -59,3 +59,14 @@ def test_track_sparse_is_pytrx_forward_backward(pair):
     assert abs(len(got["p0"]) - keep.sum()) <= max(2, 0.01 * keep.sum())
     assert np.all(got["backtrack_error"] < 10.0)
     assert got["p0"].shape == got["p1"].shape and got["p0"].dtype == np.float32
+
+
+def test_track_dense_recovers_a_known_shift():
+    rng = np.random.default_rng(3)
+    base = cv2.GaussianBlur((rng.random((240, 320)) * 255).astype(np.uint8), (0, 0), 2.0)
+    shifted = np.roll(base, (2, -3), axis=(0, 1))  # rows +2, cols -3
+    d = vipgran.track_dense(base, shifted, grid_px=40, template_px=20, search_px=40, min_correlation=0.5)
+    assert len(d["p0"]) > 10
+    disp = np.median(d["p1"] - d["p0"], axis=0)
+    np.testing.assert_allclose(disp, [-3.0, 2.0], atol=0.05)
+    assert d["correlation"].min() >= 0.5

@@ -464,6 +464,12 @@ pub struct VelocityAnalysis {
     pub equalize: bool,
     /// Periods of the recording used for velocity profiles (0 = all).
     pub periods: usize,
+    /// Dense mode: grid spacing, template and search window sides (px), minimum correlation
+    /// (PyTrx calcDenseVelocity: template 10, search 50, correlation 0.8).
+    pub dense_grid_px: usize,
+    pub dense_template_px: usize,
+    pub dense_search_px: usize,
+    pub dense_min_correlation: f64,
 }
 
 impl Default for VelocityAnalysis {
@@ -482,6 +488,10 @@ impl Default for VelocityAnalysis {
             block_size: 3,
             equalize: false,
             periods: 0,
+            dense_grid_px: 20,
+            dense_template_px: 10,
+            dense_search_px: 50,
+            dense_min_correlation: 0.8,
         }
     }
 }

@@ -154,6 +154,14 @@ pub fn first_error(c: &Config) -> Option<(String, String)> {
                 .or_else(|| require("velocity.max_corners", v.max_corners >= 1, || "must be ≥ 1".into()))
                 .or_else(|| within("velocity.quality", v.quality, 1e-9, 1.0))
                 .or_else(|| non_negative("velocity.min_distance_px", v.min_distance_px))
+                .or_else(|| require("velocity.dense_grid_px", v.dense_grid_px >= 1, || "must be ≥ 1".into()))
+                .or_else(|| require("velocity.dense_template_px", v.dense_template_px >= 2, || "must be ≥ 2".into()))
+                .or_else(|| {
+                    require("velocity.dense_search_px", v.dense_search_px >= v.dense_template_px + 2, || {
+                        format!("must exceed dense_template_px by at least 2, got {}", v.dense_search_px)
+                    })
+                })
+                .or_else(|| within("velocity.dense_min_correlation", v.dense_min_correlation, 0.0, 1.0))
                 .or_else(|| {
                     require("velocity.block_size", v.block_size >= 1 && v.block_size % 2 == 1, || {
                         format!("must be odd and ≥ 1, got {}", v.block_size)

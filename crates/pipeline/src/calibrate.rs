@@ -5,9 +5,9 @@
 
 use crate::figures::{et_figures, pistons_mm, relative_l2};
 use crate::run::paper_phase;
-use crate::{kinetic_energy, tracks_of_source, truth_of_trajectory, VelocityBins};
+use crate::{kinetic_energy, tracks_of_source, truth_of_trajectory, Tracker, Tracks, VelocityBins};
 use anyhow::{bail, Result};
-use config::{Config, VelocityAnalysis};
+use config::{Config, TrackMode, VelocityAnalysis};
 use formats::{FrameSource, TrajectoryReader};
 use std::path::{Path, PathBuf};
 
@@ -17,6 +17,8 @@ pub struct CalibrationGrid {
     pub windows_px: Vec<usize>,
     pub backtracks_px: Vec<f64>,
     pub equalize: Vec<bool>,
+    /// Also score the dense mode (with the `[velocity]` dense parameters).
+    pub dense: bool,
 }
 
 impl Default for CalibrationGrid {
@@ -26,6 +28,7 @@ impl Default for CalibrationGrid {
             windows_px: vec![10, 20, 30, 40, 50],
             backtracks_px: vec![1.0, 2.0, 5.0, 10.0, 20.0],
             equalize: vec![false, true],
+            dense: true,
         }
     }
 }
@@ -33,6 +36,8 @@ impl Default for CalibrationGrid {
 /// One grid point's error against truth.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CalibrationRow {
+    pub mode: TrackMode,
+    /// Sparse: the LK window; dense: the template side.
     pub window_px: usize,
     pub backtrack_px: f64,
     pub equalize: bool,
@@ -72,6 +77,11 @@ pub fn calibrate(
     let n = if periods == 0 { source.len() } else { (periods * fpp + 1).min(source.len()) };
     let et_truth = truth_of_trajectory(truth, edges.clone(), 0..n.min(truth.len()), quiet)?.velocity.et();
     let max_bt = grid.backtracks_px.iter().cloned().fold(f64::MIN, f64::max);
+    // relative L2 error of E_T at the paper's frames 15, 35, 55 of 60, and their mean
+    let score = |et: &[Vec<f64>]| {
+        let errors = [15, 35, 55].map(|f| relative_l2(&et[paper_phase(f, fpp)], &et_truth[paper_phase(f, fpp)]));
+        (errors, errors.iter().sum::<f64>() / 3.0)
+    };
     let mut rows = Vec::new();
     let mut best_et: Option<(f64, Vec<Vec<f64>>)> = None;
     for &window in &grid.windows_px {
@@ -90,26 +100,50 @@ pub fn calibrate(
             for &bt in &grid.backtracks_px {
                 let mut bins = VelocityBins::new(&camera, &source.views(), edges.clone())?;
                 for (k, view, t) in &tracks {
-                    bins.add_filtered(*k, *view, t, bt as f32);
+                    if let Tracks::Sparse(t) = t {
+                        bins.add_filtered(*k, *view, t, bt as f32)?;
+                    }
                 }
-                let r = bins.finish(crate::sparse_params(&v), None);
+                let r = bins.finish(Tracker::Sparse(crate::sparse_params(&v)), None);
                 let et = kinetic_energy(&r.views);
-                let errors =
-                    [15, 35, 55].map(|f| relative_l2(&et[paper_phase(f, fpp)], &et_truth[paper_phase(f, fpp)]));
-                let mean_error = errors.iter().sum::<f64>() / 3.0;
+                let (errors, mean_error) = score(&et);
                 if best_et.as_ref().is_none_or(|(e, _)| mean_error < *e) {
                     best_et = Some((mean_error, et));
                 }
+                let mode = TrackMode::Sparse;
+                let features = r.features;
                 rows.push(CalibrationRow {
+                    mode,
                     window_px: window,
                     backtrack_px: bt,
                     equalize: eq,
                     errors,
                     mean_error,
-                    features: r.features,
+                    features,
                 });
             }
         }
+    }
+    if grid.dense {
+        if !quiet {
+            eprintln!("calibration: dense mode");
+        }
+        let v = VelocityAnalysis { mode: TrackMode::Dense, periods, ..cfg.velocity.clone() };
+        let r = crate::velocity_of_source(source, &v, edges.clone(), quiet)?;
+        let et = kinetic_energy(&r.views);
+        let (errors, mean_error) = score(&et);
+        if best_et.as_ref().is_none_or(|(e, _)| mean_error < *e) {
+            best_et = Some((mean_error, et));
+        }
+        rows.push(CalibrationRow {
+            mode: TrackMode::Dense,
+            window_px: v.dense_template_px,
+            backtrack_px: f64::NAN,
+            equalize: false,
+            errors,
+            mean_error,
+            features: r.features,
+        });
     }
     let best = rows
         .iter()
@@ -118,12 +152,21 @@ pub fn calibrate(
         .cloned()
         .ok_or_else(|| anyhow::anyhow!("no grid point gave an E_T profile (no features tracked?)"))?;
     let mut files = write_table(dir, &rows)?;
-    files.push(write_heatmap(dir, grid, &rows, best.equalize)?);
+    let sparse_best =
+        rows.iter().filter(|r| r.mode == TrackMode::Sparse).min_by(|a, b| a.mean_error.total_cmp(&b.mean_error));
+    files.push(write_heatmap(dir, grid, &rows, sparse_best.is_some_and(|r| r.equalize))?);
     let best_toml = dir.join("best.toml");
-    let text = format!(
-        "# Best tracking parameters against ground truth (mean relative L2 error of E_T at frames 15, 35, 55: {:.4})\n[velocity]\nwindow_px = {}\nbacktrack_px = {:?}\nequalize = {}\n",
-        best.mean_error, best.window_px, best.backtrack_px, best.equalize
+    let head = format!(
+        "# Best tracking parameters against ground truth (mean relative L2 error of E_T at frames 15, 35, 55: {:.4})\n[velocity]\n",
+        best.mean_error
     );
+    let text = match best.mode {
+        TrackMode::Sparse => format!(
+            "{head}mode = \"sparse\"\nwindow_px = {}\nbacktrack_px = {:?}\nequalize = {}\n",
+            best.window_px, best.backtrack_px, best.equalize
+        ),
+        TrackMode::Dense => format!("{head}mode = \"dense\"\n"),
+    };
     formats::write_then_rename(&best_toml, text.as_bytes())?;
     files.push(best_toml);
     let x: Vec<f64> = edges.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
@@ -139,8 +182,16 @@ fn write_table(dir: &Path, rows: &[CalibrationRow]) -> Result<Vec<PathBuf>> {
         String::from("window_px,backtrack_px,equalize,mode,err_frame15,err_frame35,err_frame55,mean_error,features\n");
     for r in rows {
         csv += &format!(
-            "{},{},{},sparse,{:.5},{:.5},{:.5},{:.5},{}\n",
-            r.window_px, r.backtrack_px, r.equalize, r.errors[0], r.errors[1], r.errors[2], r.mean_error, r.features
+            "{},{},{},{},{:.5},{:.5},{:.5},{:.5},{}\n",
+            r.window_px,
+            r.backtrack_px,
+            r.equalize,
+            if r.mode == TrackMode::Sparse { "sparse" } else { "dense" },
+            r.errors[0],
+            r.errors[1],
+            r.errors[2],
+            r.mean_error,
+            r.features
         );
     }
     let path = dir.join("calibration.csv");
@@ -157,7 +208,12 @@ fn write_heatmap(dir: &Path, grid: &CalibrationGrid, rows: &[CalibrationRow], eq
                 .iter()
                 .map(|&w| {
                     rows.iter()
-                        .find(|r| r.window_px == w && r.backtrack_px == bt && r.equalize == equalize)
+                        .find(|r| {
+                            r.mode == TrackMode::Sparse
+                                && r.window_px == w
+                                && r.backtrack_px == bt
+                                && r.equalize == equalize
+                        })
                         .map_or(f64::NAN, |r| r.mean_error)
                 })
                 .collect()

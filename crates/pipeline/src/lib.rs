@@ -28,6 +28,6 @@ pub use truth::{
     et_of, truth_of_trajectory, write_truth, Truth, TruthAccumulators, VelocityTruth, VelocityTruthAccumulator,
 };
 pub use velocity_run::{
-    container_mask, kinetic_energy, sparse_params, tracks_of_source, velocity_of_source, FrameViews, VelocityBins,
-    VelocityResult, VelocityStreams, ViewVelocity,
+    container_mask, kinetic_energy, sparse_params, tracks_of_source, velocity_of_source, FrameViews, Tracker, Tracks,
+    VelocityBins, VelocityResult, VelocityStreams, ViewVelocity,
 };

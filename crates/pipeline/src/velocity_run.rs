@@ -1,138 +1,71 @@
 //! Velocity profiles from consecutive frames (paper, "Mean velocity profiles extraction"):
-//! every frame pair k → k+1 of each view tracked with PyTrx's sparse method, in parallel;
-//! displacements become velocities in cm/s, binned by phase (k mod frames per period) and x
-//! slice, averaged over periods; features outside the momentary container are dropped.
+//! every frame pair k → k+1 of each view tracked (PyTrx's sparse method, or the corrected
+//! dense correlation), in parallel; the features binned by phase and x slice with
+//! [`tracking::VelocityAccumulator`], those outside the momentary container dropped.
 
 use anyhow::Result;
-use config::VelocityAnalysis;
-use formats::{CameraFile, ProfilesWriter, ViewCamera};
+use config::{TrackMode, VelocityAnalysis};
+use formats::{CameraFile, ProfilesWriter};
 use rayon::prelude::*;
 use std::path::Path;
-use tracking::{CornerParams, Equalization, GrayImage, LkParams, SparseParams, SparseTracks};
+use tracking::{
+    CornerParams, DenseParams, DenseTracks, Displacements, Equalization, GrayImage, LkParams, SparseParams,
+    SparseTracks, VelocityAccumulator, VelocityProfiles,
+};
 
-/// Per-view sums of feature velocities per phase bin and x slice: the velocity profiles of
-/// one set of tracks, fed pair by pair.
+/// One frame pair's features, from either tracker.
 #[derive(Debug, Clone)]
-pub struct VelocityBins {
-    camera: CameraFile,
-    views: Vec<(String, ViewCamera)>,
-    edges_mm: Vec<f64>,
-    fpp: usize,
-    count: Vec<Vec<Vec<f64>>>,
-    /// Per view: Σv_x, Σv_x², Σv_perp, Σv_perp² [4][P][S].
-    sum: Vec<[Vec<Vec<f64>>; 4]>,
-    pairs: usize,
-    features: usize,
+pub enum Tracks {
+    Sparse(SparseTracks),
+    Dense(DenseTracks),
 }
 
-impl VelocityBins {
-    pub fn new(camera: &CameraFile, views: &[String], edges_mm: Vec<f64>) -> Result<Self> {
-        let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
-        let zeros = vec![vec![0.0; edges_mm.len() - 1]; fpp];
-        let views: Vec<(String, ViewCamera)> = views
-            .iter()
-            .map(|n| {
-                Ok((n.clone(), camera.view(n).ok_or_else(|| anyhow::anyhow!("the camera has no {n} view"))?.clone()))
-            })
-            .collect::<Result<_>>()?;
-        Ok(VelocityBins {
-            camera: camera.clone(),
-            count: vec![zeros.clone(); views.len()],
-            sum: vec![[zeros.clone(), zeros.clone(), zeros.clone(), zeros]; views.len()],
-            views,
-            edges_mm,
-            fpp,
-            pairs: 0,
-            features: 0,
-        })
+impl Displacements for Tracks {
+    fn p0(&self) -> &[[f32; 2]] {
+        match self {
+            Tracks::Sparse(t) => &t.p0,
+            Tracks::Dense(t) => &t.p0,
+        }
     }
-
-    /// Bins the features of pair k → k+1 of view number `v` by their position at frame k;
-    /// those outside the container at frame k (beyond a piston face) are dropped.
-    pub fn add(&mut self, k: usize, v: usize, t: &SparseTracks) {
-        self.add_filtered(k, v, t, f32::INFINITY)
+    fn p1(&self) -> &[[f32; 2]] {
+        match self {
+            Tracks::Sparse(t) => &t.p1,
+            Tracks::Dense(t) => &t.p1,
+        }
     }
+}
 
-    /// As [`VelocityBins::add`], keeping only features with backtrack error < `backtrack_px`.
-    pub fn add_filtered(&mut self, k: usize, v: usize, t: &SparseTracks, backtrack_px: f32) {
-        let fps = self.camera.fps;
-        let faces = self.camera.geometry().pistons(k as f64 / fps).0;
-        let (name, cam) = &self.views[v];
-        let sign = if name == "bottom" { 1.0 } else { -1.0 };
-        let scale = fps / cam.px_per_mm / 10.0; // px/frame → cm/s
-        let p = k % self.fpp;
-        let last = self.edges_mm.len() - 1;
-        let (lo, hi) = (self.edges_mm[0].max(faces[0] * 1e3), self.edges_mm[last].min(faces[1] * 1e3));
-        self.pairs += 1;
-        for ((a, b), e) in t.p0.iter().zip(&t.p1).zip(&t.backtrack_error) {
-            let x = (a[0] as f64 - cam.center_px[0]) / cam.px_per_mm;
-            if !(x > lo && x < hi && *e < backtrack_px) {
-                continue;
-            }
-            let s = self.edges_mm.partition_point(|&e| e <= x) - 1;
-            let vx = (b[0] - a[0]) as f64 * scale;
-            let vp = sign * (b[1] - a[1]) as f64 * scale;
-            self.count[v][p][s] += 1.0;
-            for (i, val) in [vx, vx * vx, vp, vp * vp].into_iter().enumerate() {
-                self.sum[v][i][p][s] += val;
-            }
-            self.features += 1;
+/// A tracker with its parameters, from `[velocity]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Tracker {
+    Sparse(SparseParams),
+    Dense(DenseParams),
+}
+
+impl Tracker {
+    pub fn from_config(v: &VelocityAnalysis) -> Tracker {
+        match v.mode {
+            TrackMode::Sparse => Tracker::Sparse(sparse_params(v)),
+            TrackMode::Dense => Tracker::Dense(DenseParams {
+                grid_px: v.dense_grid_px,
+                template_px: v.dense_template_px,
+                search_px: v.dense_search_px,
+                min_correlation: v.dense_min_correlation as f32,
+                ..DenseParams::default()
+            }),
         }
     }
 
-    /// Means per bin (NaN without features).
-    pub fn finish(self, params: SparseParams, sample: Option<SparseTracks>) -> VelocityResult {
-        let views = self
-            .views
-            .into_iter()
-            .zip(self.count)
-            .zip(self.sum)
-            .map(|(((view, _), count), sum)| {
-                let mean = |i: usize| -> Vec<Vec<f64>> {
-                    sum[i]
-                        .iter()
-                        .zip(&count)
-                        .map(|(r, c)| r.iter().zip(c).map(|(v, n)| if *n > 0.0 { v / n } else { f64::NAN }).collect())
-                        .collect()
-                };
-                ViewVelocity { vx: mean(0), v2_x: mean(1), v_perp: mean(2), v2_perp: mean(3), count, view }
-            })
-            .collect();
-        VelocityResult { views, sample, pairs: self.pairs, features: self.features, params }
+    /// Tracks one pair, seeding features only where `mask` is set.
+    pub fn track(&self, a: GrayImage, b: GrayImage, mask: GrayImage) -> Result<Tracks, tracking::TrackingError> {
+        Ok(match self {
+            Tracker::Sparse(p) => Tracks::Sparse(tracking::track_sparse(a, b, Some(mask), p)?),
+            Tracker::Dense(p) => Tracks::Dense(tracking::track_dense(a, b, Some(mask), p)?),
+        })
     }
 }
 
-/// One view's velocity profiles, P phase bins x S slices.
-#[derive(Debug, Clone)]
-pub struct ViewVelocity {
-    pub view: String,
-    /// Features counted [P][S].
-    pub count: Vec<Vec<f64>>,
-    /// ⟨v_x⟩, ⟨v_x²⟩, ⟨v_perp⟩, ⟨v_perp²⟩ in cm/s and (cm/s)², NaN without features.
-    pub vx: Vec<Vec<f64>>,
-    pub v2_x: Vec<Vec<f64>>,
-    pub v_perp: Vec<Vec<f64>>,
-    pub v2_perp: Vec<Vec<f64>>,
-}
-
-impl ViewVelocity {
-    /// The granular temperature along x: ⟨v_x²⟩ − ⟨v_x⟩² per bin, (cm/s)² (paper,
-    /// "Interpretation of the results": subtract the local mean velocity before squaring).
-    pub fn temperature_x(&self) -> Vec<Vec<f64>> {
-        fluctuation(&self.v2_x, &self.vx)
-    }
-
-    /// The granular temperature across the view, ⟨v_perp²⟩ − ⟨v_perp⟩².
-    pub fn temperature_perp(&self) -> Vec<Vec<f64>> {
-        fluctuation(&self.v2_perp, &self.v_perp)
-    }
-}
-
-fn fluctuation(v2: &[Vec<f64>], v: &[Vec<f64>]) -> Vec<Vec<f64>> {
-    v2.iter().zip(v).map(|(a, b)| a.iter().zip(b).map(|(s, m)| s - m * m).collect()).collect()
-}
-
-/// The tracking parameters of `[velocity]`.
+/// The sparse-tracking parameters of `[velocity]`.
 pub fn sparse_params(v: &VelocityAnalysis) -> SparseParams {
     SparseParams {
         corners: CornerParams {
@@ -154,7 +87,7 @@ pub fn sparse_params(v: &VelocityAnalysis) -> SparseParams {
 }
 
 /// The container interior at time `t` minus the pistons, as a tracking mask (255 inside).
-pub fn container_mask(camera: &CameraFile, v: &ViewCamera, view: &str, t: f64) -> Vec<u8> {
+pub fn container_mask(camera: &CameraFile, v: &formats::ViewCamera, view: &str, t: f64) -> Vec<u8> {
     let g = camera.geometry();
     let faces = g.pistons(t).0;
     let half = if view == "bottom" { g.half_y_m } else { g.half_z_m } * 1e3 * v.px_per_mm;
@@ -175,14 +108,78 @@ pub fn container_mask(camera: &CameraFile, v: &ViewCamera, view: &str, t: f64) -
     mask
 }
 
+/// The velocity profiles of every view, fed pair by pair.
+#[derive(Debug, Clone)]
+pub struct VelocityBins {
+    camera: CameraFile,
+    views: Vec<(String, formats::ViewCamera)>,
+    accs: Vec<VelocityAccumulator>,
+    pairs: usize,
+    features: usize,
+}
+
+impl VelocityBins {
+    pub fn new(camera: &CameraFile, views: &[String], edges_mm: Vec<f64>) -> Result<Self> {
+        let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
+        let views: Vec<(String, formats::ViewCamera)> = views
+            .iter()
+            .map(|n| {
+                Ok((n.clone(), camera.view(n).ok_or_else(|| anyhow::anyhow!("the camera has no {n} view"))?.clone()))
+            })
+            .collect::<Result<_>>()?;
+        let accs = views.iter().map(|_| VelocityAccumulator::new(edges_mm.clone(), fpp)).collect::<Result<_, _>>()?;
+        Ok(VelocityBins { camera: camera.clone(), views, accs, pairs: 0, features: 0 })
+    }
+
+    /// Bins the features of pair k → k+1 of view number `v` by their position at frame k;
+    /// those beyond a piston face at frame k are dropped.
+    pub fn add(&mut self, k: usize, v: usize, t: &impl Displacements) -> Result<()> {
+        let faces = self.camera.geometry().pistons(k as f64 / self.camera.fps).0;
+        let (name, cam) = &self.views[v];
+        let camera = tracking::ViewCamera {
+            view: if name == "bottom" { tracking::View::Bottom } else { tracking::View::Front },
+            px_per_mm: cam.px_per_mm,
+            center_col: cam.center_px[0],
+            fps: self.camera.fps,
+        };
+        self.features += self.accs[v].add(k, t, &camera, (faces[0] * 1e3, faces[1] * 1e3))?;
+        self.pairs += 1;
+        Ok(())
+    }
+
+    /// As [`VelocityBins::add`], keeping the sparse features with backtrack error < `backtrack_px`.
+    pub fn add_filtered(&mut self, k: usize, v: usize, t: &SparseTracks, backtrack_px: f32) -> Result<()> {
+        let keep: Vec<usize> = (0..t.p0.len()).filter(|&i| t.backtrack_error[i] < backtrack_px).collect();
+        let kept = SparseTracks {
+            p0: keep.iter().map(|&i| t.p0[i]).collect(),
+            p1: keep.iter().map(|&i| t.p1[i]).collect(),
+            backtrack_error: keep.iter().map(|&i| t.backtrack_error[i]).collect(),
+        };
+        self.add(k, v, &kept)
+    }
+
+    pub fn finish(self, tracker: Tracker, sample: Option<Tracks>) -> VelocityResult {
+        let views =
+            self.views.into_iter().zip(&self.accs).map(|((view, _), a)| ViewVelocity { view, p: a.finish() }).collect();
+        VelocityResult { views, sample, pairs: self.pairs, features: self.features, tracker }
+    }
+}
+
+/// One view's velocity profiles.
+#[derive(Debug, Clone)]
+pub struct ViewVelocity {
+    pub view: String,
+    pub p: VelocityProfiles,
+}
+
 /// One frame of every view: its index and its images (in the views' order).
 pub type FrameViews<'a> = (usize, Vec<&'a [u8]>);
 
 /// Tracks consecutive frames as they stream past and bins their features.
 pub struct VelocityStreams {
     camera: CameraFile,
-    views: Vec<(String, ViewCamera)>,
-    params: SparseParams,
+    views: Vec<(String, formats::ViewCamera)>,
+    tracker: Tracker,
     bins: VelocityBins,
     /// Pairs k → k+1 are tracked for k < this.
     last_pair: usize,
@@ -190,9 +187,9 @@ pub struct VelocityStreams {
     prev: Option<(usize, Vec<Vec<u8>>)>,
     /// Tracks of the bottom view at the sample frame (the paper's Fig. 5).
     sample_frame: usize,
-    sample: Option<SparseTracks>,
+    sample: Option<Tracks>,
     /// Every pair's tracks, when asked to keep them (calibration re-bins them).
-    kept: Option<Vec<(usize, usize, SparseTracks)>>,
+    kept: Option<Vec<(usize, usize, Tracks)>>,
 }
 
 impl VelocityStreams {
@@ -206,13 +203,13 @@ impl VelocityStreams {
         frames: usize,
     ) -> Result<Self> {
         let bins = VelocityBins::new(camera, views, edges_mm)?;
-        let fpp = bins.fpp;
-        let last_pair =
-            if v.periods == 0 { frames.saturating_sub(1) } else { (v.periods * fpp).min(frames.saturating_sub(1)) };
+        let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
+        let last = frames.saturating_sub(1);
+        let last_pair = if v.periods == 0 { last } else { (v.periods * fpp).min(last) };
         Ok(VelocityStreams {
             camera: camera.clone(),
             views: bins.views.clone(),
-            params: sparse_params(v),
+            tracker: Tracker::from_config(v),
             bins,
             last_pair,
             prev: None,
@@ -231,9 +228,7 @@ impl VelocityStreams {
     /// Tracks every pair ending in `batch` (consecutive frames; the first pairs with the
     /// previous batch's last frame), in parallel over pairs and views, and bins the features.
     pub fn add_batch(&mut self, batch: &[FrameViews]) -> Result<()> {
-        let Some(last) = batch.last() else {
-            return Ok(());
-        };
+        let Some(last) = batch.last() else { return Ok(()) };
         let mut frames: Vec<FrameViews> = Vec::with_capacity(batch.len() + 1);
         if let Some((k, imgs)) = &self.prev {
             frames.push((*k, imgs.iter().map(|v| v.as_slice()).collect()));
@@ -245,21 +240,20 @@ impl VelocityStreams {
             .filter(|(_, w)| w[1].0 == w[0].0 + 1 && w[0].0 < self.last_pair)
             .flat_map(|(i, _)| (0..self.views.len()).map(move |v| (i, v)))
             .collect();
-        let tracked: Vec<(usize, usize, SparseTracks)> = jobs
+        let tracked: Vec<(usize, usize, Tracks)> = jobs
             .par_iter()
             .map(|&(i, v)| {
                 let k = frames[i].0;
-                let cam = &self.views[v].1;
+                let (name, cam) = &self.views[v];
                 let (w, h) = (cam.width_px, cam.height_px);
-                let mask = container_mask(&self.camera, cam, &self.views[v].0, k as f64 / self.camera.fps);
+                let mask = container_mask(&self.camera, cam, name, k as f64 / self.camera.fps);
                 let a = GrayImage::new(frames[i].1[v], w, h)?;
                 let b = GrayImage::new(frames[i + 1].1[v], w, h)?;
-                let m = GrayImage::new(&mask, w, h)?;
-                Ok((k, v, tracking::track_sparse(a, b, Some(m), &self.params)?))
+                Ok((k, v, self.tracker.track(a, b, GrayImage::new(&mask, w, h)?)?))
             })
             .collect::<Result<_, tracking::TrackingError>>()?;
         for (k, v, t) in tracked {
-            self.bins.add(k, v, &t);
+            self.bins.add(k, v, &t)?;
             if k == self.sample_frame && v == 0 {
                 self.sample = Some(t.clone());
             }
@@ -272,11 +266,11 @@ impl VelocityStreams {
     }
 
     pub fn finish(self) -> Result<VelocityResult> {
-        Ok(self.bins.finish(self.params, self.sample))
+        Ok(self.bins.finish(self.tracker, self.sample))
     }
 
     /// The profiles and every pair's tracks as (frame k, view, tracks of k → k+1).
-    pub fn finish_with_tracks(mut self) -> Result<(VelocityResult, Vec<(usize, usize, SparseTracks)>)> {
+    pub fn finish_with_tracks(mut self) -> Result<(VelocityResult, Vec<(usize, usize, Tracks)>)> {
         let kept = self.kept.take().unwrap_or_default();
         Ok((self.finish()?, kept))
     }
@@ -286,55 +280,81 @@ impl VelocityStreams {
 #[derive(Debug, Clone)]
 pub struct VelocityResult {
     pub views: Vec<ViewVelocity>,
-    pub sample: Option<SparseTracks>,
-    /// Frame pairs tracked (per view summed) and features kept.
+    pub sample: Option<Tracks>,
+    /// Frame pairs tracked (summed over views) and features binned.
     pub pairs: usize,
     pub features: usize,
-    pub params: SparseParams,
+    pub tracker: Tracker,
 }
 
 /// E_T = ⟨Vx²⟩ (mean of the views) + ⟨Vy²⟩ (bottom) + ⟨Vz²⟩ (front) per bin, (cm/s)².
 pub fn kinetic_energy(views: &[ViewVelocity]) -> Vec<Vec<f64>> {
-    let (p, s) = (views[0].v2_x.len(), views[0].v2_x[0].len());
+    let (p, s) = (views[0].p.v2_x.len(), views[0].p.v2_x[0].len());
     (0..p)
         .map(|i| {
             (0..s)
                 .map(|j| {
-                    let xs: Vec<f64> = views.iter().map(|v| v.v2_x[i][j]).filter(|v| v.is_finite()).collect();
+                    let xs: Vec<f64> = views.iter().map(|v| v.p.v2_x[i][j]).filter(|v| v.is_finite()).collect();
                     let ex = if xs.is_empty() { f64::NAN } else { xs.iter().sum::<f64>() / xs.len() as f64 };
-                    views.iter().fold(ex, |acc, v| acc + v.v2_perp[i][j])
+                    views.iter().fold(ex, |acc, v| acc + v.p.v2_perp[i][j])
                 })
                 .collect()
         })
         .collect()
 }
 
+fn counts(c: &[Vec<u64>]) -> Vec<Vec<f64>> {
+    c.iter().map(|r| r.iter().map(|&n| n as f64).collect()).collect()
+}
+
 impl VelocityResult {
-    /// Writes `/<view>/{count, vx, v2_x, v_perp, v2_perp}` and `/et`.
+    /// Writes `/<view>/{count, vx, v2_x, v_perp, v2_perp, temperature_*, *_std}` and `/et`.
     pub fn write(&self, w: &mut ProfilesWriter) -> Result<()> {
         for v in &self.views {
-            w.matrix(&format!("{}/count", v.view), &v.count)?;
-            w.matrix(&format!("{}/vx", v.view), &v.vx)?;
-            w.matrix(&format!("{}/v2_x", v.view), &v.v2_x)?;
-            w.matrix(&format!("{}/v_perp", v.view), &v.v_perp)?;
-            w.matrix(&format!("{}/v2_perp", v.view), &v.v2_perp)?;
-            w.matrix(&format!("{}/temperature_x", v.view), &v.temperature_x())?;
-            w.matrix(&format!("{}/temperature_perp", v.view), &v.temperature_perp())?;
+            let n = &v.view;
+            let p = &v.p;
+            w.matrix(&format!("{n}/count"), &counts(&p.count))?;
+            w.matrix(&format!("{n}/periods_observed"), &counts(&p.periods))?;
+            for (name, m) in [
+                ("vx", &p.vx),
+                ("v2_x", &p.v2_x),
+                ("v_perp", &p.v_perp),
+                ("v2_perp", &p.v2_perp),
+                ("temperature_x", &p.temperature_x),
+                ("temperature_perp", &p.temperature_perp),
+                ("vx_std", &p.vx_std),
+                ("v2_x_std", &p.v2_x_std),
+                ("v_perp_std", &p.v_perp_std),
+                ("v2_perp_std", &p.v2_perp_std),
+            ] {
+                w.matrix(&format!("{n}/{name}"), m)?;
+            }
         }
         w.matrix("et", &kinetic_energy(&self.views))?;
-        let p = &self.params;
-        use formats::Attr::Number;
-        w.attr("window_px", Number(p.lk.window_px as f64))?;
-        w.attr("backtrack_px", Number(p.backtrack_px as f64))?;
-        w.attr("max_level", Number(p.lk.max_level as f64))?;
-        w.attr("lk_iterations", Number(p.lk.iterations as f64))?;
-        w.attr("lk_eps", Number(p.lk.eps))?;
-        w.attr("min_eig", Number(p.lk.min_eig))?;
-        w.attr("max_corners", Number(p.corners.max_corners as f64))?;
-        w.attr("quality", Number(p.corners.quality))?;
-        w.attr("min_distance_px", Number(p.corners.min_distance))?;
-        w.attr("block_size", Number(p.corners.block_size as f64))?;
-        w.attr("equalize", Number(p.equalization.is_some() as u8 as f64))?;
+        use formats::Attr::{Number, Text};
+        match &self.tracker {
+            Tracker::Sparse(p) => {
+                w.attr("velocity_mode", Text("sparse".into()))?;
+                w.attr("window_px", Number(p.lk.window_px as f64))?;
+                w.attr("backtrack_px", Number(p.backtrack_px as f64))?;
+                w.attr("max_level", Number(p.lk.max_level as f64))?;
+                w.attr("lk_iterations", Number(p.lk.iterations as f64))?;
+                w.attr("lk_eps", Number(p.lk.eps))?;
+                w.attr("min_eig", Number(p.lk.min_eig))?;
+                w.attr("max_corners", Number(p.corners.max_corners as f64))?;
+                w.attr("quality", Number(p.corners.quality))?;
+                w.attr("min_distance_px", Number(p.corners.min_distance))?;
+                w.attr("block_size", Number(p.corners.block_size as f64))?;
+                w.attr("equalize", Number(p.equalization.is_some() as u8 as f64))?;
+            }
+            Tracker::Dense(p) => {
+                w.attr("velocity_mode", Text("dense".into()))?;
+                w.attr("dense_grid_px", Number(p.grid_px as f64))?;
+                w.attr("dense_template_px", Number(p.template_px as f64))?;
+                w.attr("dense_search_px", Number(p.search_px as f64))?;
+                w.attr("dense_min_correlation", Number(p.min_correlation as f64))?;
+            }
+        }
         w.attr("tracked_pairs", Number(self.pairs as f64))?;
         w.attr("tracked_features", Number(self.features as f64))?;
         Ok(())
@@ -344,7 +364,7 @@ impl VelocityResult {
     pub fn write_sample(&self, path: &Path) -> Result<()> {
         let mut out = String::from("p0x,p0y,p1x,p1y\n");
         if let Some(t) = &self.sample {
-            for (a, b) in t.p0.iter().zip(&t.p1) {
+            for (a, b) in t.p0().iter().zip(t.p1()) {
                 out += &format!("{},{},{},{}\n", a[0], a[1], b[0], b[1]);
             }
         }
@@ -371,7 +391,7 @@ pub fn tracks_of_source(
     v: &VelocityAnalysis,
     edges_mm: Vec<f64>,
     quiet: bool,
-) -> Result<(VelocityResult, Vec<(usize, usize, SparseTracks)>)> {
+) -> Result<(VelocityResult, Vec<(usize, usize, Tracks)>)> {
     let streams = VelocityStreams::new(source.camera(), &source.views(), v, edges_mm, source.len())?.keep_tracks();
     stream_source(source, streams, quiet)?.finish_with_tracks()
 }

@@ -24,6 +24,9 @@ pub struct Args {
     /// Histogram equalisation settings to try (false,true).
     #[arg(long, value_delimiter = ',', default_value = "false,true")]
     equalize: Vec<bool>,
+    /// Also score the dense correlation mode.
+    #[arg(long)]
+    dense: bool,
     /// Periods of the recording to use (0 = all).
     #[arg(long, default_value_t = 20)]
     periods: usize,
@@ -41,11 +44,13 @@ pub fn run(a: Args) -> Result<()> {
     let source = open_frames(&a.frames, a.camera.as_deref())?;
     let reader = TrajectoryReader::open(&a.truth)?;
     let cfg = reader.config()?.with_overrides(&a.set)?;
-    let grid = CalibrationGrid { windows_px: a.windows, backtracks_px: a.backtracks, equalize: a.equalize };
+    let grid =
+        CalibrationGrid { windows_px: a.windows, backtracks_px: a.backtracks, equalize: a.equalize, dense: a.dense };
     let c = calibrate(source.as_ref(), &reader, &cfg, &grid, a.periods, &a.output, a.quiet)?;
     let b = &c.best;
     println!(
-        "best: window {} px, backtracking {} px, equalisation {}: E_T relative error {:.3} (frames 15/35/55: {:.3} / {:.3} / {:.3})",
+        "best: {:?} mode, window {} px, backtracking {} px, equalisation {}: E_T relative error {:.3} (frames 15/35/55: {:.3} / {:.3} / {:.3})",
+        b.mode,
         b.window_px,
         b.backtrack_px,
         if b.equalize { "on" } else { "off" },

@@ -204,20 +204,37 @@ def track_sparse(img0: np.ndarray, img1: np.ndarray, window_px: int = 30, backtr
                                  None if mask is None else np.asarray(mask, dtype=np.uint8))
 
 
-__all__ += ["render", "camera_toml", "shadow_density", "good_features", "lk", "track_sparse"]
+def track_dense(img0: np.ndarray, img1: np.ndarray, grid_px: int = 20, template_px: int = 10, search_px: int = 50,
+                min_correlation: float = 0.8, min_peak_ratio: float = 1.0, mask: np.ndarray | None = None) -> dict:
+    """Dense displacements by window cross-correlation (PyTrx's calcDenseVelocity method,
+    TM_CCORR_NORMED, without its defects): a ``template_px`` template of ``img0`` centred on
+    each grid point (spacing ``grid_px``) searched in a ``search_px`` window of ``img1``,
+    the peak refined by a 3-point Gaussian fit; points whose window would leave the image,
+    whose peak lies on the search border, or below ``min_correlation`` / ``min_peak_ratio``
+    are dropped.
+
+    Returns {"p0", "p1": [K, 2] float32, "correlation", "peak_ratio": [K] float32}.
+    """
+    return _vipgran.track_dense(np.asarray(img0, dtype=np.uint8), np.asarray(img1, dtype=np.uint8), grid_px,
+                                template_px, search_px, float(min_correlation), float(min_peak_ratio),
+                                None if mask is None else np.asarray(mask, dtype=np.uint8))
+
+
+__all__ += ["render", "camera_toml", "shadow_density", "good_features", "lk", "track_sparse", "track_dense"]
 
 
 def run(config: Union[str, PathLike, None] = None, out: PathLike = "out", keep_frames: bool = False,
-        quiet: bool = True) -> dict:
+        calibrate: bool = False, quiet: bool = True) -> dict:
     """The end-to-end pipeline (``vipgran run``): simulate, render both views, analyse density
     and velocity, compare with truth; writes trajectory.h5, profiles.h5, figures/, metrics.json
     and report.html into ``out``. ``config``: a path or TOML text, None for the embedded default.
+    ``calibrate`` also runs the tracking-parameter grid against truth (``out/calibration``).
 
     Returns the metrics (as in metrics.json).
     """
     import json
     cfg = None if config is None else os.fspath(config)
-    return json.loads(_vipgran.run(cfg, os.fspath(out), keep_frames, quiet))
+    return json.loads(_vipgran.run(cfg, os.fspath(out), keep_frames, calibrate, quiet))
 
 
 @dataclass
