@@ -48,12 +48,6 @@ impl Geometry {
         let a = if self.mode == PistonMode::Fixed { 0.0 } else { self.amplitude_m };
         (-self.gap_m / 2.0 + a, self.gap_m / 2.0 - a)
     }
-
-    /// The widest extent the pistons reach: (-L/2 - A, L/2 + A).
-    pub fn outer_region_m(&self) -> (f64, f64) {
-        let a = if self.mode == PistonMode::Fixed { 0.0 } else { self.amplitude_m };
-        (-self.gap_m / 2.0 - a, self.gap_m / 2.0 + a)
-    }
 }
 
 /// Frames per excitation period, when fps/f is (close to) a whole number.
@@ -61,9 +55,4 @@ pub fn frames_per_period(fps: f64, frequency_hz: f64) -> Option<usize> {
     let p = fps / frequency_hz;
     let r = p.round();
     (r >= 1.0 && (p - r).abs() < 1e-6 * p).then_some(r as usize)
-}
-
-/// Phase bin of frame `k`: k modulo the frames per period (frame 0 is at the config's phase).
-pub fn phase_bin(frame: usize, frames_per_period: usize) -> usize {
-    frame % frames_per_period
 }

@@ -8,7 +8,7 @@ mod schema;
 mod snapshot;
 mod validate;
 
-pub use geometry::{frames_per_period, phase_bin, Geometry};
+pub use geometry::{frames_per_period, Geometry};
 pub use schema::*;
 pub use snapshot::{Checkpoint, Snapshot};
 
