@@ -113,7 +113,7 @@ impl CameraFile {
             return Err("names no view: add a [bottom] or [front] table".into());
         }
         for (name, v) in self.views() {
-            if !(v.px_per_mm > 0.0) || v.width_px == 0 || v.height_px == 0 {
+            if v.px_per_mm.is_nan() || v.px_per_mm <= 0.0 || v.width_px == 0 || v.height_px == 0 {
                 return Err(format!("[{name}]: px_per_mm, width_px and height_px must be positive"));
             }
         }

@@ -214,7 +214,7 @@ pub fn write_density_csv(path: &Path, r: &DensityResult, truth: Option<&Truth>) 
     let mut header = vec!["phase".to_string(), "x_mm".into()];
     for v in &r.views {
         header.extend([
-            format!("{}", v.view),
+            v.view.to_string(),
             format!("{}_std", v.view),
             format!("{}_linear", v.view),
             format!("{}_overlap", v.view),

@@ -124,8 +124,11 @@ fn figure(path: &Path, caption: &str) -> Figure {
     Figure { path: path.to_path_buf(), caption: caption.to_string() }
 }
 
+/// Start and end points of displacements, pixels.
+type Segments = (Vec<[f32; 2]>, Vec<[f32; 2]>);
+
 /// Reads the sample tracks CSV written by the analysis.
-fn sample_tracks(path: &Path) -> Result<(Vec<[f32; 2]>, Vec<[f32; 2]>)> {
+fn sample_tracks(path: &Path) -> Result<Segments> {
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     let (mut p0, mut p1) = (Vec::new(), Vec::new());
     for (i, line) in text.lines().enumerate().skip(1) {
@@ -140,13 +143,16 @@ fn sample_tracks(path: &Path) -> Result<(Vec<[f32; 2]>, Vec<[f32; 2]>)> {
     Ok((p0, p1))
 }
 
+/// [P][S] values of a profile.
+pub type Matrix = Vec<Vec<f64>>;
+
 /// Density profiles for the figures: per view (name, density, std) [P][S], the views'
 /// average, and the truth (centres, spread) when known.
 pub struct DensityFigureData {
     pub x: Vec<f64>,
-    pub views: Vec<(String, Vec<Vec<f64>>, Vec<Vec<f64>>)>,
+    pub views: Vec<(String, Matrix, Matrix)>,
     pub both: Option<Vec<Vec<f64>>>,
-    pub truth: Option<(Vec<Vec<f64>>, Vec<Vec<f64>>)>,
+    pub truth: Option<(Matrix, Matrix)>,
 }
 
 /// The density figures: profiles at frame 45 of 60 with error bars against the truth (paper
@@ -247,7 +253,7 @@ pub fn write_figures_and_report(
     let fig = |name: &str| -> PathBuf { paths.figures.join(name) };
     let mut figures: Vec<(String, Figure)> = Vec::new();
 
-    let views: Vec<(String, Vec<Vec<f64>>, Vec<Vec<f64>>)> = ["bottom", "front"]
+    let views: Vec<(String, Matrix, Matrix)> = ["bottom", "front"]
         .iter()
         .map(|v| Ok((v.to_string(), matrix(&p, &format!("{v}/density"))?, matrix(&p, &format!("{v}/density_std"))?)))
         .collect::<Result<_>>()?;

@@ -18,7 +18,7 @@ pub use density_run::{
     density_of_source, l1_per_phase, slice_grid, write_density, write_density_csv, DensityResult, DensityStreams,
     ViewDensity,
 };
-pub use figures::{density_figures, et_figures, pistons_mm, relative_l2, DensityFigureData};
+pub use figures::{density_figures, et_figures, pistons_mm, relative_l2, DensityFigureData, Matrix};
 pub use render_frames::{
     parse_range, parse_views, render_to_file, rendered_frames, renderers, RenderOptions, Rendered,
 };
@@ -28,6 +28,6 @@ pub use truth::{
     et_of, truth_of_trajectory, write_truth, Truth, TruthAccumulators, VelocityTruth, VelocityTruthAccumulator,
 };
 pub use velocity_run::{
-    container_mask, kinetic_energy, sparse_params, tracks_of_source, velocity_of_source, FrameViews, Tracker, Tracks,
-    VelocityBins, VelocityResult, VelocityStreams, ViewVelocity,
+    container_mask, kinetic_energy, sparse_params, tracks_of_source, velocity_of_source, FrameViews, PairTracks,
+    Tracker, Tracks, VelocityBins, VelocityResult, VelocityStreams, ViewVelocity,
 };

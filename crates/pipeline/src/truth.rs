@@ -67,8 +67,8 @@ impl VelocityTruthAccumulator {
             }
             let k = self.edges_mm.partition_point(|&e| e <= xm) - 1;
             self.count[p][k] += 1.0;
-            for a in 0..3 {
-                let c = v[a] * 100.0;
+            for (a, va) in v.iter().enumerate() {
+                let c = va * 100.0;
                 self.sum[a][p][k] += c;
                 self.sum2[a][p][k] += c * c;
             }

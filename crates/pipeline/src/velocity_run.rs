@@ -172,6 +172,9 @@ pub struct ViewVelocity {
     pub p: VelocityProfiles,
 }
 
+/// One pair's tracks: (frame k, view number, the tracks of k → k+1).
+pub type PairTracks = (usize, usize, Tracks);
+
 /// One frame of every view: its index and its images (in the views' order).
 pub type FrameViews<'a> = (usize, Vec<&'a [u8]>);
 
@@ -189,7 +192,7 @@ pub struct VelocityStreams {
     sample_frame: usize,
     sample: Option<Tracks>,
     /// Every pair's tracks, when asked to keep them (calibration re-bins them).
-    kept: Option<Vec<(usize, usize, Tracks)>>,
+    kept: Option<Vec<PairTracks>>,
 }
 
 impl VelocityStreams {
@@ -240,7 +243,7 @@ impl VelocityStreams {
             .filter(|(_, w)| w[1].0 == w[0].0 + 1 && w[0].0 < self.last_pair)
             .flat_map(|(i, _)| (0..self.views.len()).map(move |v| (i, v)))
             .collect();
-        let tracked: Vec<(usize, usize, Tracks)> = jobs
+        let tracked: Vec<PairTracks> = jobs
             .par_iter()
             .map(|&(i, v)| {
                 let k = frames[i].0;
@@ -270,7 +273,7 @@ impl VelocityStreams {
     }
 
     /// The profiles and every pair's tracks as (frame k, view, tracks of k → k+1).
-    pub fn finish_with_tracks(mut self) -> Result<(VelocityResult, Vec<(usize, usize, Tracks)>)> {
+    pub fn finish_with_tracks(mut self) -> Result<(VelocityResult, Vec<PairTracks>)> {
         let kept = self.kept.take().unwrap_or_default();
         Ok((self.finish()?, kept))
     }
@@ -391,7 +394,7 @@ pub fn tracks_of_source(
     v: &VelocityAnalysis,
     edges_mm: Vec<f64>,
     quiet: bool,
-) -> Result<(VelocityResult, Vec<(usize, usize, Tracks)>)> {
+) -> Result<(VelocityResult, Vec<PairTracks>)> {
     let streams = VelocityStreams::new(source.camera(), &source.views(), v, edges_mm, source.len())?.keep_tracks();
     stream_source(source, streams, quiet)?.finish_with_tracks()
 }
