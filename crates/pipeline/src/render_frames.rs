@@ -113,11 +113,14 @@ pub fn render_to_file(trajectory: &Path, out: &Path, opt: &RenderOptions) -> Res
     for item in rendered_frames(&reader, &renderers, range.clone()) {
         let (k, snap, frames) = item?;
         let row = k - range.start;
-        for (name, f) in names.iter().zip(&frames) {
+        for ((name, f), r) in names.iter().zip(&frames).zip(&renderers) {
             writer.write(name, row, &f.data)?;
             if let Some(d) = &opt.png_dir {
                 let p = d.join(format!("{name}-{k:06}.png"));
-                f.save_png(&p).with_context(|| format!("cannot write {}", p.display()))?;
+                // frames.h5 holds 8-bit frames; a 16-bit camera gets 16-bit PNGs
+                let saved =
+                    if r.bit_depth() == 16 { r.render_u16(&snap, k as u64).save_png(&p) } else { f.save_png(&p) };
+                saved.with_context(|| format!("cannot write {}", p.display()))?;
             }
         }
         writer.write_time(row, snap.time, snap.piston_x)?;

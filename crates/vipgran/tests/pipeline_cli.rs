@@ -107,6 +107,35 @@ fn image_folder_footage_gives_profiles_and_figures_and_bad_frames_are_named_or_s
         std::fs::read_to_string(d.join("res/density.csv")).unwrap(),
         std::fs::read_to_string(d.join("h5/density.csv")).unwrap()
     );
+    // a 16-bit camera writes 16-bit PNGs (frames.h5 stays 8-bit); the folder reads them as grey
+    ok(&vipgran(
+        d,
+        &[
+            "render",
+            "t.h5",
+            "-o",
+            "f16.h5",
+            "--views",
+            "bottom",
+            "--png",
+            "png16",
+            "--frames",
+            "0:2",
+            "--set",
+            "camera.bottom.bit_depth=16",
+        ],
+    ));
+    let img = image::open(d.join("png16/bottom-000001.png")).unwrap();
+    assert_eq!(img.color(), image::ColorType::L16);
+    let eight = image::open(d.join("footage/bottom-000001.png")).unwrap().to_luma8();
+    let sixteen = img.to_luma16();
+    let max_diff = eight
+        .pixels()
+        .zip(sixteen.pixels())
+        .map(|(a, b)| (a[0] as i32 - (b[0] as i32 + 128) / 257).abs())
+        .max()
+        .unwrap();
+    assert!(max_diff <= 2, "16-bit frame differs from the 8-bit one by {max_diff} levels");
     std::fs::write(d.join("footage/bottom-000003.png"), b"not a png").unwrap();
     let o = vipgran(d, &["density", "footage", "-o", "res/d2.h5"]);
     assert!(!o.status.success() && stderr(&o).contains("bottom-000003.png"), "{}", stderr(&o));
