@@ -21,6 +21,13 @@ fn gray<'a>(a: &'a PyReadonlyArray2<'a, u8>, name: &str) -> PyResult<(std::borro
     Ok((data, w, h))
 }
 
+/// An optional mask buffer (from [`gray`]) as an image view.
+fn mask_image<'a>(
+    m: &'a Option<(std::borrow::Cow<'_, [u8]>, usize, usize)>,
+) -> Result<Option<GrayImage<'a>>, tracking::TrackingError> {
+    m.as_ref().map(|(d, w, h)| GrayImage::new(d, *w, *h)).transpose()
+}
+
 fn points_array<'py>(py: Python<'py>, p: &[[f32; 2]]) -> Bound<'py, PyArray2<f32>> {
     Array2::from_shape_vec((p.len(), 2), p.iter().flatten().copied().collect()).expect("K x 2").into_pyarray(py)
 }
@@ -53,7 +60,7 @@ fn good_features<'py>(
     let pts = py
         .detach(|| {
             let im = GrayImage::new(&data, w, h)?;
-            let mk = m.as_ref().map(|(d, mw, mh)| GrayImage::new(d, *mw, *mh)).transpose()?;
+            let mk = mask_image(&m)?;
             tracking::good_features(im, &params, mk)
         })
         .map_err(value_error)?;
@@ -129,7 +136,7 @@ fn track_sparse<'py>(
     };
     let t = py
         .detach(|| {
-            let mk = m.as_ref().map(|(d, mw, mh)| GrayImage::new(d, *mw, *mh)).transpose()?;
+            let mk = mask_image(&m)?;
             tracking::track_sparse(GrayImage::new(&a, w, h)?, GrayImage::new(&b, w1, h1)?, mk, &params)
         })
         .map_err(value_error)?;
@@ -164,7 +171,7 @@ fn track_dense<'py>(
     let params = tracking::DenseParams { grid_px, template_px, search_px, min_correlation, min_peak_ratio };
     let t = py
         .detach(|| {
-            let mk = m.as_ref().map(|(d, mw, mh)| GrayImage::new(d, *mw, *mh)).transpose()?;
+            let mk = mask_image(&m)?;
             tracking::track_dense(GrayImage::new(&a, w, h)?, GrayImage::new(&b, w1, h1)?, mk, &params)
         })
         .map_err(value_error)?;

@@ -37,14 +37,9 @@ pub fn relative_l2(a: &[f64], truth: &[f64]) -> f64 {
     }
 }
 
-/// Σ |a − t| dx over the slices where both are finite.
+/// Σ |a − t| dx (density's L1); NaN for a phase never observed, which the means skip.
 fn l1(a: &[f64], t: &[f64], dx: &[f64]) -> f64 {
-    a.iter()
-        .zip(t)
-        .zip(dx)
-        .filter(|((a, t), _)| a.is_finite() && t.is_finite())
-        .map(|((a, t), d)| (a - t).abs() * d)
-        .sum()
+    density::l1_distance(a, t, dx).unwrap_or(f64::NAN)
 }
 
 fn mean_finite(v: impl Iterator<Item = f64>) -> f64 {

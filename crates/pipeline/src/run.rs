@@ -74,9 +74,11 @@ pub fn run_pipeline(cfg: &Config, dir: &Path, opt: &RunOptions) -> Result<serde_
     let mut times = StageTimes::default();
 
     let t = Instant::now();
-    let stored = TrajectoryReader::open(&paths.trajectory).ok().and_then(|r| r.config().ok());
-    let same_simulation = stored.as_ref().is_some_and(|s| s.simulation_toml() == cfg.simulation_toml());
-    let complete = same_simulation && TrajectoryReader::open(&paths.trajectory).is_ok_and(|r| r.is_complete());
+    let stored = TrajectoryReader::open(&paths.trajectory).ok();
+    let same_simulation =
+        stored.as_ref().and_then(|r| r.config().ok()).is_some_and(|s| s.simulation_toml() == cfg.simulation_toml());
+    let complete = same_simulation && stored.as_ref().is_some_and(|r| r.is_complete());
+    drop(stored); // the simulation below reopens the file for writing
     if !complete {
         let sim = SimulateOptions { resume: same_simulation, force: true, quiet: opt.quiet };
         if let Err(e) = simulate_to_file(cfg, &paths.trajectory, &sim) {
