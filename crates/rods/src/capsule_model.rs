@@ -118,6 +118,55 @@ impl RodShape {
     }
 }
 
+/// A [`RodShape`] prepared for slicing into pixel rows.
+#[derive(Debug, Clone, Copy)]
+pub struct RowSpans {
+    ends: [[f64; 2]; 2],
+    centre: [f64; 2],
+    u: [f64; 2],
+    half_length: f64,
+}
+
+impl RowSpans {
+    pub fn new(s: &RodShape) -> RowSpans {
+        RowSpans { ends: s.ends(), centre: s.centre, u: [s.theta.cos(), s.theta.sin()], half_length: s.half_length }
+    }
+
+    /// The columns `x` at which pixel centre (x, `y`) lies within `rho` of the axis segment,
+    /// as [first, last] bounds: one interval, as the capsule is convex (the union of the
+    /// rectangle along the segment and the discs at its ends); `None` where the row misses it.
+    pub fn at(&self, y: f64, rho: f64) -> Option<[f64; 2]> {
+        if rho <= 0.0 {
+            return None;
+        }
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for e in self.ends {
+            let dy = y - e[1];
+            if dy.abs() <= rho {
+                let s = (rho * rho - dy * dy).sqrt();
+                (lo, hi) = (lo.min(e[0] - s), hi.max(e[0] + s));
+            }
+        }
+        // The rectangle: |(p − c)·u| ≤ h and |(p − c)·u⊥| ≤ rho, each a slab in x.
+        let [ux, uy] = self.u;
+        let dy = y - self.centre[1];
+        let slab = |a: f64, b: f64, half: f64| -> Option<[f64; 2]> {
+            if a.abs() < 1e-12 {
+                return (b.abs() <= half).then_some([f64::NEG_INFINITY, f64::INFINITY]);
+            }
+            let (x0, x1) = ((-half - b) / a, (half - b) / a);
+            Some([x0.min(x1), x0.max(x1)])
+        };
+        if let (Some(a), Some(b)) = (slab(ux, dy * uy, self.half_length), slab(-uy, dy * ux, rho)) {
+            let (l, r) = (a[0].max(b[0]), a[1].min(b[1]));
+            if l <= r {
+                (lo, hi) = (lo.min(self.centre[0] + l), hi.max(self.centre[0] + r));
+            }
+        }
+        (lo <= hi).then_some([lo, hi])
+    }
+}
+
 /// The in-plane angle difference `b − a` wrapped into (−π/2, π/2]: rod axes have no sign.
 pub fn angle_difference(a: f64, b: f64) -> f64 {
     use std::f64::consts::PI;
@@ -152,6 +201,27 @@ mod tests {
             };
             for (k, gk) in g.iter().enumerate() {
                 assert!((bump(k) - *gk as f64).abs() < 2e-2, "d sd / d p{k} at ({col}, {row}): {} vs {gk}", bump(k));
+            }
+        }
+    }
+
+    #[test]
+    fn row_spans_bound_the_pixels_within_reach() {
+        for &(theta, h) in &[(0.0, 18.0), (0.6, 18.0), (std::f64::consts::FRAC_PI_2, 12.0), (2.3, 0.0), (1.1, 25.0)] {
+            let s = RodShape { centre: [50.3, 40.7], theta, half_length: h };
+            let spans = RowSpans::new(&s);
+            let ev = Evaluator::new(&s, &EdgeModel { radius: 0.0, half_width: 1.0 });
+            for rho in [4.0, 10.5] {
+                for row in 0..90 {
+                    let span = spans.at(row as f64, rho);
+                    for col in 0..110 {
+                        let d = ev.sd(col as f32, row as f32) as f64;
+                        let within = span.is_some_and(|[a, b]| a <= col as f64 && col as f64 <= b);
+                        if (d - rho).abs() > 1e-3 {
+                            assert_eq!(within, d < rho, "theta {theta}, rho {rho}: ({col}, {row}) at distance {d}");
+                        }
+                    }
+                }
             }
         }
     }

@@ -5,7 +5,8 @@
 //! other rods' part at a pixel is Π / (1 − m_i): where another shadow covers a rod's edge,
 //! that edge carries no weight, and a hidden end does not pull the fit.
 
-use crate::capsule_model::{EdgeModel, Evaluator, RodShape};
+use crate::capsule_model::{EdgeModel, Evaluator, RodShape, RowSpans};
+use std::ops::Range;
 
 /// Coverage is clamped below 1 so that the product can be divided by (1 − m_i).
 const MAX_COVERAGE: f32 = 1.0 - 1e-3;
@@ -14,30 +15,43 @@ const MAX_COVERAGE: f32 = 1.0 - 1e-3;
 /// of squared darkness per px²; a fully visible end weighs about 10⁴ times more).
 const HALF_LENGTH_PRIOR: f64 = 1e-3;
 
-/// Pixels are classified in runs of this many columns from the distance at the run's middle
-/// (the distance is 1-Lipschitz): all inside, all outside, or some on the edge band.
-const CHUNK: usize = 4;
+/// Margin, px, by which a row's band is widened against rounding of the signed distance.
+const SPAN_SLACK: f64 = 0.01;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Side {
-    Inside,
-    Outside,
-    Band,
+/// One row of a placed rod's box: the columns on its edge band |sd| < w (left and right of
+/// `inside`) and those inside its core (sd ≤ −w); the rest of the box is outside (sd ≥ w).
+#[derive(Debug, Clone)]
+struct RowParts {
+    band: [Range<usize>; 2],
+    inside: Range<usize>,
 }
 
-/// Where columns `start..end` of `row` lie relative to the edge band |sd| < `w`.
-#[inline(always)]
-fn chunk_side(ev: &Evaluator, start: usize, end: usize, row: usize, w: f32) -> Side {
-    let mid = 0.5 * (start + end - 1) as f32;
-    let reach = 0.5 * (end - start - 1) as f32;
-    let sd = ev.sd(mid, row as f32);
-    if sd <= -(w + reach) {
-        Side::Inside
-    } else if sd >= w + reach {
-        Side::Outside
-    } else {
-        Side::Band
+impl RowParts {
+    /// The columns where the rod has some coverage: its band and core.
+    fn covered(&self) -> Range<usize> {
+        self.band[0].start..self.band[1].end
     }
+
+    fn band(&self) -> impl Iterator<Item = usize> {
+        self.band[0].clone().chain(self.band[1].clone())
+    }
+}
+
+/// Columns `cols` of pixel row `row` split by the rod's exact row spans at distances r ± w.
+fn row_parts(spans: &RowSpans, edge: &EdgeModel, cols: [usize; 2], row: usize) -> RowParts {
+    let clip = |span: Option<[f64; 2]>, within: [usize; 2]| -> Range<usize> {
+        let Some([lo, hi]) = span else { return within[1]..within[1] };
+        let a = lo.ceil().clamp(within[0] as f64, within[1] as f64) as usize;
+        let b = (hi.floor() + 1.0).clamp(a as f64, within[1] as f64) as usize;
+        a..b
+    };
+    let (r, w) = (edge.radius, edge.half_width);
+    let outer = clip(spans.at(row as f64, r + w + SPAN_SLACK), cols);
+    let inner = clip(spans.at(row as f64, r - w - SPAN_SLACK), [outer.start, outer.end]);
+    if inner.is_empty() {
+        return RowParts { band: [outer.clone(), outer.end..outer.end], inside: outer.end..outer.end };
+    }
+    RowParts { band: [outer.start..inner.start, inner.end..outer.end], inside: inner }
 }
 
 /// A rod drawn into a [`Scene`]: its shape and its cached clear fraction 1 − m_i over
@@ -48,6 +62,8 @@ pub struct Placed {
     cols: [usize; 2],
     rows: [usize; 2],
     clear: Vec<f32>,
+    /// Each row's band and core.
+    parts: Vec<RowParts>,
 }
 
 /// How well one rod is determined by the frame.
@@ -127,41 +143,36 @@ impl<'a> Scene<'a> {
     pub fn place(&mut self, shape: RodShape) -> Placed {
         let ev = Evaluator::new(&shape, &self.edge);
         let Some((cols, rows)) = shape.bounds(self.reach(), self.width, self.height) else {
-            return Placed { shape, cols: [0, 0], rows: [0, 0], clear: Vec::new() };
+            return Placed { shape, cols: [0, 0], rows: [0, 0], clear: Vec::new(), parts: Vec::new() };
         };
-        let mut clear = Vec::with_capacity((cols[1] - cols[0]) * (rows[1] - rows[0]));
-        let w = self.edge.half_width as f32;
-        for row in rows[0]..rows[1] {
+        let n = cols[1] - cols[0];
+        let mut clear = vec![1.0; n * (rows[1] - rows[0])];
+        let spans = RowSpans::new(&shape);
+        let parts: Vec<RowParts> = (rows[0]..rows[1]).map(|row| row_parts(&spans, &self.edge, cols, row)).collect();
+        for (k, (row, parts)) in (rows[0]..rows[1]).zip(&parts).enumerate() {
             let line = &mut self.clear[row * self.width..(row + 1) * self.width];
-            for start in (cols[0]..cols[1]).step_by(CHUNK) {
-                let end = (start + CHUNK).min(cols[1]);
-                match chunk_side(&ev, start, end, row, w) {
-                    Side::Outside => clear.extend(std::iter::repeat_n(1.0, end - start)),
-                    Side::Inside => {
-                        for c in &mut line[start..end] {
-                            *c *= 1.0 - MAX_COVERAGE;
-                        }
-                        clear.extend(std::iter::repeat_n(1.0 - MAX_COVERAGE, end - start));
-                    }
-                    Side::Band => {
-                        for (col, c) in line.iter_mut().enumerate().take(end).skip(start) {
-                            let m = self.edge.step(ev.sd(col as f32, row as f32)).0.min(MAX_COVERAGE);
-                            *c *= 1.0 - m;
-                            clear.push(1.0 - m);
-                        }
-                    }
-                }
+            let own = &mut clear[k * n..(k + 1) * n];
+            for col in parts.band() {
+                let m = self.edge.step(ev.sd(col as f32, row as f32)).0.min(MAX_COVERAGE);
+                line[col] *= 1.0 - m;
+                own[col - cols[0]] = 1.0 - m;
+            }
+            for col in parts.inside.clone() {
+                line[col] *= 1.0 - MAX_COVERAGE;
+                own[col - cols[0]] = 1.0 - MAX_COVERAGE;
             }
         }
-        Placed { shape, cols, rows, clear }
+        Placed { shape, cols, rows, clear, parts }
     }
 
     /// Takes a placed rod out of the scene again.
     pub fn remove(&mut self, p: &Placed) {
         let n = p.cols[1] - p.cols[0];
-        for (k, row) in (p.rows[0]..p.rows[1]).enumerate() {
-            let line = &mut self.clear[row * self.width + p.cols[0]..row * self.width + p.cols[1]];
-            for (c, own) in line.iter_mut().zip(&p.clear[k * n..(k + 1) * n]) {
+        for (k, (row, parts)) in (p.rows[0]..p.rows[1]).zip(&p.parts).enumerate() {
+            let span = parts.covered();
+            let line = &mut self.clear[row * self.width + span.start..row * self.width + span.end];
+            let own = &p.clear[k * n + span.start - p.cols[0]..k * n + span.end - p.cols[0]];
+            for (c, own) in line.iter_mut().zip(own) {
                 *c = (*c / own).min(1.0);
             }
         }
@@ -214,38 +225,32 @@ impl<'a> Scene<'a> {
         let mut a = [[0f64; 4]; 4];
         let mut b = [0f64; 4];
         let (mut ssr, mut count) = (0f64, 0usize);
-        for (k, row) in (p.rows[0]..p.rows[1]).enumerate() {
+        for (k, (row, parts)) in (p.rows[0]..p.rows[1]).zip(&p.parts).enumerate() {
             let mut acc = [0f32; 14];
-            for start in (p.cols[0]..p.cols[1]).step_by(CHUNK) {
-                let end = (start + CHUNK).min(p.cols[1]);
-                if chunk_side(&ev, start, end, row, w) != Side::Band {
+            for col in parts.band() {
+                let i = row * self.width + col;
+                let d = ev.sd_grad(col as f32, row as f32);
+                if d.sd.abs() >= w || !self.inside(i) {
                     continue;
                 }
-                for col in start..end {
-                    let i = row * self.width + col;
-                    let d = ev.sd_grad(col as f32, row as f32);
-                    if d.sd.abs() >= w || !self.inside(i) {
-                        continue;
+                let own = p.clear[k * n + col - p.cols[0]];
+                let others = self.clear[i] / own;
+                let (m, slope) = self.edge.step(d.sd);
+                let e = self.dark[i] - (1.0 - others * (1.0 - m));
+                let g = others * slope;
+                let jv = [g * d.grad[0], g * d.grad[1], g * d.grad[2], g * d.grad[3]];
+                let mut q = 0;
+                for r in 0..4 {
+                    for c in r..4 {
+                        acc[q] += jv[r] * jv[c];
+                        q += 1;
                     }
-                    let own = p.clear[k * n + col - p.cols[0]];
-                    let others = self.clear[i] / own;
-                    let (m, slope) = self.edge.step(d.sd);
-                    let e = self.dark[i] - (1.0 - others * (1.0 - m));
-                    let g = others * slope;
-                    let jv = [g * d.grad[0], g * d.grad[1], g * d.grad[2], g * d.grad[3]];
-                    let mut q = 0;
-                    for r in 0..4 {
-                        for c in r..4 {
-                            acc[q] += jv[r] * jv[c];
-                            q += 1;
-                        }
-                    }
-                    for r in 0..4 {
-                        acc[10 + r] += jv[r] * e;
-                    }
-                    ssr += (e * e) as f64;
-                    count += 1;
                 }
+                for r in 0..4 {
+                    acc[10 + r] += jv[r] * e;
+                }
+                ssr += (e * e) as f64;
+                count += 1;
             }
             let mut q = 0;
             for r in 0..4 {
@@ -271,9 +276,9 @@ impl<'a> Scene<'a> {
     pub fn quality(&self, p: &Placed, normal: &Normal) -> FitQuality {
         let n = p.cols[1] - p.cols[0];
         let (mut area, mut visible, mut core, mut false_core) = (0f64, 0f64, 0f64, 0f64);
-        for (k, row) in (p.rows[0]..p.rows[1]).enumerate() {
-            for (j, col) in (p.cols[0]..p.cols[1]).enumerate() {
-                let i = row * self.width + col;
+        for (k, (row, parts)) in (p.rows[0]..p.rows[1]).zip(&p.parts).enumerate() {
+            for col in parts.covered() {
+                let (i, j) = (row * self.width + col, col - p.cols[0]);
                 if !self.inside(i) {
                     continue;
                 }

@@ -15,6 +15,11 @@ use crate::scene::{FitQuality, Placed, Scene};
 /// axis within 17° of the line of sight): its in-plane angle is then not measured.
 pub const END_ON_FRACTION: f64 = 0.3;
 
+/// Gauss-Newton steps of each frame's last refit. A fit still moving after them is not
+/// measured; on the 367-rod gas, 96% of the rods measured after 15 steps had converged
+/// within 8, while 60% of all fits, nearly none of them measurable, used all 15.
+const FINAL_ITERATIONS: usize = 8;
+
 /// Parameters of [`RodTracker`]; [`RodParams::for_rods`] derives the geometry.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RodParams {
@@ -410,9 +415,9 @@ impl RodTracker {
                 judged.push((t, None));
                 continue;
             }
-            // A long run to converge: fast rods start far from their prediction.
+            // A longer run to converge: fast rods start far from their prediction.
             let prior = q.shape.half_length;
-            let normal = scene.fit(&mut q, p.max_half_length_px, prior, 5 * p.iterations);
+            let normal = scene.fit(&mut q, p.max_half_length_px, prior, FINAL_ITERATIONS);
             let quality = scene.quality(&q, &normal);
             let measured = quality.position_std_px <= p.max_position_std_px
                 && quality.last_step_px <= 0.05
