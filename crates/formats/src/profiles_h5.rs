@@ -74,6 +74,32 @@ impl ProfilesWriter {
         w().at(&self.tmp, &format!("cannot write {name}"))
     }
 
+    /// An array of any rank, `data` in row-major order.
+    pub fn array(&mut self, name: &str, shape: &[usize], data: &[f64]) -> Result<()> {
+        if shape.iter().product::<usize>() != data.len() {
+            return Err(FormatError::new(&self.tmp, format!("{name}: {} values for shape {shape:?}", data.len())));
+        }
+        let a = ndarray::ArrayD::from_shape_vec(shape.to_vec(), data.to_vec()).expect("shape checked");
+        let w = || -> hdf5::Result<()> {
+            let (g, leaf) = self.group_of(name)?;
+            g.new_dataset_builder().with_data(&a).create(leaf.as_str())?;
+            Ok(())
+        };
+        w().at(&self.tmp, &format!("cannot write {name}"))
+    }
+
+    /// A vector of strings (variable-length UTF-8).
+    pub fn strings(&mut self, name: &str, v: &[String]) -> Result<()> {
+        let w = || -> hdf5::Result<()> {
+            let text: Vec<hdf5::types::VarLenUnicode> =
+                v.iter().map(|s| s.parse().map_err(|e| hdf5::Error::from(format!("{e:?}")))).collect::<hdf5::Result<_>>()?;
+            let (g, leaf) = self.group_of(name)?;
+            g.new_dataset_builder().with_data(&text).create(leaf.as_str())?;
+            Ok(())
+        };
+        w().at(&self.tmp, &format!("cannot write {name}"))
+    }
+
     pub fn attr(&mut self, name: &str, value: Attr) -> Result<()> {
         match value {
             Attr::Number(v) => set_attr_f64(&self.file, name, v),

@@ -472,6 +472,7 @@ fn write_report(cfg: &Config, paths: &RunPaths, m: &Value, figures: Vec<(String,
         caption: caption.into(),
         header: header.iter().map(|s| s.to_string()).collect(),
         rows,
+        links: Vec::new(),
     };
     let rep = Report {
         title: format!("vipgran run: {} rods of {} mm", cfg.particles.count, cfg.particles.length_mm),

@@ -40,6 +40,8 @@ pub struct Table {
     pub caption: String,
     pub header: Vec<String>,
     pub rows: Vec<Vec<String>>,
+    /// Where the first cell of each row links to (a relative URL), or empty for no links.
+    pub links: Vec<Option<String>>,
 }
 
 const PNG_SIGNATURE: &[u8] = b"\x89PNG\r\n\x1a\n";
@@ -129,8 +131,21 @@ fn write_table(page: &mut String, out: &Path, heading: &str, k: usize, table: &T
     let cells =
         |tag: &str, row: &[String]| row.iter().map(|c| format!("<{tag}>{}</{tag}>", escape(c))).collect::<String>();
     let _ = writeln!(page, "<thead><tr>{}</tr></thead>\n<tbody>", cells("th", &table.header));
-    for row in &table.rows {
-        let _ = writeln!(page, "<tr>{}</tr>", cells("td", row));
+    for (r, row) in table.rows.iter().enumerate() {
+        match (table.links.get(r).and_then(|l| l.as_deref()), row.split_first()) {
+            (Some(href), Some((first, rest))) => {
+                let _ = writeln!(
+                    page,
+                    "<tr><td><a href=\"{}\">{}</a></td>{}</tr>",
+                    escape(href),
+                    escape(first),
+                    cells("td", rest)
+                );
+            }
+            _ => {
+                let _ = writeln!(page, "<tr>{}</tr>", cells("td", row));
+            }
+        }
     }
     page.push_str("</tbody>\n</table>\n");
     Ok(())

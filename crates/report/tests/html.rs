@@ -28,6 +28,7 @@ fn report(dir: &Path) -> Report {
                     caption: "Errors against truth".into(),
                     header: vec!["view".into(), "L1".into()],
                     rows: vec![vec!["bottom".into(), "0.031".into()], vec!["<b>front</b>".into(), "0.042".into()]],
+                    links: vec![None, Some("cases/a&b/report.html".into())],
                 }],
             },
             Section {
@@ -38,6 +39,7 @@ fn report(dir: &Path) -> Report {
                     caption: String::new(),
                     header: vec!["key".into(), "value".into()],
                     rows: vec![vec!["window_px".into(), "30".into()], vec!["backtrack_px".into(), "10".into()]],
+                    links: vec![],
                 }],
             },
         ],
@@ -72,14 +74,19 @@ fn report_embeds_figures_and_tables_self_contained() {
             for cell in &t.header {
                 assert!(html.contains(&format!("<th>{cell}</th>")));
             }
-            for cell in t.rows.iter().flatten() {
-                let escaped = cell.replace('<', "&lt;").replace('>', "&gt;");
-                assert!(html.contains(&format!("<td>{escaped}</td>")), "cell {cell}");
+            for (r, row) in t.rows.iter().enumerate() {
+                let linked = t.links.get(r).is_some_and(|l| l.is_some());
+                for cell in &row[usize::from(linked)..] {
+                    let escaped = cell.replace('<', "&lt;").replace('>', "&gt;");
+                    assert!(html.contains(&format!("<td>{escaped}</td>")), "cell {cell}");
+                }
             }
         }
     }
     assert!(html.contains("density.png: density &lt;vs&gt; truth"));
     assert!(!html.contains("<b>front</b>"), "cell text must be escaped");
+    assert!(html.contains("<td><a href=\"cases/a&amp;b/report.html\">&lt;b&gt;front&lt;/b&gt;</a></td>"), "row link");
+    assert!(!html.contains("<a href=\"\">"));
     // Nothing is fetched from elsewhere: no URLs, scripts or linked files.
     for external in ["://", "<script", "<link", "src=\"/", "url("] {
         assert!(!html.contains(external), "found {external}");

@@ -10,6 +10,7 @@ mod footage;
 mod render_cmd;
 mod run_cmd;
 mod simulate;
+mod sweep_cmd;
 mod track_cmd;
 mod truth_cmd;
 
@@ -46,6 +47,8 @@ enum Command {
     Config(config_cmd::Args),
     /// Measure the simulation's speed in particle-steps per second.
     Bench(bench::Args),
+    /// Run a grid of configurations locally or as a Slurm job array, and collect them.
+    Sweep(sweep_cmd::Args),
 }
 
 fn main() {
@@ -60,6 +63,7 @@ fn main() {
         Command::Calibrate(a) => calibrate_cmd::run(a),
         Command::Config(a) => config_cmd::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Sweep(a) => sweep_cmd::run(a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");
