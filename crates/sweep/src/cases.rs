@@ -63,6 +63,12 @@ impl Sweep {
     /// Expands `spec`: the grid's product (first key outermost), then the explicit cases,
     /// each with every seed; every case's config is checked, errors name the case and key.
     pub fn from_spec(spec: &SweepSpec) -> Result<Sweep> {
+        // Each key on its own first, so that an error names the key as SWEEP.toml spells it.
+        let single = spec.grid.iter().flat_map(|(k, vs)| vs.iter().map(move |v| ("grid key", k, v)));
+        let explicit = spec.cases.iter().flatten().map(|(k, v)| ("case key", k, v));
+        for (what, key, value) in single.chain(explicit) {
+            spec.base.with_overrides(&[format!("{key}={value}")]).with_context(|| format!("{what} `{key}` = {value}"))?;
+        }
         let mut points: Vec<Vec<(String, toml::Value)>> = Vec::new();
         if !spec.grid.is_empty() {
             points.push(Vec::new());
@@ -166,4 +172,41 @@ pub(crate) fn write_atomic(path: &Path, text: &str) -> Result<()> {
     let tmp = path.with_extension("tmp");
     std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
     std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec(text: &str) -> SweepSpec {
+        SweepSpec::from_toml(text, "test.toml", Path::new(".")).unwrap()
+    }
+
+    #[test]
+    fn names_are_short_stable_and_unique() {
+        let s = spec(
+            "seeds = [3]\n[grid]\nparticles.length_mm = [3.0, 6.5]\n\"camera.bottom.noise_sigma\" = [0.0]\n\
+             \"camera.front.noise_sigma\" = [2.0]\nvelocity.mode = [\"rods\"]\n",
+        );
+        let names: Vec<String> = Sweep::from_spec(&s).unwrap().cases.into_iter().map(|c| c.name).collect();
+        // Keys sort; labels are the last part unless two keys share it.
+        assert_eq!(
+            names,
+            [
+                "camera.bottom.noise_sigma=0,camera.front.noise_sigma=2,length_mm=3,mode=rods,seed=3",
+                "camera.bottom.noise_sigma=0,camera.front.noise_sigma=2,length_mm=6.5,mode=rods,seed=3",
+            ]
+        );
+    }
+
+    #[test]
+    fn the_grid_is_a_product_and_cases_add_to_it() {
+        let s = spec("seeds = [1, 2]\n[grid]\n\"particles.count\" = [10, 20, 30]\n[[case]]\n\"particles.count\" = 92\n\"particles.length_mm\" = 6.0\n");
+        let sweep = Sweep::from_spec(&s).unwrap();
+        assert_eq!(sweep.cases.len(), (3 + 1) * 2);
+        let last = sweep.cases.last().unwrap();
+        assert_eq!(last.name, "count=92,length_mm=6,seed=2");
+        assert_eq!((last.config.particles.count, last.config.particles.length_mm, last.config.seed), (92, 6.0, 2));
+        assert_eq!(sweep.cases[2].config.particles.count, 20);
+    }
 }
