@@ -4,6 +4,7 @@
 mod images;
 mod profiles;
 mod rods;
+mod sweep;
 mod tracking;
 mod trajectory;
 
@@ -24,5 +25,6 @@ fn _vipgran(m: &Bound<'_, PyModule>) -> PyResult<()> {
     images::register(m)?;
     profiles::register(m)?;
     rods::register(m)?;
+    sweep::register(m)?;
     Ok(())
 }

@@ -348,3 +348,37 @@ def track_rods_sequence(frames: np.ndarray, length_mm: float = 3.0, diameter_mm:
 
 
 __all__ += ["track_rods", "track_rods_sequence"]
+
+
+def _sweep_task(out: str, k: int) -> str:
+    """One case of a sweep (a Dask task): "skipped", "finished" or "failed: <error>"."""
+    return _vipgran.sweep_case(out, k)
+
+
+def sweep(spec: Union[str, PathLike], out: PathLike, client=None, jobs: int = 1):
+    """Runs a parameter sweep (SWEEP.toml, as `vipgran sweep`) into folder `out`.
+
+    spec: a SWEEP.toml path, or its text. With a `dask.distributed.Client` (a LocalCluster,
+    or dask-jobqueue's SLURMCluster on a cluster) every case is one task; without one the
+    cases run here, `jobs` at a time. Finished cases are skipped, killed ones resume; a
+    failing case is recorded and the others go on. Returns the collected table (sweep.csv's
+    columns): a pandas DataFrame where pandas is installed, else a list of dicts.
+    """
+    out = os.fspath(out)
+    names = _vipgran.sweep_prepare(os.fspath(spec), out)
+    if client is not None:
+        client.gather(client.map(_sweep_task, [out] * len(names), range(len(names)), pure=False))
+    else:
+        from concurrent.futures import ThreadPoolExecutor
+
+        with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+            list(pool.map(lambda k: _sweep_task(out, k), range(len(names))))
+    rows = _vipgran.sweep_collect(out)
+    try:
+        import pandas
+    except ImportError:
+        return rows
+    return pandas.DataFrame(rows)
+
+
+__all__ += ["sweep"]
