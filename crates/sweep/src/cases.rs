@@ -67,7 +67,9 @@ impl Sweep {
         let single = spec.grid.iter().flat_map(|(k, vs)| vs.iter().map(move |v| ("grid key", k, v)));
         let explicit = spec.cases.iter().flatten().map(|(k, v)| ("case key", k, v));
         for (what, key, value) in single.chain(explicit) {
-            spec.base.with_overrides(&[format!("{key}={value}")]).with_context(|| format!("{what} `{key}` = {value}"))?;
+            spec.base
+                .with_overrides(&[format!("{key}={value}")])
+                .with_context(|| format!("{what} `{key}` = {value}"))?;
         }
         let mut points: Vec<Vec<(String, toml::Value)>> = Vec::new();
         if !spec.grid.is_empty() {

@@ -206,7 +206,15 @@ fn profile_at(p: &Profiles, name: &str, phase: usize) -> Option<(Vec<f64>, Vec<f
 
 /// The profiles of every finished case overlaid at `frame` (in the paper's 60-frame period):
 /// measured `measured` as markers, the truth `truth` (or the E_T of the true ⟨v²⟩) as lines.
-fn overlay(path: &Path, rows: &[CaseRow], profiles: &[Option<Profiles>], measured: &str, frame: usize, title: &str, y_label: &str) -> Result<bool> {
+fn overlay(
+    path: &Path,
+    rows: &[CaseRow],
+    profiles: &[Option<Profiles>],
+    measured: &str,
+    frame: usize,
+    title: &str,
+    y_label: &str,
+) -> Result<bool> {
     let mut plot = ProfilePlot::new(title, "x (mm)", y_label);
     for (k, (row, p)) in rows.iter().zip(profiles).enumerate() {
         let Some(p) = p else { continue };
@@ -243,10 +251,8 @@ fn accuracy_figure(path: &Path, rows: &[CaseRow], key: &str) -> Result<bool> {
         ("velocity.rods.et_relative_l2_mean_over_phases", "E_T rel. L2, rods"),
     ];
     for (c, (metric, name)) in series.iter().enumerate() {
-        let (x, y): (Vec<f64>, Vec<f64>) = rows
-            .iter()
-            .filter_map(|r| Some((param(r, key)?.parse::<f64>().ok()?, *r.metrics.get(*metric)?)))
-            .unzip();
+        let (x, y): (Vec<f64>, Vec<f64>) =
+            rows.iter().filter_map(|r| Some((param(r, key)?.parse::<f64>().ok()?, *r.metrics.get(*metric)?))).unzip();
         if !x.is_empty() {
             plot.curves.push(Curve::markers(*name, x, y, None, c));
         }
@@ -264,7 +270,9 @@ pub fn collect(dir: &Path) -> Result<Collected> {
     let rows: Vec<CaseRow> = sweep.cases.iter().enumerate().map(|(k, c)| row_of(dir, k, c)).collect();
     let profiles: Vec<Option<Profiles>> = rows
         .iter()
-        .map(|r| (r.status == "ok").then(|| read_profiles(&Sweep::case_dir(dir, &r.name).join("profiles.h5")).ok()).flatten())
+        .map(|r| {
+            (r.status == "ok").then(|| read_profiles(&Sweep::case_dir(dir, &r.name).join("profiles.h5")).ok()).flatten()
+        })
         .collect();
     let csv = dir.join("sweep.csv");
     write_csv(&csv, &rows)?;
@@ -275,14 +283,29 @@ pub fn collect(dir: &Path) -> Result<Collected> {
     std::fs::create_dir_all(&figures_dir).with_context(|| format!("cannot create {}", figures_dir.display()))?;
     let mut figures = Vec::new();
     let density = figures_dir.join("density.png");
-    if overlay(&density, &rows, &profiles, "both/density", 45, "Density at frame 45, every case (markers) and its truth (lines)", "ρ (1/mm)")? {
-        figures.push(Figure { path: density, caption: "Shadow density against truth, frame 45 of the period (the paper's Fig. 3 across the sweep).".into() });
+    if overlay(
+        &density,
+        &rows,
+        &profiles,
+        "both/density",
+        45,
+        "Density at frame 45, every case (markers) and its truth (lines)",
+        "ρ (1/mm)",
+    )? {
+        figures.push(Figure {
+            path: density,
+            caption: "Shadow density against truth, frame 45 of the period (the paper's Fig. 3 across the sweep)."
+                .into(),
+        });
     }
     for frame in [15, 35, 55] {
         let path = figures_dir.join(format!("et_frame{frame}.png"));
         let title = format!("E_T at frame {frame}, every case (markers) and its truth (lines)");
         if overlay(&path, &rows, &profiles, "et", frame, &title, "E_T ((cm/s)²)")? {
-            figures.push(Figure { path, caption: format!("E_T against truth at frame {frame} (the paper's Fig. 6 across the sweep).") });
+            figures.push(Figure {
+                path,
+                caption: format!("E_T against truth at frame {frame} (the paper's Fig. 6 across the sweep)."),
+            });
         }
     }
     for key in param_keys(&rows).into_iter().filter(|k| k != "seed") {
@@ -308,8 +331,14 @@ pub fn collect(dir: &Path) -> Result<Collected> {
             .iter()
             .map(|r| {
                 let mut cells = vec![r.name.clone(), r.status.clone()];
-                cells.extend(shown.iter().map(|(k, _)| r.metrics.get(*k).map(|v| format!("{v:.3}")).unwrap_or_default()));
-                cells.push(if r.seconds.is_empty() { String::new() } else { format!("{:.0}", r.seconds.values().sum::<f64>()) });
+                cells.extend(
+                    shown.iter().map(|(k, _)| r.metrics.get(*k).map(|v| format!("{v:.3}")).unwrap_or_default()),
+                );
+                cells.push(if r.seconds.is_empty() {
+                    String::new()
+                } else {
+                    format!("{:.0}", r.seconds.values().sum::<f64>())
+                });
                 cells.push(r.error.clone());
                 cells
             })
@@ -317,7 +346,8 @@ pub fn collect(dir: &Path) -> Result<Collected> {
         links: rows.iter().map(|r| (r.status == "ok").then(|| format!("cases/{}/report.html", r.name))).collect(),
     };
     let finished = rows.iter().filter(|r| r.status == "ok").count();
-    let not_done: Vec<String> = rows.iter().filter(|r| r.status != "ok").map(|r| format!("{} ({})", r.name, r.status)).collect();
+    let not_done: Vec<String> =
+        rows.iter().filter(|r| r.status != "ok").map(|r| format!("{} ({})", r.name, r.status)).collect();
     let report_path = dir.join("report.html");
     let rep = Report {
         title: format!("vipgran sweep: {} cases", rows.len()),
@@ -328,7 +358,12 @@ pub fn collect(dir: &Path) -> Result<Collected> {
         ),
         sections: vec![
             Section { heading: "Cases".into(), text: String::new(), figures: Vec::new(), tables: vec![table] },
-            Section { heading: "Profiles and accuracy across the sweep".into(), text: String::new(), figures, tables: Vec::new() },
+            Section {
+                heading: "Profiles and accuracy across the sweep".into(),
+                text: String::new(),
+                figures,
+                tables: Vec::new(),
+            },
         ],
     };
     report::write_report_html(&report_path, &rep)?;

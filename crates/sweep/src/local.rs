@@ -34,7 +34,8 @@ pub fn run_local(dir: &Path, program: &Path, jobs: usize, quiet: bool) -> Result
         while running.len() < jobs {
             let Some(k) = pending.pop() else { break };
             let log_path = Sweep::log_path(dir, k);
-            let log = std::fs::File::create(&log_path).with_context(|| format!("cannot create {}", log_path.display()))?;
+            let log =
+                std::fs::File::create(&log_path).with_context(|| format!("cannot create {}", log_path.display()))?;
             let child = Command::new(program)
                 .arg("sweep")
                 .arg(dir)

@@ -14,8 +14,13 @@ use std::time::Instant;
 pub enum CaseOutcome {
     /// Already finished with this config: nothing was run.
     Skipped,
-    Finished { seconds: f64 },
-    Failed { seconds: f64, error: String },
+    Finished {
+        seconds: f64,
+    },
+    Failed {
+        seconds: f64,
+        error: String,
+    },
 }
 
 /// Whether `case_dir` holds a complete run of `cfg`: its metrics.json parses and records
@@ -36,7 +41,9 @@ fn write_status(case_dir: &Path, status: &serde_json::Value) -> Result<()> {
 pub fn run_case(dir: &Path, k: usize, quiet: bool) -> Result<CaseOutcome> {
     let sweep = Sweep::read(dir)?;
     let n = sweep.cases.len();
-    let Some(case) = sweep.cases.get(k) else { bail!("{}: no case {k} (the sweep has cases 0 to {})", dir.display(), n - 1) };
+    let Some(case) = sweep.cases.get(k) else {
+        bail!("{}: no case {k} (the sweep has cases 0 to {})", dir.display(), n - 1)
+    };
     let case_dir = Sweep::case_dir(dir, &case.name);
     if is_finished(&case_dir, &case.config) {
         return Ok(CaseOutcome::Skipped);

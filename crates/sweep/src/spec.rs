@@ -41,7 +41,8 @@ impl SweepSpec {
 
     /// Parses SWEEP.toml text named `source` in errors; a `base` path is relative to `dir`.
     pub fn from_toml(text: &str, source: &str, dir: &Path) -> Result<SweepSpec> {
-        let table: toml::Table = toml::from_str(text).map_err(|e| anyhow::anyhow!("{source}: {}", e.message().trim()))?;
+        let table: toml::Table =
+            toml::from_str(text).map_err(|e| anyhow::anyhow!("{source}: {}", e.message().trim()))?;
         for key in table.keys() {
             if !["base", "seeds", "grid", "case"].contains(&key.as_str()) {
                 bail!("{source}: unknown key `{key}` (a sweep has `base`, `seeds`, `[grid]` and `[[case]]`)");

@@ -94,7 +94,9 @@ pub fn run(a: Args) -> Result<()> {
         print_collected(dir, *quiet)?;
         return Ok(());
     }
-    let Some(input) = a.input.clone() else { bail!("give a SWEEP.toml with -o DIR, a sweep folder, or `sweep collect DIR`") };
+    let Some(input) = a.input.clone() else {
+        bail!("give a SWEEP.toml with -o DIR, a sweep folder, or `sweep collect DIR`")
+    };
     if let Some(k) = a.case {
         return match run_case(&input, k, a.quiet)? {
             CaseOutcome::Skipped => {
@@ -138,7 +140,11 @@ pub fn run(a: Args) -> Result<()> {
         if a.submit {
             let id = submit(&path)?;
             println!("{id}");
-            eprintln!("submitted {} as job {id}; when it is done: vipgran sweep collect {}", path.display(), dir.display());
+            eprintln!(
+                "submitted {} as job {id}; when it is done: vipgran sweep collect {}",
+                path.display(),
+                dir.display()
+            );
         } else {
             eprintln!("wrote {}; submit it with: sbatch {}", path.display(), path.display());
         }

@@ -76,9 +76,10 @@ fn local_sweep_runs_every_case_skips_finished_ones_and_collects() {
     assert_eq!(column(&t, "particles.count"), ["10", "10", "20", "20"]);
     assert_eq!(column(&t, "seed"), ["1", "2", "1", "2"]);
     for (name, l1) in NAMES.iter().zip(column(&t, "density.both_density.l1_frame45")) {
-        let m: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(d.join("out/cases").join(name).join("metrics.json")).unwrap())
-                .unwrap();
+        let m: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(d.join("out/cases").join(name).join("metrics.json")).unwrap(),
+        )
+        .unwrap();
         let v: f64 = l1.parse().unwrap();
         assert_eq!(v, m["accuracy"]["density"]["both_density"]["l1_frame45"].as_f64().unwrap(), "{name}");
         assert!(v > 0.0 && v < 0.5, "{name}: density L1 {v}");
@@ -88,14 +89,22 @@ fn local_sweep_runs_every_case_skips_finished_ones_and_collects() {
     // Seeds differ, so do the ensembles.
     let l1 = column(&t, "density.both_density.l1_frame45");
     assert_ne!(l1[0], l1[1]);
-    for f in ["sweep.h5", "report.html", "figures/density.png", "figures/et_frame35.png", "figures/accuracy_particles_count.png"] {
+    for f in [
+        "sweep.h5",
+        "report.html",
+        "figures/density.png",
+        "figures/et_frame35.png",
+        "figures/accuracy_particles_count.png",
+    ] {
         assert!(d.join("out").join(f).exists(), "{f} missing");
     }
     let report = std::fs::read_to_string(d.join("out/report.html")).unwrap();
     assert!(report.contains("<a href=\"cases/count=20,seed=2/report.html\">"), "report links the cases");
 
     // A second sweep skips the finished cases: no metrics.json is rewritten.
-    let stamp = |name: &str| std::fs::metadata(d.join("out/cases").join(name).join("metrics.json")).unwrap().modified().unwrap();
+    let stamp = |name: &str| {
+        std::fs::metadata(d.join("out/cases").join(name).join("metrics.json")).unwrap().modified().unwrap()
+    };
     let before: Vec<_> = NAMES.iter().map(|n| stamp(n)).collect();
     let t0 = Instant::now();
     let again = vipgran(d, &["sweep", "out", "-q"]);
