@@ -55,23 +55,11 @@ impl ProfilesWriter {
         if rows.iter().any(|r| r.len() != cols) {
             return Err(FormatError::new(&self.tmp, format!("{name}: ragged rows")));
         }
-        let flat: Vec<f64> = rows.concat();
-        let a = ndarray::Array2::from_shape_vec((rows.len(), cols), flat).expect("shape checked");
-        let w = || -> hdf5::Result<()> {
-            let (g, leaf) = self.group_of(name)?;
-            g.new_dataset_builder().with_data(&a).create(leaf.as_str())?;
-            Ok(())
-        };
-        w().at(&self.tmp, &format!("cannot write {name}"))
+        self.array(name, &[rows.len(), cols], &rows.concat())
     }
 
     pub fn vector(&mut self, name: &str, v: &[f64]) -> Result<()> {
-        let w = || -> hdf5::Result<()> {
-            let (g, leaf) = self.group_of(name)?;
-            g.new_dataset_builder().with_data(v).create(leaf.as_str())?;
-            Ok(())
-        };
-        w().at(&self.tmp, &format!("cannot write {name}"))
+        self.array(name, &[v.len()], v)
     }
 
     /// An array of any rank, `data` in row-major order.
