@@ -68,6 +68,7 @@ impl FramesWriter {
     pub fn create(path: &Path, camera: &CameraFile) -> Result<FramesWriter> {
         crate::create_parent(path)?;
         let tmp = crate::partial_path(path);
+        crate::ensure_room(&tmp, 0, "creating the frames")?;
         let file = File::create(&tmp).at(&tmp, "cannot create")?;
         let build = || -> hdf5::Result<FramesWriter> {
             set_attr_str(&file, "format", "vipgran.frames")?;
@@ -103,6 +104,7 @@ impl FramesWriter {
                 format!("frame {k} of {view} has {} pixels, expected {size}", data.len()),
             ));
         }
+        crate::ensure_room(&self.tmp, data.len() as u64, &format!("frame {k} of {view}"))?;
         write_row(ds, k, data).at(&self.tmp, &format!("cannot write frame {k} of {view}"))
     }
 

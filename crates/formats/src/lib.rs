@@ -3,6 +3,7 @@
 //! images with a camera.toml (synthetic and real footage alike), and profiles.h5.
 
 mod camera_file;
+mod disk_space;
 mod error;
 mod frame_source;
 mod frames_h5;
@@ -13,6 +14,7 @@ mod trajectory;
 
 pub use camera_file::{CameraFile, ViewCamera};
 pub use config::Checkpoint;
+pub use disk_space::{ensure_room, free_bytes};
 pub use error::FormatError;
 pub use frame_source::{open_frames, FrameSource, GrayFrame};
 pub use frames_h5::{FramesH5, FramesWriter};

@@ -34,6 +34,7 @@ impl ProfilesWriter {
     pub fn create(path: &Path, format: &str) -> Result<ProfilesWriter> {
         crate::create_parent(path)?;
         let tmp = crate::partial_path(path);
+        crate::ensure_room(&tmp, 0, "creating the profiles")?;
         let file = File::create(&tmp).at(&tmp, "cannot create")?;
         set_attr_str(&file, "format", format).at(&tmp, "attribute")?;
         set_attr_str(&file, "software", SOFTWARE).at(&tmp, "attribute")?;
@@ -56,6 +57,7 @@ impl ProfilesWriter {
             return Err(FormatError::new(&self.tmp, format!("{name}: ragged rows")));
         }
         let flat: Vec<f64> = rows.concat();
+        crate::ensure_room(&self.tmp, 8 * flat.len() as u64, name)?;
         let a = ndarray::Array2::from_shape_vec((rows.len(), cols), flat).expect("shape checked");
         let w = || -> hdf5::Result<()> {
             let (g, leaf) = self.group_of(name)?;
@@ -66,6 +68,7 @@ impl ProfilesWriter {
     }
 
     pub fn vector(&mut self, name: &str, v: &[f64]) -> Result<()> {
+        crate::ensure_room(&self.tmp, 8 * v.len() as u64, name)?;
         let w = || -> hdf5::Result<()> {
             let (g, leaf) = self.group_of(name)?;
             g.new_dataset_builder().with_data(v).create(leaf.as_str())?;

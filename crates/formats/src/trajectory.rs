@@ -80,6 +80,7 @@ impl TrajectoryWriter {
     /// Creates a new file (replacing any file at `path`).
     pub fn create(path: &Path, info: &TrajectoryInfo) -> Result<TrajectoryWriter> {
         crate::create_parent(path)?;
+        crate::ensure_room(path, info.config_toml.len() as u64, "creating the trajectory")?;
         let file = File::create(path).at(path, "cannot create")?;
         let n = info.n_particles;
         let build = || -> hdf5::Result<Datasets> {
@@ -149,6 +150,18 @@ impl TrajectoryWriter {
         Ok(())
     }
 
+    /// Fails with "disk full" unless the disk has room for the pending frames and `extra`
+    /// bytes, before anything is written: the file then still ends at its last checkpoint.
+    fn ensure_room(&self, extra: usize) -> Result<()> {
+        let what = format!(
+            "writing frames {}..{} (the file keeps its checkpoint at frame {}, which `--resume` continues)",
+            self.written,
+            self.frames(),
+            self.written
+        );
+        crate::ensure_room(&self.path, (self.pending_bytes() + extra) as u64, &what)
+    }
+
     fn write_pending(&mut self) -> Result<()> {
         for s in std::mem::take(&mut self.pending) {
             let k = self.written;
@@ -166,10 +179,12 @@ impl TrajectoryWriter {
         Ok(())
     }
 
-    /// Writes the pending frames, stores the checkpoint (of the state after them) and
-    /// flushes the file to disk.
+    /// Writes the pending frames and flushes them to disk, then stores the checkpoint (of the
+    /// state after them) and flushes again: the checkpoint never claims frames not on disk.
     pub fn checkpoint(&mut self, c: &Checkpoint) -> Result<()> {
+        self.ensure_room(c.state.len() * 8)?;
         self.write_pending()?;
+        self.file.flush().at(&self.path, "cannot flush the frames")?;
         let write = || -> hdf5::Result<()> {
             let g = match self.file.group("checkpoint") {
                 Ok(g) => g,
@@ -189,6 +204,7 @@ impl TrajectoryWriter {
 
     /// Writes the pending frames, marks the file complete and closes it.
     pub fn finish(mut self) -> Result<()> {
+        self.ensure_room(0)?;
         self.write_pending()?;
         set_attr_u64(&self.file, "complete", 1).at(&self.path, "cannot finish")?;
         self.file.flush().at(&self.path, "cannot flush")

@@ -182,7 +182,10 @@ fn analyse(cfg: &Config, paths: &RunPaths, opt: &RunOptions) -> Result<()> {
                 w.write_time(*k, snap.time, snap.piston_x)?;
             }
             if *k == sample {
-                imgs[0].save_png(paths.dir.join("sample-bottom.png")).context("cannot write sample-bottom.png")?;
+                let png = paths.dir.join("sample-bottom.png");
+                let tmp = formats::partial_path(&png);
+                imgs[0].save_png(&tmp).context("cannot write sample-bottom.png")?;
+                std::fs::rename(&tmp, &png).context("cannot rename sample-bottom.png into place")?;
             }
         }
         let views_of: Vec<FrameViews> =
