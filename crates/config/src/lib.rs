@@ -4,6 +4,7 @@
 //! per-frame [`Snapshot`] of the ensemble that flows between them.
 
 mod geometry;
+mod overrides;
 mod schema;
 mod snapshot;
 mod validate;
@@ -11,6 +12,7 @@ mod validate;
 pub use geometry::{frames_per_period, Geometry};
 pub use schema::*;
 pub use snapshot::{Checkpoint, Snapshot};
+pub use validate::{MAX_IMAGE_PX, MAX_WINDOW_PX, MIN_SLICES};
 
 use std::fmt;
 use std::path::Path;
@@ -45,6 +47,21 @@ impl fmt::Display for ConfigError {
 }
 
 impl std::error::Error for ConfigError {}
+
+/// A legal but suspicious setting.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConfigWarning {
+    /// Dotted key path.
+    pub key: String,
+    /// Why it is suspicious.
+    pub message: String,
+}
+
+impl fmt::Display for ConfigWarning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "`{}`: {}", self.key, self.message)
+    }
+}
 
 impl Config {
     /// Parses and validates TOML text; `source_name` names it in errors.
@@ -102,25 +119,45 @@ impl Config {
     }
 
     /// This configuration with `key=value` overrides (dotted keys, TOML values; a value that
-    /// is not TOML is taken as a string), e.g. `camera.bottom.noise_sigma=0`.
+    /// is not TOML is taken as a string), e.g. `camera.bottom.noise_sigma=0`; a numeric part
+    /// indexes an array (`gravity.acceleration_m_s2.2=-9.81`) or an array of tables. Errors
+    /// name the `--set` argument they come from.
     pub fn with_overrides(&self, sets: &[String]) -> Result<Config, ConfigError> {
         if sets.is_empty() {
             return Ok(self.clone());
         }
         let mut doc: toml_edit::DocumentMut = self.to_toml().parse().expect("resolved config parses");
+        let mut keys = Vec::new();
         for s in sets {
-            let bad =
-                |message: String| ConfigError { source_name: "--set".into(), line: None, key: s.clone(), message };
-            let (key, value) = s.split_once('=').ok_or_else(|| bad("expected key=value".into()))?;
+            let bad = |key: &str, message: String| ConfigError {
+                source_name: format!("--set {s}"),
+                line: None,
+                key: key.to_string(),
+                message,
+            };
+            let (key, value) = s.split_once('=').ok_or_else(|| bad("", "expected key=value".into()))?;
+            let key = key.trim();
             let value: toml_edit::Value = value.trim().parse().unwrap_or_else(|_| toml_edit::Value::from(value.trim()));
-            let parts: Vec<&str> = key.trim().split('.').collect();
-            let mut item = doc.as_item_mut();
-            for p in &parts[..parts.len() - 1] {
-                item = &mut item[*p];
-            }
-            item[parts[parts.len() - 1]] = toml_edit::Item::Value(value);
+            overrides::set(&mut doc, key, value).map_err(|m| bad(key, m))?;
+            keys.push(key);
         }
-        Config::from_toml(&doc.to_string(), "--set")
+        let text = doc.to_string();
+        Config::from_toml(&text, "--set").map_err(|e| overrides::blame(e, &text, sets, &keys))
+    }
+
+    /// This configuration validated again after a change in code (e.g. `simulate --frames`);
+    /// errors cite `source_name` and the key, without a line.
+    pub fn validated(self, source_name: &str) -> Result<Config, ConfigError> {
+        match validate::first_error(&self) {
+            Some((key, message)) => Err(ConfigError { source_name: source_name.to_string(), line: None, key, message }),
+            None => Ok(self),
+        }
+    }
+
+    /// Legal but suspicious settings (windows larger than the images, a threshold above the
+    /// background) as warnings naming the key; `vipgran config FILE` prints them.
+    pub fn warnings(&self) -> Vec<ConfigWarning> {
+        validate::warnings(self).into_iter().map(|(key, message)| ConfigWarning { key, message }).collect()
     }
 
     /// The part of the configuration that determines the simulation (the cameras and the

@@ -1,6 +1,17 @@
 //! Range, sign and fit checks of every value, reported by dotted key path.
 
-use crate::{Auto, Camera, Config, Material, Threshold, WALL_NAMES};
+use crate::{frames_per_period, Auto, Camera, Config, Material, Threshold, WALL_NAMES};
+
+/// Largest image side a camera may have, px: a frame is held several times over (render
+/// buffers, pyramids, the analysis), so larger images run for hours in gigabytes.
+pub const MAX_IMAGE_PX: usize = 8192;
+
+/// Largest tracking window (and dense template), px: the cost of a feature grows with its
+/// square, and a window this size already spans several rods at any sensible resolution.
+pub const MAX_WINDOW_PX: usize = 255;
+
+/// Fewest slices across the region between the pistons: fewer is no profile.
+pub const MIN_SLICES: f64 = 2.0;
 
 type Check = Option<(String, String)>;
 
@@ -31,8 +42,11 @@ fn material(prefix: &str, m: &Material) -> Check {
 
 fn camera(prefix: &str, c: &Camera) -> Check {
     let k = |s: &str| format!("{prefix}.{s}");
-    require(&k("width_px"), c.width_px >= 8, || format!("must be ≥ 8, got {}", c.width_px))
-        .or_else(|| require(&k("height_px"), c.height_px >= 8, || format!("must be ≥ 8, got {}", c.height_px)))
+    let side = |name: &str, v: usize| {
+        require(&k(name), (8..=MAX_IMAGE_PX).contains(&v), || format!("must be in [8, {MAX_IMAGE_PX}], got {v}"))
+    };
+    side("width_px", c.width_px)
+        .or_else(|| side("height_px", c.height_px))
         .or_else(|| positive(&k("px_per_mm"), c.px_per_mm))
         .or_else(|| within(&k("background"), c.background, 0.0, 255.0))
         .or_else(|| within(&k("shadow"), c.shadow, 0.0, 255.0))
@@ -53,6 +67,21 @@ fn camera(prefix: &str, c: &Camera) -> Check {
                 format!("must be 8 or 16, got {}", c.bit_depth)
             })
         })
+}
+
+/// `density.slice_px` against one camera: at least [`MIN_SLICES`] slices across the region
+/// between the pistons' inner turning points.
+fn slices(prefix: &str, c: &Config, cam: &Camera) -> Check {
+    let region_mm = c.container.gap_mm - 2.0 * c.pistons.amplitude_mm;
+    let region_px = region_mm * cam.px_per_mm;
+    let d = c.density.slice_px;
+    require("density.slice_px", d * MIN_SLICES <= region_px, || {
+        format!(
+            "{d} px gives fewer than {MIN_SLICES} slices across the {region_mm} mm between the pistons \
+             ({region_px} px in {prefix}); use at most {} px",
+            (region_px / MIN_SLICES).floor()
+        )
+    })
 }
 
 /// The first invalid value as (key path, what is wrong), or None when all are valid.
@@ -116,6 +145,16 @@ pub fn first_error(c: &Config) -> Option<(String, String)> {
         .or_else(|| within("run.dt_divisor", c.run.dt_divisor, 5.0, 1e4))
         .or_else(|| require("run.frames", c.run.frames >= 1, || "must be ≥ 1".into()))
         .or_else(|| positive("run.fps", c.run.fps))
+        .or_else(|| {
+            let (fps, f) = (c.run.fps, c.pistons.frequency_hz);
+            require("run.fps", frames_per_period(fps, f).is_some(), || {
+                format!(
+                    "must be a whole multiple of pistons.frequency_hz ({f} Hz), got {fps} ({:.3} frames per \
+                     period): the profiles are averaged per phase of the period",
+                    fps / f
+                )
+            })
+        })
         .or_else(|| positive("run.flush_interval_s", c.run.flush_interval_s))
         .or_else(|| {
             let n = c.initial.particles.len();
@@ -135,9 +174,18 @@ pub fn first_error(c: &Config) -> Option<(String, String)> {
         .or_else(|| camera("camera.front", &c.camera.front))
         .or_else(|| match c.density.threshold {
             Threshold::Otsu => None,
-            Threshold::Level(v) => within("density.threshold", v, 0.0, 65535.0),
+            Threshold::Level(v) => require("density.threshold", v.is_finite() && v > 0.0 && v < 255.0, || {
+                format!(
+                    "must be a grey level in (0, 255) (frames are analysed as 8-bit; 0 marks no pixel as \
+                     shadow, 255 every one), got {v}"
+                )
+            }),
         })
-        .or_else(|| positive("density.slice_px", c.density.slice_px))
+        .or_else(|| {
+            let d = c.density.slice_px;
+            require("density.slice_px", d.is_finite() && d >= 1.0, || format!("must be ≥ 1 px, got {d}"))
+        })
+        .or_else(|| slices("camera.bottom", c, &c.camera.bottom).or_else(|| slices("camera.front", c, &c.camera.front)))
         .or_else(|| match c.density.single_area_px {
             Auto::Auto => None,
             Auto::Value(v) => positive("density.single_area_px", v),
@@ -145,7 +193,10 @@ pub fn first_error(c: &Config) -> Option<(String, String)> {
         .or_else(|| within("density.ks_alpha", c.density.ks_alpha, 1e-9, 0.5))
         .or_else(|| {
             let v = &c.velocity;
-            require("velocity.window_px", v.window_px >= 3, || format!("must be ≥ 3, got {}", v.window_px))
+            let px = |key: &str, v: usize, lo: usize, hi: usize| {
+                require(key, (lo..=hi).contains(&v), || format!("must be in [{lo}, {hi}], got {v}"))
+            };
+            px("velocity.window_px", v.window_px, 3, MAX_WINDOW_PX)
                 .or_else(|| positive("velocity.backtrack_px", v.backtrack_px))
                 .or_else(|| require("velocity.max_level", v.max_level <= 8, || "must be ≤ 8".into()))
                 .or_else(|| require("velocity.iterations", v.iterations >= 1, || "must be ≥ 1".into()))
@@ -154,8 +205,9 @@ pub fn first_error(c: &Config) -> Option<(String, String)> {
                 .or_else(|| require("velocity.max_corners", v.max_corners >= 1, || "must be ≥ 1".into()))
                 .or_else(|| within("velocity.quality", v.quality, 1e-9, 1.0))
                 .or_else(|| non_negative("velocity.min_distance_px", v.min_distance_px))
-                .or_else(|| require("velocity.dense_grid_px", v.dense_grid_px >= 1, || "must be ≥ 1".into()))
-                .or_else(|| require("velocity.dense_template_px", v.dense_template_px >= 2, || "must be ≥ 2".into()))
+                .or_else(|| px("velocity.dense_grid_px", v.dense_grid_px, 1, MAX_IMAGE_PX))
+                .or_else(|| px("velocity.dense_template_px", v.dense_template_px, 2, MAX_WINDOW_PX))
+                .or_else(|| px("velocity.dense_search_px", v.dense_search_px, 4, 2 * MAX_WINDOW_PX))
                 .or_else(|| {
                     require("velocity.dense_search_px", v.dense_search_px >= v.dense_template_px + 2, || {
                         format!("must exceed dense_template_px by at least 2, got {}", v.dense_search_px)
@@ -170,8 +222,9 @@ pub fn first_error(c: &Config) -> Option<(String, String)> {
                 .or_else(|| within("velocity.rods_min_visible", v.rods_min_visible, 0.0, 1.0))
                 .or_else(|| require("velocity.rods_sweeps", v.rods_sweeps >= 1, || "must be ≥ 1".into()))
                 .or_else(|| {
-                    require("velocity.block_size", v.block_size >= 1 && v.block_size % 2 == 1, || {
-                        format!("must be odd and ≥ 1, got {}", v.block_size)
+                    let b = v.block_size;
+                    require("velocity.block_size", (1..=MAX_WINDOW_PX).contains(&b) && b % 2 == 1, || {
+                        format!("must be odd and in [1, {MAX_WINDOW_PX}], got {b}")
                     })
                 })
         })
@@ -201,4 +254,26 @@ pub fn line_of_key(text: &str, key: &str) -> Option<usize> {
         }
     }
     span.map(|s| crate::line_of(text, s.start))
+}
+
+/// Legal but suspicious values as (key path, why): windows larger than the images, a fixed
+/// threshold at or above the background.
+pub fn warnings(c: &Config) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    for (name, cam) in [("camera.bottom", &c.camera.bottom), ("camera.front", &c.camera.front)] {
+        let side = cam.width_px.min(cam.height_px);
+        let v = &c.velocity;
+        for (key, px) in [("velocity.window_px", v.window_px), ("velocity.dense_search_px", v.dense_search_px)] {
+            if px > side {
+                out.push((key.to_string(), format!("{px} px is larger than {name}'s {}×{} image", cam.width_px, cam.height_px)));
+            }
+        }
+        if let Threshold::Level(t) = c.density.threshold {
+            if t > cam.background {
+                let why = format!("{t} is above {name}.background ({}): every background pixel is shadow", cam.background);
+                out.push(("density.threshold".to_string(), why));
+            }
+        }
+    }
+    out
 }

@@ -4,6 +4,9 @@
 
 use crate::inertia::Vec3;
 
+/// Most cells of the binning per rod (a box holds ~4 per rod at the paper's densities).
+const MAX_CELLS_PER_ROD: usize = 1000;
+
 #[derive(Debug, Clone, Default)]
 pub struct NeighbourList {
     /// Centre distance below which a pair is listed: tip-to-tip length + skin.
@@ -64,7 +67,7 @@ impl NeighbourList {
             lo = lo.inf(p);
             hi = hi.sup(p);
         }
-        let c = self.cutoff;
+        let c = self.cell_size(&lo, &hi, n);
         let dims: [usize; 3] = std::array::from_fn(|k| (((hi[k] - lo[k]) / c).floor() as usize + 1).max(1));
         let cell =
             |p: &Vec3| -> [usize; 3] { std::array::from_fn(|k| (((p[k] - lo[k]) / c) as usize).min(dims[k] - 1)) };
@@ -90,7 +93,7 @@ impl NeighbourList {
         self.start.clear();
         self.start.push(0);
         self.partners.clear();
-        let c2 = c * c;
+        let c2 = self.cutoff * self.cutoff;
         for i in 0..n {
             let q = cell(&x[i]);
             let from = self.partners.len();
@@ -109,6 +112,25 @@ impl NeighbourList {
             self.partners[from..].sort_unstable();
             self.start.push(self.partners.len());
         }
+    }
+
+    /// The cell edge: the cutoff, or longer when the rods spread so far (a run blowing up)
+    /// that cells of the cutoff would exceed [`MAX_CELLS_PER_ROD`] per rod. Longer cells find
+    /// the same pairs, so the list (sorted) does not depend on it.
+    fn cell_size(&self, lo: &Vec3, hi: &Vec3, n: usize) -> f64 {
+        let c = self.cutoff;
+        let extent = hi - lo;
+        let cells: f64 = (0..3).map(|k| (extent[k] / c).floor() + 1.0).product();
+        let limit = (MAX_CELLS_PER_ROD * n.max(1)) as f64;
+        if !extent.iter().all(|e| e.is_finite()) {
+            return f64::INFINITY;
+        }
+        if cells <= limit {
+            return c;
+        }
+        // (e/c' + 1)³ ≤ limit holds for c' = max extent / (limit^(1/3) − 1)
+        let widest = extent.max();
+        c.max(widest / (limit.cbrt() - 1.0).max(1.0))
     }
 
     /// Number of listed pairs.

@@ -25,7 +25,7 @@ pub mod timestep;
 pub mod walls;
 
 pub use inertia::Rod;
-pub use simulation::{Checkpoint, Simulation, STATE_PER_ROD};
+pub use simulation::{check_time_step, Checkpoint, Simulation, STATE_PER_ROD};
 pub use throughput::throughput;
 
 /// Why a simulation cannot start.
@@ -39,6 +39,17 @@ pub enum DemError {
     DoesNotFit { count: usize, placed: usize, attempts: usize, volume_fraction: f64 },
     #[error("initial.particles.{index}: position_mm {position_mm:?} is outside the box at its narrowest")]
     OutsideBox { index: usize, position_mm: [f64; 3] },
+    #[error(
+        "run.dt_us: {dt_us:.3} µs is too long for the Hertz contact time t_c = {t_c_us:.1} µs \
+         ({steps:.1} steps per contact; at least 3 are needed, 10 for accuracy): use at most \
+         {max_us:.2} µs, or \"auto\""
+    )]
+    TimeStep { dt_us: f64, t_c_us: f64, steps: f64, max_us: f64 },
+    #[error(
+        "the simulation became unstable at t = {time_s:.6} s: rod {rod} left the box (centre at \
+         {position_mm:?} mm); use a shorter run.dt_us (or \"auto\")"
+    )]
+    Unstable { time_s: f64, rod: usize, position_mm: [f64; 3] },
     #[error("checkpoint holds {found} state values, the configuration needs {expected}")]
     Checkpoint { expected: usize, found: usize },
 }

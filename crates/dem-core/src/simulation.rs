@@ -5,7 +5,7 @@ use crate::forces::Model;
 use crate::inertia::Vec3;
 use crate::integrator::{drift, kick, normalise};
 use crate::placement::initial_state;
-use crate::timestep::{contact_time, reference_speed};
+use crate::timestep::{contact_time, reference_speed, MIN_STEPS_PER_CONTACT, WARN_STEPS_PER_CONTACT};
 use crate::DemError;
 
 /// Neighbour-list skin as a fraction of the rod diameter.
@@ -43,8 +43,10 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// A simulation at t = 0 in the configured initial state (explicit or random placement).
+    /// A simulation at t = 0 in the configured initial state (explicit or random placement);
+    /// refuses a time step too long to resolve a contact ([`check_time_step`]).
     pub fn new(cfg: &config::Config) -> Result<Simulation, DemError> {
+        check_time_step(cfg)?;
         let model = Model::from_config(cfg);
         let s = initial_state(cfg, &model.rod)?;
         let l = s.u.iter().zip(&s.w).map(|(u, w)| model.rod.angular_momentum(u, w)).collect();
@@ -53,6 +55,7 @@ impl Simulation {
 
     /// Continues a run of `cfg` from `checkpoint`.
     pub fn restore(cfg: &config::Config, checkpoint: &Checkpoint) -> Result<Simulation, DemError> {
+        check_time_step(cfg)?;
         let n = cfg.particles.count;
         let st = &checkpoint.state;
         if st.len() != n * STATE_PER_ROD {
@@ -79,13 +82,7 @@ impl Simulation {
         u: Vec<Vec3>,
         l: Vec<Vec3>,
     ) -> Simulation {
-        let speed = reference_speed(cfg);
-        let contact_time =
-            model.rod_wall.iter().map(|h| contact_time(h, speed)).fold(contact_time(&model.rod_rod, speed), f64::min);
-        let dt = match cfg.run.dt_us {
-            config::Auto::Auto => contact_time / cfg.run.dt_divisor,
-            config::Auto::Value(us) => us * 1e-6,
-        };
+        let (dt, contact_time) = time_step(cfg, &model);
         let d = cfg.particles.diameter_mm * 1e-3;
         let n = x.len();
         let mut sim = Simulation {
@@ -203,6 +200,18 @@ impl Simulation {
         self.refresh();
     }
 
+    /// The first rod that has left the box (its centre farther outside a wall than its own
+    /// length, or not finite), with its centre in m: the integration has become unstable.
+    pub fn escaped(&self) -> Option<(usize, [f64; 3])> {
+        let g = &self.model.geometry;
+        let margin = 2.0 * self.model.rod.half_length + self.model.rod.radius;
+        let half = [g.gap_m / 2.0 + g.amplitude_m, g.half_y_m, g.half_z_m];
+        self.x
+            .iter()
+            .position(|x| (0..3).any(|k| !(x[k].abs() <= half[k] + margin)))
+            .map(|i| (i, [self.x[i].x, self.x[i].y, self.x[i].z]))
+    }
+
     /// The current state as a frame.
     pub fn snapshot(&self) -> config::Snapshot {
         let arr = |v: &Vec3| [v.x, v.y, v.z];
@@ -257,4 +266,34 @@ impl Simulation {
     pub fn listed_pairs(&self) -> usize {
         self.list.len()
     }
+}
+
+/// The time step and the shortest Hertz contact time t_c (rod–rod and rod–wall) of `cfg`, s.
+fn time_step(cfg: &config::Config, model: &Model) -> (f64, f64) {
+    let speed = reference_speed(cfg);
+    let t_c = model.rod_wall.iter().map(|h| contact_time(h, speed)).fold(contact_time(&model.rod_rod, speed), f64::min);
+    let dt = match cfg.run.dt_us {
+        config::Auto::Auto => t_c / cfg.run.dt_divisor,
+        config::Auto::Value(us) => us * 1e-6,
+    };
+    (dt, t_c)
+}
+
+/// Checks `run.dt_us` against the contact time t_c: an error when a contact would take fewer
+/// than [`MIN_STEPS_PER_CONTACT`] steps (the rods then pass through each other and the walls
+/// and the run blows up), a warning (`Some`) below [`WARN_STEPS_PER_CONTACT`].
+pub fn check_time_step(cfg: &config::Config) -> Result<Option<String>, DemError> {
+    let (dt, t_c) = time_step(cfg, &Model::from_config(cfg));
+    let steps = t_c / dt;
+    let (dt_us, t_c_us) = (dt * 1e6, t_c * 1e6);
+    if steps < MIN_STEPS_PER_CONTACT {
+        return Err(DemError::TimeStep { dt_us, t_c_us, steps, max_us: t_c_us / MIN_STEPS_PER_CONTACT });
+    }
+    Ok((steps < WARN_STEPS_PER_CONTACT).then(|| {
+        format!(
+            "`run.dt_us`: {dt_us:.3} µs resolves the Hertz contact time t_c = {t_c_us:.1} µs in only {steps:.1} \
+             steps (t_c/{WARN_STEPS_PER_CONTACT} = {:.2} µs or less is accurate; \"auto\" takes t_c/run.dt_divisor)",
+            t_c_us / WARN_STEPS_PER_CONTACT
+        )
+    }))
 }

@@ -2,6 +2,13 @@
 
 use crate::hertz::Hertz;
 
+/// Fewest time steps per contact a simulation accepts: fewer and the rods pass through each
+/// other and the walls within a step, and the run blows up.
+pub const MIN_STEPS_PER_CONTACT: f64 = 3.0;
+
+/// Fewest time steps per contact that resolve it accurately (below: a warning).
+pub const WARN_STEPS_PER_CONTACT: f64 = 10.0;
+
 /// Duration of a Hertz collision at impact speed `v`:
 /// t_c = 2.87·(m*²/(R*·Y*²·v))^(1/5) (Hertz 1882; Johnson, "Contact Mechanics", §11.4).
 pub fn contact_time(h: &Hertz, v: f64) -> f64 {

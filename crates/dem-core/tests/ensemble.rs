@@ -12,7 +12,7 @@ fn cfg(text: &str) -> Config {
 fn elastic_rods_in_a_closed_box_conserve_energy() {
     let c = cfg("[pistons]\nmode = \"fixed\"\n[particles]\ncount = 100\nrestitution = 1.0\n\
                  initial_speed_m_s = 1.0\ninitial_angular_speed_rad_s = 300.0\n\
-                 [walls]\nrestitution = 1.0\n[run]\nwarmup_periods = 0\nfps = 100.0\n");
+                 [walls]\nrestitution = 1.0\n[run]\nwarmup_periods = 0\nfps = 75.0\n");
     let mut sim = Simulation::new(&c).unwrap();
     let kinetic = |s: &Simulation| {
         let (t, r) = s.kinetic_energy();
@@ -21,7 +21,7 @@ fn elastic_rods_in_a_closed_box_conserve_energy() {
     let e0 = kinetic(&sim);
     assert_eq!(sim.elastic_energy(), 0.0);
     let (mut worst_kinetic, mut worst_total): (f64, f64) = (0.0, 0.0);
-    for _ in 0..20 {
+    for _ in 0..15 {
         sim.advance_frame();
         // kinetic energy alone dips while contacts store elastic energy
         worst_kinetic = worst_kinetic.max(((kinetic(&sim) - e0) / e0).abs());

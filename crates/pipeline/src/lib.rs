@@ -25,7 +25,7 @@ pub use render_frames::{
 };
 pub use rods_run::{rod_params, RodStreams};
 pub use run::{paper_phase, run_pipeline, RunOptions, RunPaths, VIEWS};
-pub use simulate::{simulate_to_file, SimulateOptions, SimulateReport};
+pub use simulate::{config_warnings, simulate_to_file, SimulateOptions, SimulateReport};
 pub use truth::{
     et_of, truth_of_trajectory, write_truth, Truth, TruthAccumulators, VelocityTruth, VelocityTruthAccumulator,
 };

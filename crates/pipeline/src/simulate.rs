@@ -35,9 +35,32 @@ pub struct SimulateReport {
     pub wall_seconds: f64,
 }
 
+/// Every warning about `cfg`: its legal but suspicious settings and a time step that resolves
+/// a contact in few steps; an error when the time step cannot resolve one at all.
+pub fn config_warnings(cfg: &Config) -> Result<Vec<String>> {
+    let mut out: Vec<String> = cfg.warnings().iter().map(|w| w.to_string()).collect();
+    out.extend(dem_core::check_time_step(cfg)?);
+    Ok(out)
+}
+
+/// Fails when a rod has left the box: the integration is unstable and the frames would be
+/// meaningless.
+fn ensure_stable(sim: &Simulation) -> Result<()> {
+    match sim.escaped() {
+        Some((rod, x)) => {
+            let position_mm = x.map(|v| v * 1e3);
+            Err(dem_core::DemError::Unstable { time_s: sim.time(), rod, position_mm }.into())
+        }
+        None => Ok(()),
+    }
+}
+
 /// Simulates `cfg` into `out` (trajectory.h5 per the contract).
 pub fn simulate_to_file(cfg: &Config, out: &Path, opt: &SimulateOptions) -> Result<SimulateReport> {
     let started = Instant::now();
+    if let Some(w) = dem_core::check_time_step(cfg)? {
+        eprintln!("warning: {w}");
+    }
     let resolved = cfg.to_toml();
     let (mut writer, mut sim) = if out.exists() && opt.resume {
         let (w, info, cp) = TrajectoryWriter::resume(out)?;
@@ -81,6 +104,7 @@ pub fn simulate_to_file(cfg: &Config, out: &Path, opt: &SimulateOptions) -> Resu
         pb.set_prefix(name.clone());
         for k in 1..=periods {
             sim.advance_to(k as f64 / cfg.pistons.frequency_hz);
+            ensure_stable(&sim)?;
             pb.inc(1);
         }
         pb.finish_and_clear();
@@ -95,6 +119,7 @@ pub fn simulate_to_file(cfg: &Config, out: &Path, opt: &SimulateOptions) -> Resu
     let mut last_flush = Instant::now();
     while writer.frames() < cfg.run.frames {
         sim.advance_frame();
+        ensure_stable(&sim)?;
         writer.append(&sim.snapshot())?;
         if last_flush.elapsed().as_secs_f64() >= cfg.run.flush_interval_s || writer.pending_bytes() > MAX_PENDING_BYTES
         {

@@ -1,6 +1,7 @@
-//! `vipgran config`: the embedded default, or a check of a configuration file.
+//! `vipgran config`: the embedded default, or a check of a configuration file (errors, and
+//! warnings for legal but suspicious settings).
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -15,7 +16,13 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     match (a.default, a.file) {
         (true, _) => print!("{}", config::DEFAULT_TOML),
-        (false, Some(f)) => print!("{}", config::Config::from_file(&f)?.to_toml()),
+        (false, Some(f)) => {
+            let cfg = config::Config::from_file(&f)?;
+            for w in pipeline::config_warnings(&cfg).with_context(|| f.display().to_string())? {
+                eprintln!("warning: {}: {w}", f.display());
+            }
+            print!("{}", cfg.to_toml());
+        }
         (false, None) => anyhow::bail!("give a configuration file to check, or --default"),
     }
     Ok(())

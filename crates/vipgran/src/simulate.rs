@@ -68,8 +68,8 @@ fn jobs(a: &Args) -> Result<Vec<Job>> {
                 if let Some(f) = a.frames {
                     cfg.run.frames = f;
                 }
-                // re-validate the overridden values
-                let cfg = Config::from_toml(&cfg.to_toml(), &path.display().to_string())?;
+                // re-validate the overridden values, citing the flags that changed them
+                let cfg = cfg.validated(&format!("{} with --seeds/--counts/--frames", path.display()))?;
                 let out = if many { a.output.join(format!("{name}.h5")) } else { a.output.clone() };
                 jobs.push(Job { cfg, out });
             }
