@@ -118,11 +118,11 @@ impl DensityAccumulator {
             }
         };
         if let Threshold::Level(v) = params.threshold {
-            if !v.is_finite() {
+            if !(v.is_finite() && v > 0.0) {
                 return Err(DensityError::InvalidParameter {
                     name: "threshold",
                     value: v,
-                    reason: "must be a finite grey level",
+                    reason: "must be a grey level above 0 (0 marks no pixel as shadow)",
                 });
             }
         }

@@ -92,6 +92,13 @@ impl SliceGrid {
             cols.push(a..b);
             i += 1;
         }
+        if cols.len() < 2 {
+            return Err(DensityError::InvalidParameter {
+                name: "slice_px",
+                value: slice_px,
+                reason: "leaves a single slice across the region between the pistons: a profile needs two",
+            });
+        }
         let r0 = (cy - half_extent_mm * ppmm).ceil().max(0.0);
         let r1 = (cy + half_extent_mm * ppmm).ceil().min(camera.height_px as f64);
         if !(r1 > r0) {

@@ -30,6 +30,10 @@ fn read_camera_attrs(file: &File, views: &[&str]) -> hdf5::Result<CameraFile> {
         let ds = file.dataset(name)?;
         let c = attr_f64s(&ds, "center_px")?;
         let shape = ds.shape();
+        if shape.len() != 3 || c.len() != 2 {
+            let what = format!("/{name} is {shape:?} with center_px {c:?}: expected [F, H, W] frames and [cx, cy]");
+            return Err(hdf5::Error::from(what));
+        }
         Ok(Some(ViewCamera {
             px_per_mm: attr_f64(&ds, "px_per_mm")?,
             center_px: [c[0], c[1]],

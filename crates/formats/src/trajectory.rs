@@ -312,6 +312,18 @@ impl TrajectoryReader {
                 angular_velocity: triples(read_row(&self.ds.angular_velocity, k)?),
             })
         };
-        read().at(&self.path, &format!("cannot read frame {k}"))
+        let s = read().at(&self.path, &format!("cannot read frame {k}"))?;
+        let finite = |v: &[[f64; 3]]| v.iter().flatten().all(|x| x.is_finite());
+        let values = [&s.position, &s.axis, &s.velocity, &s.angular_velocity];
+        if let Some(i) = (0..s.len()).find(|&i| !values.iter().all(|v| finite(&v[i..i + 1]))) {
+            return Err(FormatError::new(
+                &self.path,
+                format!("frame {k}: rod {i} has a value that is not finite (NaN or infinite): the file is damaged"),
+            ));
+        }
+        if !(s.time.is_finite() && s.piston_x.iter().all(|x| x.is_finite())) {
+            return Err(FormatError::new(&self.path, format!("frame {k}: its time or piston position is not finite")));
+        }
+        Ok(s)
     }
 }

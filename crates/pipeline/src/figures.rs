@@ -2,7 +2,7 @@
 //! metrics.json (errors against truth, stage times, parameters, versions) and report.html.
 
 use crate::run::{paper_phase, RunOptions, RunPaths, StageTimes};
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use config::Config;
 use formats::{read_profiles, Profiles};
 use report::{Curve, Figure, Panel, ProfilePlot, Report, Section, SpaceTimePlot, Table};
@@ -325,7 +325,14 @@ pub fn write_figures_and_report(
     opt: &RunOptions,
 ) -> Result<Value> {
     let p = read_profiles(&paths.profiles)?;
-    let fpp = number_attr(&p, "frames_per_period") as usize;
+    let fpp = match number_attr(&p, "frames_per_period") {
+        v if v >= 1.0 && v.fract() == 0.0 => v as usize,
+        v => bail!(
+            "{}: attribute frames_per_period is {v}, not a whole number ≥ 1 (not written by this version?): \
+             delete the file to analyse again",
+            paths.profiles.display()
+        ),
+    };
     let x = vector(&p, "x_mm")?;
     let fig = |name: &str| -> PathBuf { paths.figures.join(name) };
     let mut figures: Vec<(String, Figure)> = Vec::new();
