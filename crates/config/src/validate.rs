@@ -265,12 +265,16 @@ pub fn warnings(c: &Config) -> Vec<(String, String)> {
         let v = &c.velocity;
         for (key, px) in [("velocity.window_px", v.window_px), ("velocity.dense_search_px", v.dense_search_px)] {
             if px > side {
-                out.push((key.to_string(), format!("{px} px is larger than {name}'s {}×{} image", cam.width_px, cam.height_px)));
+                out.push((
+                    key.to_string(),
+                    format!("{px} px is larger than {name}'s {}×{} image", cam.width_px, cam.height_px),
+                ));
             }
         }
         if let Threshold::Level(t) = c.density.threshold {
             if t > cam.background {
-                let why = format!("{t} is above {name}.background ({}): every background pixel is shadow", cam.background);
+                let why =
+                    format!("{t} is above {name}.background ({}): every background pixel is shadow", cam.background);
                 out.push(("density.threshold".to_string(), why));
             }
         }

@@ -38,7 +38,11 @@ pub fn ensure_room(path: &Path, bytes: u64, what: &str) -> Result<()> {
     }
     Err(FormatError::new(
         path,
-        format!("disk full: {what} needs about {} more and {} is free; free some space and run again", mb(need), mb(free)),
+        format!(
+            "disk full: {what} needs about {} more and {} is free; free some space and run again",
+            mb(need),
+            mb(free)
+        ),
     ))
 }
 
