@@ -104,17 +104,32 @@ impl CameraFile {
     }
 
     fn check(&self) -> std::result::Result<(), String> {
-        for (k, v) in [("fps", self.fps), ("frequency_hz", self.frequency_hz), ("gap_mm", self.gap_mm)] {
+        let positive = [
+            ("fps", self.fps),
+            ("frequency_hz", self.frequency_hz),
+            ("gap_mm", self.gap_mm),
+            ("width_mm", self.width_mm),
+            ("height_mm", self.height_mm),
+        ];
+        for (k, v) in positive {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!("`{k}` must be positive, got {v}"));
             }
+        }
+        let (a, l) = (self.amplitude_mm, self.gap_mm);
+        if !(a >= 0.0 && 2.0 * a < l) || !self.phase_deg.is_finite() {
+            return Err(format!("`amplitude_mm` must be ≥ 0 and under half of gap_mm ({l}), and `phase_deg` finite"));
         }
         if self.bottom.is_none() && self.front.is_none() {
             return Err("names no view: add a [bottom] or [front] table".into());
         }
         for (name, v) in self.views() {
-            if v.px_per_mm.is_nan() || v.px_per_mm <= 0.0 || v.width_px == 0 || v.height_px == 0 {
-                return Err(format!("[{name}]: px_per_mm, width_px and height_px must be positive"));
+            let max = config::MAX_IMAGE_PX;
+            let sides = (1..=max).contains(&v.width_px) && (1..=max).contains(&v.height_px);
+            if !(v.px_per_mm.is_finite() && v.px_per_mm > 0.0 && sides && v.center_px.iter().all(|c| c.is_finite())) {
+                return Err(format!(
+                    "[{name}]: px_per_mm must be positive, width_px and height_px in [1, {max}], center_px finite"
+                ));
             }
         }
         Ok(())
