@@ -122,3 +122,60 @@ fn overrides_apply_and_are_validated() {
     assert!(e.to_string().contains("zoom"), "{e}");
     assert!(c.with_overrides(&["seed".into()]).is_err());
 }
+
+fn set(sets: &[&str]) -> ConfigError {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Config::embedded_default().with_overrides(&sets).expect_err("override should be rejected")
+}
+
+#[test]
+fn overrides_through_a_value_or_out_of_an_array_are_errors_citing_the_set() {
+    let e = set(&["seed.x=1"]);
+    assert_eq!((e.source_name.as_str(), e.line), ("--set seed.x=1", None));
+    assert!(e.message.contains("`seed` is a value"), "{e}");
+    let e = set(&["gravity.acceleration_m_s2.3=1"]);
+    assert!(e.message.contains("array of 3"), "{e}");
+    let c = Config::embedded_default().with_overrides(&["gravity.acceleration_m_s2.0=0.1".into()]).unwrap();
+    assert_eq!(c.gravity.acceleration_m_s2, [0.1, 0.0, 0.0]);
+}
+
+#[test]
+fn override_errors_cite_the_set_argument_not_a_merged_line() {
+    let e = set(&["particles.count=10", "run.dt_us=-1"]);
+    assert_eq!(e.to_string(), "--set run.dt_us=-1: `run.dt_us`: must be a positive number, got -1");
+    let e = set(&["run.foo=1"]);
+    assert!(e.source_name == "--set run.foo=1" && e.line.is_none(), "{e}");
+    let e = set(&["run.frames=abc"]);
+    assert!(e.source_name == "--set run.frames=abc" && e.line.is_none(), "{e}");
+}
+
+#[test]
+fn limits_that_ran_degenerate_or_for_hours_are_errors() {
+    for (text, key) in [
+        ("[density]\nthreshold = 0\n", "density.threshold"),
+        ("[density]\nthreshold = 255\n", "density.threshold"),
+        ("[density]\nthreshold = 300\n", "density.threshold"),
+        ("[density]\nslice_px = 100000\n", "density.slice_px"),
+        ("[camera.bottom]\nwidth_px = 100000\n", "camera.bottom.width_px"),
+        ("[velocity]\nwindow_px = 5000\n", "velocity.window_px"),
+        ("[run]\nfps = 100.0\n", "run.fps"),
+    ] {
+        let e = err(text);
+        assert_eq!(e.key, key, "{text}: {e}");
+        assert_eq!(e.line, Some(2), "{text}: {e}");
+    }
+}
+
+#[test]
+fn windows_larger_than_the_image_and_a_threshold_above_the_background_warn() {
+    let c = Config::from_toml(
+        "[camera.front]\nwidth_px = 200\nheight_px = 100\npx_per_mm = 5.0\n[velocity]\nwindow_px = 150\n",
+        "w",
+    )
+    .unwrap();
+    let w = c.warnings();
+    assert!(w.iter().any(|w| w.key == "velocity.window_px" && w.message.contains("camera.front")), "{w:?}");
+    let c = Config::from_toml("[density]\nthreshold = 240\n", "w").unwrap();
+    assert!(c.warnings().iter().any(|w| w.key == "density.threshold"));
+    assert!(Config::embedded_default().warnings().is_empty());
+}

@@ -180,3 +180,56 @@ fn profiles_round_trip() {
     assert_eq!(r.attrs["slice_px"], Attr::Number(34.0));
     assert_eq!(r.attrs["threshold"], Attr::Text("otsu".into()));
 }
+
+#[test]
+fn a_frame_with_nan_positions_is_refused_naming_frame_and_rod() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("t.h5");
+    let mut w = TrajectoryWriter::create(&path, &info(3)).unwrap();
+    let mut bad = snap(1, 3);
+    bad.position[2][1] = f64::NAN;
+    for s in [snap(0, 3), bad] {
+        w.append(&s).unwrap();
+    }
+    w.finish().unwrap();
+    let r = TrajectoryReader::open(&path).unwrap();
+    assert!(r.snapshot(0).is_ok());
+    let e = r.snapshot(1).unwrap_err().to_string();
+    assert!(e.contains("frame 1") && e.contains("rod 2") && e.contains("not finite"), "{e}");
+}
+
+#[test]
+fn a_view_that_is_not_frames_is_an_error_not_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("frames.h5");
+    let mut w = FramesWriter::create(&path, &camera()).unwrap();
+    w.write_time(0, 0.0, [0.0, 0.0]).unwrap();
+    w.finish().unwrap();
+    // replace /bottom by a 2-D dataset with the same attributes
+    let f = hdf5::File::open_rw(&path).unwrap();
+    let old = f.dataset("bottom").unwrap();
+    let two_d = f.new_dataset::<u8>().shape([3, 4]).create("bottom2").unwrap();
+    for name in old.attr_names().unwrap() {
+        let a = old.attr(&name).unwrap();
+        if let Ok(v) = a.read_scalar::<f64>() {
+            two_d.new_attr::<f64>().shape(()).create(name.as_str()).unwrap().write_scalar(&v).unwrap();
+        } else if let Ok(v) = a.read_raw::<f64>() {
+            two_d.new_attr_builder().with_data(&v[..]).create(name.as_str()).unwrap();
+        } else {
+            let s: hdf5::types::VarLenUnicode = a.read_scalar().unwrap();
+            two_d
+                .new_attr::<hdf5::types::VarLenUnicode>()
+                .shape(())
+                .create(name.as_str())
+                .unwrap()
+                .write_scalar(&s)
+                .unwrap();
+        }
+    }
+    drop((old, two_d));
+    f.unlink("bottom").unwrap();
+    f.link_soft("/bottom2", "bottom").unwrap();
+    drop(f);
+    let e = FramesH5::open(&path, None).err().expect("a 2-D view is refused").to_string();
+    assert!(e.contains("/bottom") && e.contains("[F, H, W]"), "{e}");
+}

@@ -9,8 +9,19 @@ use proptest::prelude::*;
 use std::path::Path;
 
 const CAMERA_KEYS: &[&str] = &[
-    "fps", "frequency_hz", "phase_deg", "gap_mm", "amplitude_mm", "mode", "width_mm", "height_mm", "px_per_mm",
-    "center_px", "width_px", "height_px", "zoom",
+    "fps",
+    "frequency_hz",
+    "phase_deg",
+    "gap_mm",
+    "amplitude_mm",
+    "mode",
+    "width_mm",
+    "height_mm",
+    "px_per_mm",
+    "center_px",
+    "width_px",
+    "height_px",
+    "zoom",
 ];
 const VALUES: &[&str] =
     &["0", "1", "-1", "8", "15.0", "900.0", "1e12", "nan", "inf", "\"mirror\"", "\"x\"", "[1.0, 2.0]", "[1.0]", "[]"];
@@ -46,8 +57,17 @@ const CAMERA: &str = "fps = 900.0\nfrequency_hz = 15.0\ngap_mm = 40.0\namplitude
 /// One dataset of a random HDF5 layout: a name, a shape, whether it holds bytes or doubles.
 fn dataset() -> impl Strategy<Value = (&'static str, Vec<usize>, bool)> {
     let names = &[
-        "bottom", "front", "time", "piston_x", "particles/position", "particles/axis", "particles/velocity",
-        "particles/angular_velocity", "checkpoint/state", "x_mm", "bottom/density",
+        "bottom",
+        "front",
+        "time",
+        "piston_x",
+        "particles/position",
+        "particles/axis",
+        "particles/velocity",
+        "particles/angular_velocity",
+        "checkpoint/state",
+        "x_mm",
+        "bottom/density",
     ][..];
     (prop::sample::select(names), prop::collection::vec(0usize..4, 0..5), any::<bool>())
 }
@@ -55,8 +75,22 @@ fn dataset() -> impl Strategy<Value = (&'static str, Vec<usize>, bool)> {
 /// An attribute: a name and a value that is a number, several numbers or text.
 fn attribute() -> impl Strategy<Value = (&'static str, u8, f64)> {
     let names = &[
-        "format", "config_toml", "dt_s", "fps", "frequency_hz", "px_per_mm", "center_px", "mode", "gap_mm",
-        "amplitude_mm", "phase_deg", "width_mm", "height_mm", "frames_done", "time_s", "steps",
+        "format",
+        "config_toml",
+        "dt_s",
+        "fps",
+        "frequency_hz",
+        "px_per_mm",
+        "center_px",
+        "mode",
+        "gap_mm",
+        "amplitude_mm",
+        "phase_deg",
+        "width_mm",
+        "height_mm",
+        "frames_done",
+        "time_s",
+        "steps",
     ][..];
     let v = prop_oneof![Just(f64::NAN), Just(0.0), Just(-1.0), Just(3.0), Just(1e300)];
     (prop::sample::select(names), 0u8..4, v)
