@@ -208,7 +208,7 @@ impl Simulation {
         let half = [g.gap_m / 2.0 + g.amplitude_m, g.half_y_m, g.half_z_m];
         self.x
             .iter()
-            .position(|x| (0..3).any(|k| !(x[k].abs() <= half[k] + margin)))
+            .position(|x| (0..3).any(|k| x[k].abs().partial_cmp(&(half[k] + margin)) != Some(std::cmp::Ordering::Less)))
             .map(|i| (i, [self.x[i].x, self.x[i].y, self.x[i].z]))
     }
 

@@ -34,5 +34,5 @@ fn rods_fired_out_of_the_box_are_reported_as_escaped() {
     assert_eq!(sim.escaped(), None);
     sim.advance_to(1e-5);
     let (rod, x) = sim.escaped().expect("a rod at 1e9 m/s leaves the box within a step");
-    assert!(rod < 20 && x.iter().any(|v| !(v.abs() < 1.0)), "{x:?}");
+    assert!(rod < 20 && x.iter().any(|v| v.is_nan() || v.abs() >= 1.0), "{x:?}");
 }

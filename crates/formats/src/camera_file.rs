@@ -117,7 +117,7 @@ impl CameraFile {
             }
         }
         let (a, l) = (self.amplitude_mm, self.gap_mm);
-        if !(a >= 0.0 && 2.0 * a < l) || !self.phase_deg.is_finite() {
+        if !(a >= 0.0 && 2.0 * a < l && self.phase_deg.is_finite()) {
             return Err(format!("`amplitude_mm` must be ≥ 0 and under half of gap_mm ({l}), and `phase_deg` finite"));
         }
         if self.bottom.is_none() && self.front.is_none() {

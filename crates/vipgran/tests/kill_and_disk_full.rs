@@ -182,8 +182,7 @@ fn run_on_a_disk_that_fills_fails_clearly_and_claims_nothing() {
     let run = small.path().join("run");
     // the simulation is done; with more and more room the disk fills at each stage of the
     // analysis in turn, until the run fits
-    let mut failures = 0;
-    for free_kb in (0..4000u64).step_by(150) {
+    for (failures, free_kb) in (0..4000u64).step_by(150).enumerate() {
         let _ = std::fs::remove_dir_all(&run);
         std::fs::create_dir_all(&run).unwrap();
         std::fs::copy(d.join("full/trajectory.h5"), run.join("trajectory.h5")).unwrap();
@@ -200,7 +199,6 @@ fn run_on_a_disk_that_fills_fails_clearly_and_claims_nothing() {
             );
             return;
         }
-        failures += 1;
         assert_clear_disk_full_error(&o);
         assert!(!run.join("report.html").exists(), "a failed run has no report ({free_kb} kB free)");
         if run.join("profiles.h5").exists() {
