@@ -30,6 +30,10 @@ fn read_camera_attrs(file: &File, views: &[&str]) -> hdf5::Result<CameraFile> {
         let ds = file.dataset(name)?;
         let c = attr_f64s(&ds, "center_px")?;
         let shape = ds.shape();
+        if shape.len() != 3 || c.len() != 2 {
+            let what = format!("/{name} is {shape:?} with center_px {c:?}: expected [F, H, W] frames and [cx, cy]");
+            return Err(hdf5::Error::from(what));
+        }
         Ok(Some(ViewCamera {
             px_per_mm: attr_f64(&ds, "px_per_mm")?,
             center_px: [c[0], c[1]],
@@ -68,6 +72,7 @@ impl FramesWriter {
     pub fn create(path: &Path, camera: &CameraFile) -> Result<FramesWriter> {
         crate::create_parent(path)?;
         let tmp = crate::partial_path(path);
+        crate::ensure_room(&tmp, 0, "creating the frames")?;
         let file = File::create(&tmp).at(&tmp, "cannot create")?;
         let build = || -> hdf5::Result<FramesWriter> {
             set_attr_str(&file, "format", "vipgran.frames")?;
@@ -103,6 +108,7 @@ impl FramesWriter {
                 format!("frame {k} of {view} has {} pixels, expected {size}", data.len()),
             ));
         }
+        crate::ensure_room(&self.tmp, data.len() as u64, &format!("frame {k} of {view}"))?;
         write_row(ds, k, data).at(&self.tmp, &format!("cannot write frame {k} of {view}"))
     }
 

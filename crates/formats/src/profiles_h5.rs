@@ -34,6 +34,7 @@ impl ProfilesWriter {
     pub fn create(path: &Path, format: &str) -> Result<ProfilesWriter> {
         crate::create_parent(path)?;
         let tmp = crate::partial_path(path);
+        crate::ensure_room(&tmp, 0, "creating the profiles")?;
         let file = File::create(&tmp).at(&tmp, "cannot create")?;
         set_attr_str(&file, "format", format).at(&tmp, "attribute")?;
         set_attr_str(&file, "software", SOFTWARE).at(&tmp, "attribute")?;
@@ -67,6 +68,7 @@ impl ProfilesWriter {
         if shape.iter().product::<usize>() != data.len() {
             return Err(FormatError::new(&self.tmp, format!("{name}: {} values for shape {shape:?}", data.len())));
         }
+        crate::ensure_room(&self.tmp, 8 * data.len() as u64, name)?;
         let a = ndarray::ArrayD::from_shape_vec(shape.to_vec(), data.to_vec()).expect("shape checked");
         let w = || -> hdf5::Result<()> {
             let (g, leaf) = self.group_of(name)?;
@@ -78,6 +80,7 @@ impl ProfilesWriter {
 
     /// A vector of strings (variable-length UTF-8).
     pub fn strings(&mut self, name: &str, v: &[String]) -> Result<()> {
+        crate::ensure_room(&self.tmp, v.iter().map(|s| s.len() as u64 + 16).sum(), name)?;
         let w = || -> hdf5::Result<()> {
             let text: Vec<hdf5::types::VarLenUnicode> =
                 v.iter().map(|s| s.parse().map_err(|e| hdf5::Error::from(format!("{e:?}")))).collect::<hdf5::Result<_>>()?;
