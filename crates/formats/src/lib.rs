@@ -18,7 +18,7 @@ pub use disk_space::{ensure_room, free_bytes};
 pub use error::FormatError;
 pub use frame_source::{open_frames, FrameSource, GrayFrame};
 pub use frames_h5::{FramesH5, FramesWriter};
-pub use image_folder::ImageFolder;
+pub use image_folder::{read_gray, ImageFolder};
 pub use profiles_h5::{read_profiles, Attr, Profiles, ProfilesWriter};
 pub use trajectory::{TrajectoryInfo, TrajectoryReader, TrajectoryWriter};
 

@@ -4,6 +4,7 @@
 
 mod bench;
 mod calibrate_cmd;
+mod camera_cmd;
 mod config_cmd;
 mod density_cmd;
 mod footage;
@@ -43,6 +44,8 @@ enum Command {
     Track(track_cmd::Args),
     /// Grid search of the tracking parameters against ground truth.
     Calibrate(calibrate_cmd::Args),
+    /// camera.toml from the footage: the pistons' faces found and their drive fitted.
+    Camera(camera_cmd::Args),
     /// Print the embedded default configuration, or check a configuration file.
     Config(config_cmd::Args),
     /// Measure the simulation's speed in particle-steps per second.
@@ -61,6 +64,7 @@ fn main() {
         Command::Density(a) => density_cmd::run(a),
         Command::Track(a) => track_cmd::run(a),
         Command::Calibrate(a) => calibrate_cmd::run(a),
+        Command::Camera(a) => camera_cmd::run(a),
         Command::Config(a) => config_cmd::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Sweep(a) => sweep_cmd::run(a),

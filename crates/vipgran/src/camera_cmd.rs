@@ -1,0 +1,271 @@
+//! `vipgran camera FOOTAGE`: camera.toml from the footage itself — the pistons' inner faces
+//! found in every frame and fitted with the drive's motion (docs/camera-from-footage.md),
+//! the container's rows from the extent of the rods' shadows, and a figure of the faces
+//! against time with the fit.
+
+use anyhow::{bail, Context, Result};
+use config::PistonMode;
+use formats::{open_frames, read_gray, CameraFile, FrameSource, ViewCamera};
+use pistons::{faces, fit_motion, shadow_rows, Drive, MotionFit};
+use rayon::prelude::*;
+use report::{profile_figure, Curve, ProfilePlot};
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// frames.h5, or a folder of frames (one view, or bottom/ and front/ sub-folders).
+    footage: PathBuf,
+    /// Frames per second (default: the one stored in frames.h5).
+    #[arg(long)]
+    fps: Option<f64>,
+    /// The mean gap between the pistons' inner faces, mm (sets the pixel scale)…
+    #[arg(long, conflicts_with = "px_per_mm")]
+    gap_mm: Option<f64>,
+    /// …or the pixel scale, px/mm (sets the gap).
+    #[arg(long)]
+    px_per_mm: Option<f64>,
+    /// Container width (y, rows of the bottom view), mm; default: from the rods' shadows.
+    #[arg(long)]
+    width_mm: Option<f64>,
+    /// Container height (z, rows of the front view), mm; default: from the rods' shadows.
+    #[arg(long)]
+    height_mm: Option<f64>,
+    /// Where to write camera.toml (the figure goes beside it, as <name>-fit.png).
+    #[arg(short, long, default_value = "camera.toml")]
+    output: PathBuf,
+    /// Replace an existing output.
+    #[arg(long)]
+    force: bool,
+    /// No progress bar.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+/// The views of an image folder: its bottom/ and front/ sub-folders, or the folder as the
+/// bottom view, with a provisional camera of the right image size.
+fn provisional_camera(dir: &Path, fps: f64) -> Result<CameraFile> {
+    let subs: Vec<&str> = ["bottom", "front"].into_iter().filter(|v| dir.join(v).is_dir()).collect();
+    let mut cam = CameraFile {
+        fps,
+        frequency_hz: 1.0,
+        phase_deg: 0.0,
+        gap_mm: 1.0,
+        amplitude_mm: 0.0,
+        mode: PistonMode::Mirror,
+        width_mm: 1.0,
+        height_mm: 1.0,
+        bottom: None,
+        front: None,
+    };
+    let views: Vec<(&str, PathBuf)> = if subs.is_empty() {
+        vec![("bottom", dir.to_path_buf())]
+    } else {
+        subs.iter().map(|v| (*v, dir.join(v))).collect()
+    };
+    for (name, folder) in views {
+        let first = std::fs::read_dir(&folder)
+            .with_context(|| format!("cannot list {}", folder.display()))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| {
+                p.extension().and_then(|e| e.to_str()).is_some_and(|e| {
+                    ["png", "tif", "tiff", "bmp", "jpg", "jpeg"].contains(&e.to_ascii_lowercase().as_str())
+                })
+            })
+            .min()
+            .with_context(|| format!("{} holds no PNG/TIFF/BMP/JPEG frames", folder.display()))?;
+        let g = read_gray(&first)?;
+        let v = ViewCamera { px_per_mm: 1.0, center_px: [0.0, 0.0], width_px: g.width, height_px: g.height };
+        if name == "bottom" {
+            cam.bottom = Some(v);
+        } else {
+            cam.front = Some(v);
+        }
+    }
+    Ok(cam)
+}
+
+/// One view's faces, fit and shadow rows.
+struct ViewFit {
+    name: String,
+    faces: Vec<[Option<f64>; 2]>,
+    fits: [MotionFit; 2],
+    rows: Option<[usize; 2]>,
+    size: [usize; 2],
+}
+
+fn fit_view(source: &dyn FrameSource, view: &str, quiet: bool) -> Result<ViewFit> {
+    let n = source.len();
+    let bar = pipeline::progress::bar(n as u64, "frames", quiet);
+    bar.set_prefix(format!("pistons ({view})"));
+    let found: Vec<([Option<f64>; 2], f64)> = (0..n)
+        .into_par_iter()
+        .map(|k| {
+            let f = source.read(view, k)?;
+            let (faces, levels) = faces(&f.data, f.width, f.height).map_err(|e| anyhow::anyhow!("frame {k}: {e}"))?;
+            bar.inc(1);
+            Ok(([faces.left, faces.right], 0.5 * (levels.piston[0].max(levels.piston[1]) + levels.background)))
+        })
+        .collect::<Result<_>>()?;
+    bar.finish_and_clear();
+    let faces: Vec<[Option<f64>; 2]> = found.iter().map(|f| f.0).collect();
+    let fits = fit_motion(&faces).map_err(|e| anyhow::anyhow!("{} ({view}): {e}", source.name()))?;
+    let first = source.read(view, 0)?;
+    // The container's rows: where the rods' shadows fall, between the faces' innermost places.
+    let inner = |side: usize| {
+        faces.iter().filter_map(|f| f[side]).fold(if side == 0 { f64::MIN } else { f64::MAX }, |a, b| {
+            if side == 0 {
+                a.max(b)
+            } else {
+                a.min(b)
+            }
+        })
+    };
+    let cols = [(inner(0) + 3.0).max(0.0) as usize, (inner(1) - 3.0).clamp(0.0, first.width as f64) as usize];
+    let threshold = found.iter().map(|f| f.1).sum::<f64>() / n as f64;
+    let sample: Vec<Vec<u8>> = (0..n)
+        .step_by((n / 200).max(1))
+        .map(|k| source.read(view, k).map(|f| f.data))
+        .collect::<formats::Result<_>>()?;
+    let rows = (cols[0] < cols[1])
+        .then(|| shadow_rows(sample.iter().map(|v| v.as_slice()), first.width, cols, threshold))
+        .flatten();
+    Ok(ViewFit { name: view.to_string(), faces, fits, rows, size: [first.width, first.height] })
+}
+
+fn drive_name(d: Drive) -> &'static str {
+    match d {
+        Drive::Mirror => "mirror",
+        Drive::Parallel => "parallel",
+    }
+}
+
+/// The first view's faces (markers, every other frame of up to 3 periods) and the fitted
+/// motion (lines).
+fn figure(path: &Path, vf: &ViewFit, fps: f64) -> Result<()> {
+    let title = format!("Piston faces found in the {} view, and the fitted drive", vf.name);
+    let mut plot = ProfilePlot::new(title, "time (ms)", "column (px)");
+    let f = &vf.fits[0];
+    let shown = ((3.0 / f.cycles_per_frame).ceil() as usize).min(vf.faces.len());
+    let t: Vec<f64> = (0..shown).map(|k| 1e3 * k as f64 / fps).collect();
+    for (side, label) in [(0, "left"), (1, "right")] {
+        let every: Vec<usize> = (0..shown).step_by(2).collect();
+        let y: Vec<f64> = every.iter().map(|&k| vf.faces[k][side].unwrap_or(f64::NAN)).collect();
+        let tk: Vec<f64> = every.iter().map(|&k| t[k]).collect();
+        plot.curves.push(Curve::markers(format!("{label} face, {}", vf.name), tk, y, None, side));
+        let sign = if side == 0 { -1.0 } else { 1.0 };
+        let moving = if f.drive == Drive::Mirror { sign } else { 1.0 };
+        let model: Vec<f64> = (0..shown)
+            .map(|k| {
+                let g = f.amplitude_px * (2.0 * PI * f.cycles_per_frame * k as f64 + f.phase_rad).cos();
+                f.centre_px + sign * 0.5 * f.gap_px + moving * g
+            })
+            .collect();
+        plot.curves.push(Curve::line(format!("{label} face, {}, fit", vf.name), t.clone(), model, side));
+    }
+    profile_figure(path, &plot)?;
+    Ok(())
+}
+
+pub fn run(a: Args) -> Result<()> {
+    if a.output.exists() && !a.force {
+        bail!("{} exists: give --force to replace it, or another -o", a.output.display());
+    }
+    let source: Box<dyn FrameSource> = if a.footage.is_dir() {
+        let Some(fps) = a.fps else { bail!("give the frame rate with --fps (an image folder does not record it)") };
+        open_frames(&a.footage, None).or_else(|_| -> Result<_> {
+            Ok(Box::new(formats::ImageFolder::open(&a.footage, Some(provisional_camera(&a.footage, fps)?))?))
+        })?
+    } else {
+        open_frames(&a.footage, None)?
+    };
+    let fps = a.fps.unwrap_or(source.camera().fps);
+    if !(fps.is_finite() && fps > 0.0) {
+        bail!("--fps must be a positive number, got {fps}");
+    }
+    if a.gap_mm.is_none() && a.px_per_mm.is_none() {
+        bail!("give the pistons' mean gap (--gap-mm) or the pixel scale (--px-per-mm): the footage shows only pixels");
+    }
+    let views: Vec<ViewFit> =
+        source.views().iter().map(|v| fit_view(source.as_ref(), v, a.quiet)).collect::<Result<_>>()?;
+    let main = &views[0].fits[0];
+    let ppm0 = a.px_per_mm.unwrap_or_else(|| main.gap_px / a.gap_mm.unwrap_or(1.0));
+    let gap_mm = a.gap_mm.unwrap_or(main.gap_px / ppm0);
+    // The phase bins need a whole number of frames per period: a fitted frequency within
+    // 1% of one is taken as exactly fps / P.
+    let fitted_hz = main.cycles_per_frame * fps;
+    let per_period = (1.0 / main.cycles_per_frame).round();
+    let frequency_hz = if (per_period * main.cycles_per_frame - 1.0).abs() < 0.01 {
+        fps / per_period
+    } else {
+        eprintln!(
+            "warning: {fitted_hz:.4} Hz is {:.2} frames per period, not a whole number: the phase-binned analysis refuses it",
+            1.0 / main.cycles_per_frame
+        );
+        fitted_hz
+    };
+    let phase_deg = (main.phase_rad.to_degrees() + 180.0).rem_euclid(360.0) - 180.0;
+    let mut cam = CameraFile {
+        fps,
+        frequency_hz,
+        phase_deg,
+        gap_mm,
+        amplitude_mm: main.amplitude_px / ppm0,
+        mode: if main.drive == Drive::Mirror { PistonMode::Mirror } else { PistonMode::Parallel },
+        width_mm: a.width_mm.unwrap_or(30.0),
+        height_mm: a.height_mm.unwrap_or(30.0),
+        bottom: None,
+        front: None,
+    };
+    for vf in &views {
+        let f = &vf.fits[0];
+        // Each view's scale from its own gap (the gap is the same box seen by both).
+        let ppm = if a.px_per_mm.is_some() { ppm0 } else { f.gap_px / gap_mm };
+        let row = vf.rows.map_or((vf.size[1] as f64 - 1.0) / 2.0, |r| 0.5 * (r[0] + r[1]) as f64);
+        let extent = vf.rows.map(|r| (r[1] - r[0] + 1) as f64 / ppm);
+        let v =
+            ViewCamera { px_per_mm: ppm, center_px: [f.centre_px, row], width_px: vf.size[0], height_px: vf.size[1] };
+        if vf.name == "bottom" {
+            cam.width_mm = a.width_mm.or(extent).unwrap_or(30.0);
+            cam.bottom = Some(v);
+        } else {
+            cam.height_mm = a.height_mm.or(extent).unwrap_or(30.0);
+            cam.front = Some(v);
+        }
+        let other = &vf.fits[1];
+        eprintln!(
+            "{}: {} drive fits the faces to {:.3} px rms ({} drive: {:.3} px), {} faces in {} frames: {:.5} Hz, \
+             phase {:.2}° at the first frame, amplitude {:.3} mm, gap {:.3} mm at {:.3} px/mm, centre column {:.2}, \
+             container rows {}",
+            vf.name,
+            drive_name(f.drive),
+            f.residual_px,
+            drive_name(other.drive),
+            other.residual_px,
+            f.faces,
+            vf.faces.len(),
+            f.cycles_per_frame * fps,
+            (f.phase_rad.to_degrees() + 180.0).rem_euclid(360.0) - 180.0,
+            f.amplitude_px / ppm,
+            f.gap_px / ppm,
+            ppm,
+            f.centre_px,
+            vf.rows.map_or("not found (image centre taken)".to_string(), |r| format!(
+                "{}..={} ({:.2} mm)",
+                r[0],
+                r[1],
+                (r[1] - r[0] + 1) as f64 / ppm
+            )),
+        );
+    }
+    eprintln!(
+        "written: {frequency_hz:.4} Hz ({per_period} frames per period; fitted {fitted_hz:.5} Hz), phase {phase_deg:.2}°, {} drive",
+        drive_name(main.drive)
+    );
+    cam.save(&a.output)?;
+    let stem = a.output.file_stem().and_then(|s| s.to_str()).unwrap_or("camera");
+    let fig = a.output.with_file_name(format!("{stem}-fit.png"));
+    figure(&fig, &views[0], fps)?;
+    eprintln!("wrote {} and {}", a.output.display(), fig.display());
+    Ok(())
+}

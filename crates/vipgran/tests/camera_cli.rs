@@ -1,0 +1,117 @@
+//! `vipgran camera` on rendered footage whose camera.toml is withheld: several starting
+//! phases, both drives, noise on. The camera it writes must match the true one (phase within
+//! 2°, frequency within 0.2%, amplitude within 3%, centre within 1 px) and give the same
+//! shadow-density profiles (L1 within 0.005).
+
+use config::{Config, Geometry, PistonMode, Snapshot};
+use formats::{read_profiles, CameraFile};
+use rand::{Rng, SeedableRng};
+use std::path::Path;
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_vipgran");
+
+/// The embedded default on a 512 x 320 camera at 8 px/mm, with the drive's `mode` and `phase`.
+fn config(mode: &str, phase_deg: f64) -> Config {
+    Config::embedded_default()
+        .with_overrides(&[
+            format!("pistons.mode=\"{mode}\""),
+            format!("pistons.phase_deg={phase_deg}"),
+            "camera.bottom.width_px=512".into(),
+            "camera.bottom.height_px=320".into(),
+            "camera.bottom.px_per_mm=8.0".into(),
+        ])
+        .unwrap()
+}
+
+/// 120 frames (two periods) of 60 rods drifting slowly inside the container (not into the
+/// pistons' reach) and 4 lying against the side walls, as PNGs in `dir/bottom/`.
+fn render_footage(cfg: &Config, dir: &Path) {
+    let geometry = Geometry::from_config(cfg);
+    let renderer = pipeline::renderers(cfg, &pipeline::VIEWS[..1]).remove(0);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let mut rods: Vec<([f64; 3], [f64; 3], [f64; 3])> = (0..60)
+        .map(|_| {
+            let p =
+                [rng.random_range(-0.012..0.012), rng.random_range(-0.0125..0.0125), rng.random_range(-0.0125..0.0125)];
+            let a: [f64; 3] = [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)];
+            let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+            let v = [rng.random_range(-0.01..0.01), rng.random_range(-0.003..0.003), 0.0];
+            (p, a.map(|x| x / n), v)
+        })
+        .collect();
+    // Rods lying against the side walls (y = ±15 mm), as rods of a gas touch them.
+    for (x, y) in [(-0.006, -0.0145), (0.004, -0.0145), (-0.002, 0.0145), (0.007, 0.0145)] {
+        rods.push(([x, y, 0.0], [1.0, 0.0, 0.0], [0.0; 3]));
+    }
+    std::fs::create_dir_all(dir.join("bottom")).unwrap();
+    for k in 0..120 {
+        let t = k as f64 / cfg.run.fps;
+        let snap = Snapshot {
+            time: t,
+            piston_x: geometry.pistons(t).0,
+            position: rods.iter().map(|(p, _, v)| [p[0] + v[0] * t, p[1] + v[1] * t, p[2]]).collect(),
+            axis: rods.iter().map(|r| r.1).collect(),
+            velocity: rods.iter().map(|r| r.2).collect(),
+            angular_velocity: vec![[0.0; 3]; rods.len()],
+        };
+        let f = renderer.render(&snap, k);
+        image::GrayImage::from_raw(f.width as u32, f.height as u32, f.data)
+            .unwrap()
+            .save(dir.join(format!("bottom/frame-{k:04}.png")))
+            .unwrap();
+    }
+}
+
+fn vipgran(dir: &Path, args: &[&str]) -> String {
+    let o = Command::new(BIN).args(args).arg("-q").current_dir(dir).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert!(o.status.success(), "vipgran {args:?}: {err}");
+    err
+}
+
+#[test]
+fn the_camera_found_in_the_footage_is_the_true_one() {
+    for (mode, phase) in [("mirror", 0.0), ("mirror", 137.0), ("parallel", 250.0)] {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let cfg = config(mode, phase);
+        render_footage(&cfg, &d.join("footage"));
+        let truth = CameraFile::from_config(&cfg, &["bottom"]);
+        truth.save(&d.join("true.toml")).unwrap();
+        vipgran(d, &["camera", "footage", "--fps", "900", "--gap-mm", "40", "-o", "found.toml"]);
+        let found = CameraFile::load(&d.join("found.toml")).unwrap();
+        assert!(d.join("found-fit.png").exists());
+        let want = if mode == "mirror" { PistonMode::Mirror } else { PistonMode::Parallel };
+        assert_eq!(found.mode, want, "{mode} {phase}");
+        let dphi = (found.phase_deg - phase + 180.0).rem_euclid(360.0) - 180.0;
+        assert!(dphi.abs() < 2.0, "{mode} {phase}: phase {}", found.phase_deg);
+        assert!((found.frequency_hz / 15.0 - 1.0).abs() < 0.002, "{mode} {phase}: {} Hz", found.frequency_hz);
+        assert!((found.amplitude_mm / 4.0 - 1.0).abs() < 0.03, "{mode} {phase}: {} mm", found.amplitude_mm);
+        let (f, t) = (found.bottom.as_ref().unwrap(), truth.bottom.as_ref().unwrap());
+        for i in 0..2 {
+            assert!(
+                (f.center_px[i] - t.center_px[i]).abs() < 1.0,
+                "{mode} {phase}: centre {:?} vs {:?}",
+                f.center_px,
+                t.center_px
+            );
+        }
+        assert!((f.px_per_mm / 8.0 - 1.0).abs() < 0.003, "{mode} {phase}: {} px/mm", f.px_per_mm);
+
+        // The density profiles with the camera found equal those with the true camera.
+        vipgran(d, &["density", "footage", "--camera", "true.toml", "-o", "true.h5"]);
+        vipgran(d, &["density", "footage", "--camera", "found.toml", "-o", "found.h5"]);
+        let (a, b) = (read_profiles(&d.join("true.h5")).unwrap(), read_profiles(&d.join("found.h5")).unwrap());
+        let (shape, ra) = &a.arrays["bottom/density"];
+        let rb = &b.arrays["bottom/density"].1;
+        let dx = a.arrays["edges_mm"].1[1] - a.arrays["edges_mm"].1[0];
+        let l1: f64 =
+            ra.iter().zip(rb).map(|(x, y)| (x - y).abs()).filter(|v| v.is_finite()).sum::<f64>() * dx / shape[0] as f64;
+        eprintln!(
+            "{mode} {phase}°: phase error {dphi:.3}°, frequency {:.5} Hz, amplitude {:.4} mm, centre {:?}, density L1 {l1:.5}",
+            found.frequency_hz, found.amplitude_mm, f.center_px
+        );
+        assert!(l1 < 0.005, "{mode} {phase}: density L1 between the cameras {l1}");
+    }
+}
