@@ -34,3 +34,18 @@ impl<T, E: fmt::Display> Context<T> for std::result::Result<T, E> {
         self.map_err(|e| FormatError::new(path, format!("{what}: {e}")))
     }
 }
+
+/// An error opening an HDF5 file; HDF5's own lock error (errno 11, another process has the
+/// file open for writing) is said in words.
+pub(crate) fn open_error(path: &Path, e: hdf5::Error, what: &str) -> FormatError {
+    let text = e.to_string();
+    if text.contains("unable to lock file") {
+        FormatError::new(
+            path,
+            "is open for writing by another process (a `vipgran simulate` or `run` still going?): \
+             wait for it to finish, or stop it",
+        )
+    } else {
+        FormatError::new(path, format!("{what}: {text}"))
+    }
+}

@@ -11,6 +11,15 @@ pub struct GrayFrame {
     pub data: Vec<u8>,
 }
 
+/// The simulation synthetic footage was rendered from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RenderedFrom {
+    /// The simulation part of the trajectory's configuration (`Config::simulation_toml`).
+    pub simulation_toml: String,
+    /// The trajectory frame that became frame 0 of the footage.
+    pub first_frame: usize,
+}
+
 /// Footage: numbered frames of one or two views with their camera.
 pub trait FrameSource: Send + Sync {
     /// Where the frames come from (for messages).
@@ -23,6 +32,11 @@ pub trait FrameSource: Send + Sync {
     }
     /// Frame `k` of `view` ("bottom" or "front").
     fn read(&self, view: &str, k: usize) -> Result<GrayFrame>;
+    /// The simulation the footage was rendered from, when it says (frames.h5 written by
+    /// `vipgran render` or `run`); `None` for real footage.
+    fn rendered_from(&self) -> Option<&RenderedFrom> {
+        None
+    }
     /// The views present.
     fn views(&self) -> Vec<String> {
         self.camera().views().into_iter().map(|(n, _)| n.to_string()).collect()

@@ -1,9 +1,9 @@
 //! frames.h5 (docs/model.md, "Contract: files"): `/bottom`, `/front` [F, H, W] uint8, one chunk
 //! per frame, with the camera as attributes, and `/time`, `/piston_x`.
 
-use crate::error::Context;
+use crate::error::{open_error, Context};
 use crate::h5util::*;
-use crate::{CameraFile, FormatError, FrameSource, GrayFrame, Result, ViewCamera, SOFTWARE};
+use crate::{CameraFile, FormatError, FrameSource, GrayFrame, RenderedFrom, Result, ViewCamera, SOFTWARE};
 use hdf5::{Dataset, File};
 use std::path::{Path, PathBuf};
 
@@ -106,6 +106,16 @@ impl FramesWriter {
         write_row(ds, k, data).at(&self.tmp, &format!("cannot write frame {k} of {view}"))
     }
 
+    /// Records the simulation the frames were rendered from, so that a `--truth` can be
+    /// checked against it.
+    pub fn rendered_from(&mut self, from: &RenderedFrom) -> Result<()> {
+        let w = || -> hdf5::Result<()> {
+            set_attr_str(&self.file, "simulation_toml", &from.simulation_toml)?;
+            set_attr_u64(&self.file, "first_frame", from.first_frame as u64)
+        };
+        w().at(&self.tmp, "cannot write the simulation it was rendered from")
+    }
+
     /// Records the time and piston faces of frame `k`.
     pub fn write_time(&mut self, k: usize, time: f64, piston_x: [f64; 2]) -> Result<()> {
         let w = || -> hdf5::Result<()> {
@@ -134,13 +144,14 @@ impl FramesWriter {
 pub struct FramesH5 {
     path: PathBuf,
     camera: CameraFile,
+    rendered_from: Option<RenderedFrom>,
     views: Vec<(String, Dataset)>,
     frames: usize,
 }
 
 impl FramesH5 {
     pub fn open(path: &Path, camera: Option<CameraFile>) -> Result<FramesH5> {
-        let file = File::open(path).at(path, "cannot open as HDF5")?;
+        let file = File::open(path).map_err(|e| open_error(path, e, "cannot open as HDF5"))?;
         let present: Vec<&str> = ["bottom", "front"].into_iter().filter(|v| file.link_exists(v)).collect();
         if present.is_empty() {
             return Err(FormatError::new(path, "holds neither /bottom nor /front"));
@@ -163,7 +174,11 @@ impl FramesH5 {
             frames = frames.min(s[0]);
             views.push((name.to_string(), ds));
         }
-        Ok(FramesH5 { path: path.to_path_buf(), camera, views, frames })
+        let rendered_from = attr_str(&file, "simulation_toml").ok().map(|simulation_toml| RenderedFrom {
+            simulation_toml,
+            first_frame: attr_u64(&file, "first_frame").unwrap_or(0) as usize,
+        });
+        Ok(FramesH5 { path: path.to_path_buf(), camera, rendered_from, views, frames })
     }
 }
 
@@ -178,6 +193,10 @@ impl FrameSource for FramesH5 {
 
     fn len(&self) -> usize {
         self.frames
+    }
+
+    fn rendered_from(&self) -> Option<&RenderedFrom> {
+        self.rendered_from.as_ref()
     }
 
     fn read(&self, view: &str, k: usize) -> Result<GrayFrame> {

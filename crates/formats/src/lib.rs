@@ -1,6 +1,7 @@
 //! vipgran's files, read and written the same way by every stage: trajectory.h5 (the
 //! simulation, written incrementally with a resumable checkpoint), frames.h5 and folders of
-//! images with a camera.toml (synthetic and real footage alike), and profiles.h5.
+//! images with a camera.toml (synthetic and real footage alike), profiles.h5, and the staging
+//! that commits a run's results together.
 
 mod camera_file;
 mod error;
@@ -9,15 +10,17 @@ mod frames_h5;
 mod h5util;
 mod image_folder;
 mod profiles_h5;
+mod staging;
 mod trajectory;
 
 pub use camera_file::{CameraFile, ViewCamera};
 pub use config::Checkpoint;
 pub use error::FormatError;
-pub use frame_source::{open_frames, FrameSource, GrayFrame};
+pub use frame_source::{open_frames, FrameSource, GrayFrame, RenderedFrom};
 pub use frames_h5::{FramesH5, FramesWriter};
 pub use image_folder::ImageFolder;
 pub use profiles_h5::{read_profiles, Attr, Profiles, ProfilesWriter};
+pub use staging::Staging;
 pub use trajectory::{TrajectoryInfo, TrajectoryReader, TrajectoryWriter};
 
 /// This software's name and version, recorded in every file it writes.

@@ -2,7 +2,7 @@
 //! matrices and vectors with every analysis parameter as an attribute, written under a
 //! temporary name and renamed into place.
 
-use crate::error::Context;
+use crate::error::{open_error, Context};
 use crate::h5util::*;
 use crate::{FormatError, Result, SOFTWARE};
 use hdf5::File;
@@ -91,7 +91,7 @@ impl ProfilesWriter {
 
 /// Reads every numeric dataset and root attribute of a profiles file.
 pub fn read_profiles(path: &Path) -> Result<Profiles> {
-    let file = File::open(path).at(path, "cannot open as HDF5")?;
+    let file = File::open(path).map_err(|e| open_error(path, e, "cannot open as HDF5"))?;
     let mut out = Profiles::default();
     fn walk(g: &hdf5::Group, out: &mut Profiles) -> hdf5::Result<()> {
         for ds in g.datasets()? {

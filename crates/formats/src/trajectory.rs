@@ -4,7 +4,7 @@
 //! touched only at a checkpoint (frames, then the checkpoint, then a flush): a kill between
 //! checkpoints cannot leave HDF5's metadata half written.
 
-use crate::error::Context;
+use crate::error::{open_error, Context};
 use crate::h5util::*;
 use crate::{FormatError, Result, SOFTWARE};
 use config::{Checkpoint, Config, Snapshot};
@@ -64,9 +64,13 @@ fn triples(v: Vec<f64>) -> Vec<[f64; 3]> {
     v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
 }
 
-/// Appends frames to trajectory.h5.
+/// Appends frames to trajectory.h5. A new file is written as `NAME.partial` and renamed into
+/// place at its first checkpoint, so that a run killed before it (during the warm-up) leaves
+/// no file that looks like a trajectory and replaces nothing.
 pub struct TrajectoryWriter {
     path: PathBuf,
+    /// Where the file is until its first checkpoint (`None` once it is in place).
+    partial: Option<PathBuf>,
     file: File,
     ds: Datasets,
     n: usize,
@@ -77,10 +81,12 @@ pub struct TrajectoryWriter {
 }
 
 impl TrajectoryWriter {
-    /// Creates a new file (replacing any file at `path`).
+    /// Creates a new file under `NAME.partial`; it replaces any file at `path` at the first
+    /// checkpoint.
     pub fn create(path: &Path, info: &TrajectoryInfo) -> Result<TrajectoryWriter> {
         crate::create_parent(path)?;
-        let file = File::create(path).at(path, "cannot create")?;
+        let tmp = crate::partial_path(path);
+        let file = File::create(&tmp).at(&tmp, "cannot create")?;
         let n = info.n_particles;
         let build = || -> hdf5::Result<Datasets> {
             set_attr_str(&file, "format", FORMAT)?;
@@ -101,13 +107,21 @@ impl TrajectoryWriter {
                 angular_velocity: extendable::<f64>(&p, "angular_velocity", &[n, 3])?,
             })
         };
-        let ds = build().at(path, "cannot lay out the trajectory")?;
-        Ok(TrajectoryWriter { path: path.to_path_buf(), file, ds, n, written: 0, pending: Vec::new() })
+        let ds = build().at(&tmp, "cannot lay out the trajectory")?;
+        Ok(TrajectoryWriter {
+            path: path.to_path_buf(),
+            partial: Some(tmp),
+            file,
+            ds,
+            n,
+            written: 0,
+            pending: Vec::new(),
+        })
     }
 
     /// Opens an interrupted file to continue it: frames after its last checkpoint are dropped.
     pub fn resume(path: &Path) -> Result<(TrajectoryWriter, TrajectoryInfo, Checkpoint)> {
-        let file = File::open_rw(path).at(path, "cannot open to resume")?;
+        let file = File::open_rw(path).map_err(|e| open_error(path, e, "cannot open to resume"))?;
         let info = read_info(&file, path)?;
         let ds = Datasets::open(&file).at(path, "not a vipgran trajectory")?;
         let cp = read_checkpoint(&file).map_err(|_| {
@@ -124,7 +138,16 @@ impl TrajectoryWriter {
             set_rows(d, frames).at(path, "cannot truncate to the checkpoint")?;
         }
         let n = info.n_particles;
-        Ok((TrajectoryWriter { path: path.to_path_buf(), file, ds, n, written: frames, pending: Vec::new() }, info, cp))
+        let w = TrajectoryWriter {
+            path: path.to_path_buf(),
+            partial: None,
+            file,
+            ds,
+            n,
+            written: frames,
+            pending: Vec::new(),
+        };
+        Ok((w, info, cp))
     }
 
     /// Frames appended so far (written or pending).
@@ -184,14 +207,24 @@ impl TrajectoryWriter {
             set_attr_u64(&g, "frames_done", c.frames_done)?;
             self.file.flush()
         };
-        write().at(&self.path, "cannot write the checkpoint")
+        write().at(&self.path, "cannot write the checkpoint")?;
+        self.put_in_place()
     }
 
     /// Writes the pending frames, marks the file complete and closes it.
     pub fn finish(mut self) -> Result<()> {
         self.write_pending()?;
         set_attr_u64(&self.file, "complete", 1).at(&self.path, "cannot finish")?;
-        self.file.flush().at(&self.path, "cannot flush")
+        self.file.flush().at(&self.path, "cannot flush")?;
+        self.put_in_place()
+    }
+
+    /// Renames a new file from `NAME.partial` to its name (once, after it was flushed).
+    fn put_in_place(&mut self) -> Result<()> {
+        match self.partial.take() {
+            Some(tmp) => std::fs::rename(&tmp, &self.path).at(&self.path, "cannot rename into place"),
+            None => Ok(()),
+        }
     }
 }
 
@@ -233,7 +266,7 @@ pub struct TrajectoryReader {
 
 impl TrajectoryReader {
     pub fn open(path: &Path) -> Result<TrajectoryReader> {
-        let file = File::open(path).at(path, "cannot open as HDF5")?;
+        let file = File::open(path).map_err(|e| open_error(path, e, "cannot open as HDF5"))?;
         let info = read_info(&file, path)?;
         let ds = Datasets::open(&file).at(path, "not a vipgran trajectory")?;
         let frames = ds.complete_rows();

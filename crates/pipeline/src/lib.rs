@@ -21,7 +21,7 @@ pub use density_run::{
 };
 pub use figures::{density_figures, et_figures, pistons_mm, relative_l2, DensityFigureData, Matrix};
 pub use render_frames::{
-    parse_range, parse_views, render_to_file, rendered_frames, renderers, RenderOptions, Rendered,
+    parse_range, parse_views, png_name, render_to_file, rendered_frames, renderers, RenderOptions, Rendered,
 };
 pub use rods_run::{rod_params, RodStreams};
 pub use run::{paper_phase, run_pipeline, RunOptions, RunPaths, VIEWS};

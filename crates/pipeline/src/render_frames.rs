@@ -4,7 +4,7 @@
 use crate::progress;
 use anyhow::{bail, Context, Result};
 use config::{Config, Snapshot};
-use formats::{CameraFile, FramesWriter, TrajectoryReader};
+use formats::{CameraFile, FramesWriter, RenderedFrom, TrajectoryReader};
 use rayon::prelude::*;
 use render::{Frame, Renderer, View};
 use std::ops::Range;
@@ -84,6 +84,11 @@ pub fn parse_range(s: Option<&str>, len: usize) -> Result<Range<usize>> {
     Ok(a..b)
 }
 
+/// The PNG file of frame `k` of `view` that `render --png` writes.
+pub fn png_name(view: &str, k: usize) -> String {
+    format!("{view}-{k:06}.png")
+}
+
 /// What `vipgran render` was asked for.
 #[derive(Debug, Clone)]
 pub struct RenderOptions {
@@ -104,6 +109,10 @@ pub fn render_to_file(trajectory: &Path, out: &Path, opt: &RenderOptions) -> Res
     let names: Vec<&str> = opt.views.iter().map(|v| v.name()).collect();
     let camera = CameraFile::from_config(&cfg, &names);
     let mut writer = FramesWriter::create(out, &camera)?;
+    writer.rendered_from(&RenderedFrom {
+        simulation_toml: reader.config()?.simulation_toml(),
+        first_frame: range.start,
+    })?;
     if let Some(d) = &opt.png_dir {
         std::fs::create_dir_all(d).with_context(|| format!("cannot create {}", d.display()))?;
     }
@@ -116,7 +125,7 @@ pub fn render_to_file(trajectory: &Path, out: &Path, opt: &RenderOptions) -> Res
         for ((name, f), r) in names.iter().zip(&frames).zip(&renderers) {
             writer.write(name, row, &f.data)?;
             if let Some(d) = &opt.png_dir {
-                let p = d.join(format!("{name}-{k:06}.png"));
+                let p = d.join(png_name(name, k));
                 // frames.h5 holds 8-bit frames; a 16-bit camera gets 16-bit PNGs
                 let saved =
                     if r.bit_depth() == 16 { r.render_u16(&snap, k as u64).save_png(&p) } else { f.save_png(&p) };

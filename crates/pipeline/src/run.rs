@@ -2,6 +2,8 @@
 //! would be, bin the ground truth the same way, compare, and write profiles.h5, figures,
 //! metrics.json and report.html. Frames stream from the renderer into the analysis in memory;
 //! a stage is skipped when its inputs are unchanged, and an interrupted simulation resumes.
+//! The analysis' files are written into a staging folder and committed together, so that a
+//! folder's profiles, figures, metrics and report always come from one analysis.
 
 use crate::figures::write_figures_and_report;
 use crate::progress;
@@ -12,7 +14,7 @@ use crate::{
 };
 use anyhow::{Context, Result};
 use config::{Config, TrackMode};
-use formats::{Attr, CameraFile, FramesWriter, ProfilesWriter, TrajectoryReader};
+use formats::{Attr, CameraFile, FramesWriter, ProfilesWriter, RenderedFrom, Staging, TrajectoryReader};
 use render::View;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -30,6 +32,7 @@ pub struct RunOptions {
 /// Where a run puts its outputs.
 #[derive(Debug, Clone)]
 pub struct RunPaths {
+    /// The folder the analysis' files are written in.
     pub dir: PathBuf,
     pub trajectory: PathBuf,
     pub profiles: PathBuf,
@@ -51,7 +54,30 @@ impl RunPaths {
             report: dir.join("report.html"),
         }
     }
+
+    /// The analysis' files in the staging folder `stage` of the run folder `dir`.
+    pub fn staged(dir: &Path, stage: &Path) -> RunPaths {
+        RunPaths { trajectory: dir.join("trajectory.h5"), ..RunPaths::new(stage) }
+    }
 }
+
+/// The files and folders of one analysis, committed together.
+const ANALYSIS: [&str; 9] = [
+    "profiles.h5",
+    "frames.h5",
+    "sample-bottom.png",
+    "sample-bottom-tracks.csv",
+    "sample-bottom-rods.csv",
+    "calibration",
+    "figures",
+    "metrics.json",
+    "report.html",
+];
+
+/// The analysis' files carried over when the analysis is reused (figures, metrics and report
+/// are made again).
+const REUSED: [&str; 5] =
+    ["profiles.h5", "frames.h5", "sample-bottom.png", "sample-bottom-tracks.csv", "sample-bottom-rods.csv"];
 
 /// Seconds spent per stage (0 when a stage was reused).
 #[derive(Debug, Clone, Default)]
@@ -70,7 +96,10 @@ pub const VIEWS: [View; 2] = [View::Bottom, View::Front];
 
 /// Runs the whole pipeline for `cfg` into `dir`; returns the metrics written to metrics.json.
 pub fn run_pipeline(cfg: &Config, dir: &Path, opt: &RunOptions) -> Result<serde_json::Value> {
-    let paths = RunPaths::new(dir);
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let committed = RunPaths::new(dir);
+    let staging = Staging::begin(dir)?;
+    let paths = RunPaths::staged(dir, staging.path());
     std::fs::create_dir_all(&paths.figures).with_context(|| format!("cannot create {}", paths.figures.display()))?;
     let mut times = StageTimes::default();
 
@@ -94,8 +123,12 @@ pub fn run_pipeline(cfg: &Config, dir: &Path, opt: &RunOptions) -> Result<serde_
 
     let t = Instant::now();
     let keep_frames = opt.keep_frames || opt.calibrate;
-    let analysed = analysis_is_current(&paths.profiles, cfg) && (!keep_frames || paths.frames.exists());
-    if !analysed {
+    let analysed = analysis_is_current(&committed.profiles, cfg) && (!keep_frames || committed.frames.exists());
+    if analysed {
+        for name in REUSED {
+            staging.keep(name)?;
+        }
+    } else {
         analyse(cfg, &paths, &RunOptions { keep_frames, ..opt.clone() })?;
     }
     times.record("render + analyse", t, analysed);
@@ -122,6 +155,7 @@ pub fn run_pipeline(cfg: &Config, dir: &Path, opt: &RunOptions) -> Result<serde_
 
     let t = Instant::now();
     let metrics = write_figures_and_report(cfg, &paths, &mut times, t, opt)?;
+    staging.commit(&ANALYSIS)?;
     Ok(metrics)
 }
 
@@ -156,7 +190,14 @@ fn analyse(cfg: &Config, paths: &RunPaths, opt: &RunOptions) -> Result<()> {
     let mut truth = TruthAccumulators::new(edges.clone(), cfg)?;
     let mut velocity = VelocityStreams::new(&camera, &views, &cfg.velocity, edges.clone(), reader.len())?;
     let mut rod_tracks = RodStreams::new(&camera, &views, cfg, edges, reader.len())?;
-    let mut frames = if opt.keep_frames { Some(FramesWriter::create(&paths.frames, &camera)?) } else { None };
+    let mut frames = match opt.keep_frames {
+        true => {
+            let mut w = FramesWriter::create(&paths.frames, &camera)?;
+            w.rendered_from(&RenderedFrom { simulation_toml: cfg.simulation_toml(), first_frame: 0 })?;
+            Some(w)
+        }
+        false => None,
+    };
     let renderers = renderers(cfg, &VIEWS);
     let sample = paper_phase(45, fpp);
 

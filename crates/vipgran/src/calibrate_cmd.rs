@@ -1,7 +1,7 @@
 //! `vipgran calibrate`: grid search of the tracking parameters against ground truth.
 
 use anyhow::Result;
-use formats::{open_frames, TrajectoryReader};
+use formats::open_frames;
 use pipeline::{calibrate, CalibrationGrid};
 use std::path::PathBuf;
 
@@ -36,6 +36,12 @@ pub struct Args {
     /// Override a key of the trajectory's config (repeatable).
     #[arg(long)]
     set: Vec<String>,
+    /// Accept a --truth whose simulation did not finish (use the frames it has).
+    #[arg(long)]
+    allow_incomplete: bool,
+    /// Replace the results of an earlier calibration in the output folder.
+    #[arg(long)]
+    force: bool,
     /// Output folder (calibration.csv, calibration_heatmap.png, best.toml, figures).
     #[arg(short, long)]
     output: PathBuf,
@@ -44,8 +50,14 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
+    let mut inputs = vec![("frames", a.frames.as_path()), ("--truth", a.truth.as_path())];
+    inputs.extend(a.camera.as_deref().map(|p| ("--camera", p)));
+    let outputs: Vec<PathBuf> =
+        ["calibration.csv", "calibration_heatmap.png", "best.toml"].iter().map(|f| a.output.join(f)).collect();
+    crate::outputs::check(&inputs, &outputs, a.force)?;
     let source = open_frames(&a.frames, a.camera.as_deref())?;
-    let reader = TrajectoryReader::open(&a.truth)?;
+    let reader = crate::inputs::open_trajectory(&a.truth, a.allow_incomplete)?;
+    crate::inputs::check_truth_matches(source.as_ref(), &reader)?;
     let cfg = reader.config()?.with_overrides(&a.set)?;
     let grid = CalibrationGrid {
         windows_px: a.windows,

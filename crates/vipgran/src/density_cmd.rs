@@ -25,6 +25,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
+    crate::outputs::check(&a.footage.inputs(), &[a.output.clone(), a.output.with_extension("csv")], a.footage.force)?;
     let Opened { source, truth: reader, cfg } = a.footage.open()?;
     let p = &cfg.particles;
     let result = density_of_source(source.as_ref(), &cfg.density, p.length_mm, p.diameter_mm, a.skip_bad, a.quiet)?;

@@ -1,6 +1,7 @@
-//! The arguments `density`, `track` and `calibrate` share: footage, its camera, the optional
-//! ground truth and the analysis configuration.
+//! The arguments `density` and `track` share: footage, its camera, the optional ground truth
+//! and the analysis configuration.
 
+use crate::inputs::{check_truth_matches, open_trajectory};
 use anyhow::Result;
 use config::Config;
 use formats::{open_frames, FrameSource, TrajectoryReader};
@@ -23,6 +24,12 @@ pub struct Footage {
     /// Override a config key, e.g. --set velocity.window_px=20 (repeatable).
     #[arg(long)]
     pub set: Vec<String>,
+    /// Accept a --truth whose simulation did not finish (use the frames it has).
+    #[arg(long)]
+    pub allow_incomplete: bool,
+    /// Replace existing output files.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Opened footage, its truth and the configuration to analyse it with.
@@ -33,9 +40,22 @@ pub struct Opened {
 }
 
 impl Footage {
+    /// The files read, by what they are (to keep outputs off them).
+    pub fn inputs(&self) -> Vec<(&'static str, &Path)> {
+        let mut v = vec![("frames", self.frames.as_path())];
+        v.extend(self.camera.as_deref().map(|p| ("--camera", p)));
+        v.extend(self.truth.as_deref().map(|p| ("--truth", p)));
+        v.extend(self.config.as_deref().map(|p| ("--config", p)));
+        v
+    }
+
+    /// Opens the footage and the truth, checked against each other.
     pub fn open(&self) -> Result<Opened> {
         let source = open_frames(&self.frames, self.camera.as_deref())?;
-        let truth = self.truth.as_deref().map(TrajectoryReader::open).transpose()?;
+        let truth = self.truth.as_deref().map(|p| open_trajectory(p, self.allow_incomplete)).transpose()?;
+        if let Some(t) = &truth {
+            check_truth_matches(source.as_ref(), t)?;
+        }
         let cfg = match (&self.config, &truth) {
             (Some(p), _) => Config::from_file(p)?,
             (None, Some(r)) => r.config()?,

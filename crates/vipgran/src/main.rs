@@ -7,6 +7,8 @@ mod calibrate_cmd;
 mod config_cmd;
 mod density_cmd;
 mod footage;
+mod inputs;
+mod outputs;
 mod render_cmd;
 mod run_cmd;
 mod simulate;

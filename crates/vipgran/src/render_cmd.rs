@@ -1,7 +1,7 @@
 //! `vipgran render`: a trajectory as the back-lit cameras see it, into frames.h5 (+ camera.toml).
 
 use anyhow::Result;
-use pipeline::{parse_views, render_to_file, RenderOptions};
+use pipeline::{parse_range, parse_views, png_name, render_to_file, RenderOptions};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -23,14 +23,28 @@ pub struct Args {
     /// Override a key of the stored config, e.g. --set camera.bottom.noise_sigma=0 (repeatable).
     #[arg(long)]
     set: Vec<String>,
+    /// Accept a trajectory whose simulation did not finish (render the frames it has).
+    #[arg(long)]
+    allow_incomplete: bool,
+    /// Replace existing output files (frames.h5, camera.toml, PNGs).
+    #[arg(long)]
+    force: bool,
     /// No progress bar.
     #[arg(short, long)]
     quiet: bool,
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let opt =
-        RenderOptions { views: parse_views(&a.views)?, png_dir: a.png, frames: a.frames, set: a.set, quiet: a.quiet };
+    let views = parse_views(&a.views)?;
+    let reader = crate::inputs::open_trajectory(&a.trajectory, a.allow_incomplete)?;
+    let mut outputs = vec![a.output.clone(), a.output.with_file_name("camera.toml")];
+    if let Some(d) = &a.png {
+        let range = parse_range(a.frames.as_deref(), reader.len())?;
+        outputs.extend(views.iter().flat_map(|v| range.clone().map(move |k| d.join(png_name(v.name(), k)))));
+    }
+    drop(reader); // rendering reopens it
+    crate::outputs::check(&[("trajectory", &a.trajectory)], &outputs, a.force)?;
+    let opt = RenderOptions { views, png_dir: a.png, frames: a.frames, set: a.set, quiet: a.quiet };
     let n = render_to_file(&a.trajectory, &a.output, &opt)?;
     if !a.quiet {
         eprintln!("{}: {n} frames of {}", a.output.display(), a.views);

@@ -75,6 +75,9 @@ fn jobs(a: &Args) -> Result<Vec<Job>> {
             }
         }
     }
+    let configs: Vec<(&str, &Path)> = a.configs.iter().map(|c| ("configuration", c.as_path())).collect();
+    let outs: Vec<PathBuf> = jobs.iter().map(|j| j.out.clone()).collect();
+    crate::outputs::check_not_inputs(&configs, &outs)?;
     if many {
         std::fs::create_dir_all(&a.output).with_context(|| format!("cannot create {}", a.output.display()))?;
     }

@@ -23,6 +23,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
+    crate::outputs::check(&a.footage.inputs(), std::slice::from_ref(&a.output), a.footage.force)?;
     let Opened { source, truth: reader, cfg } = a.footage.open()?;
     let camera = source.camera().clone();
     let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;

@@ -1,7 +1,7 @@
 //! `vipgran truth`: ground-truth profiles of a trajectory with the analysis' slices and phase bins.
 
 use anyhow::Result;
-use formats::{Attr, CameraFile, ProfilesWriter, TrajectoryReader};
+use formats::{Attr, CameraFile, ProfilesWriter};
 use pipeline::{parse_range, slice_grid, truth_of_trajectory, write_truth};
 use std::path::PathBuf;
 
@@ -18,12 +18,19 @@ pub struct Args {
     /// Override a key of the stored config, e.g. --set density.slice_px=20 (repeatable).
     #[arg(long)]
     set: Vec<String>,
+    /// Accept a trajectory whose simulation did not finish (use the frames it has).
+    #[arg(long)]
+    allow_incomplete: bool,
+    /// Replace an existing output file.
+    #[arg(long)]
+    force: bool,
     #[arg(short, long)]
     quiet: bool,
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let reader = TrajectoryReader::open(&a.trajectory)?;
+    crate::outputs::check(&[("trajectory", &a.trajectory)], std::slice::from_ref(&a.output), a.force)?;
+    let reader = crate::inputs::open_trajectory(&a.trajectory, a.allow_incomplete)?;
     let cfg = reader.config()?.with_overrides(&a.set)?;
     let camera = CameraFile::from_config(&cfg, &["bottom"]);
     let edges = slice_grid(&camera, "bottom", &cfg.density)?.edges_mm();
