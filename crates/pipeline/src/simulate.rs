@@ -51,6 +51,15 @@ pub fn simulate_to_file(cfg: &Config, out: &Path, opt: &SimulateOptions) -> Resu
         if out.exists() && !opt.force {
             bail!("{} exists: pass --resume to continue it or --force to replace it", out.display());
         }
+        let partial = formats::partial_path(out);
+        if partial.exists() {
+            eprintln!(
+                "{}: starting from the beginning, replacing {} (a simulation stopped during its warm-up, before \
+                 its first checkpoint, has nothing to resume)",
+                out.display(),
+                partial.display()
+            );
+        }
         let sim = Simulation::new(cfg)?;
         let info = TrajectoryInfo {
             config_toml: resolved,

@@ -11,6 +11,7 @@ mod inputs;
 mod outputs;
 mod render_cmd;
 mod run_cmd;
+mod run_lock;
 mod simulate;
 mod track_cmd;
 mod truth_cmd;

@@ -33,6 +33,14 @@ pub fn run(a: Args) -> Result<()> {
         None => Config::embedded_default(),
     }
     .with_overrides(&a.set)?;
+    if let Some(c) = &a.config {
+        let outputs: Vec<PathBuf> = ["trajectory.h5", "profiles.h5", "frames.h5", "metrics.json", "report.html"]
+            .iter()
+            .map(|f| a.output.join(f))
+            .collect();
+        crate::outputs::check_not_inputs(&[("configuration", c)], &outputs)?;
+    }
+    let _lock = crate::run_lock::lock(&a.output)?;
     let opt = RunOptions { keep_frames: a.keep_frames, calibrate: a.calibrate, quiet: a.quiet };
     let m = run_pipeline(&cfg, &a.output, &opt)?;
     if !a.quiet {
