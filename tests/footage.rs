@@ -30,7 +30,7 @@ fn rendered_shadow_density_follows_the_truth() {
 }
 
 /// Two periods of 60 rods: the shadow density (both views) stays this close to the truth.
-const L1_BOUND: f64 = 0.25;
+const L1_BOUND: f64 = 0.2;
 
 #[test]
 fn frames_h5_and_the_same_frames_as_images_give_the_same_profiles() {
