@@ -3,7 +3,7 @@
 //! `--allow-incomplete`, and a simulation stopped in its warm-up is started again (issue 13,
 //! items 5 and 6).
 
-use e2e::{kill, wait_until, Scratch, TINY};
+use e2e::{wait_until, Scratch, TINY};
 use formats::{Checkpoint, TrajectoryReader, TrajectoryWriter};
 
 #[test]
@@ -66,7 +66,7 @@ fn simulation_stopped_in_its_warm_up_is_started_again() {
     for (out, extra) in [("t.h5", None), ("r.h5", Some("--resume"))] {
         let child = s.spawn(&["simulate", "slow.toml", "-o", out]);
         wait_until("the simulation to create its file", || s.path(&format!("{out}.partial")).exists());
-        kill(child);
+        drop(child); // kill -9
         assert!(!s.path(out).exists(), "a simulation stopped in its warm-up left {out}");
         let mut args = vec!["simulate", "c.toml", "-o", out];
         args.extend(extra);

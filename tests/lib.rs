@@ -60,15 +60,34 @@ impl Scratch {
     }
 
     /// Starts `vipgran ARGS -q` in the background.
-    pub fn spawn(&self, args: &[&str]) -> Child {
-        Command::new(bin())
+    pub fn spawn(&self, args: &[&str]) -> Running {
+        let child = Command::new(bin())
             .args(args)
             .arg("-q")
             .current_dir(self.dir.path())
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .spawn()
-            .expect("start vipgran")
+            .expect("start vipgran");
+        Running { child }
+    }
+}
+
+/// A `vipgran` running in the background, killed (-9) when dropped, also when a test fails.
+pub struct Running {
+    child: Child,
+}
+
+impl Running {
+    pub fn id(&self) -> u32 {
+        self.child.id()
+    }
+}
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        self.child.kill().ok();
+        self.child.wait().ok();
     }
 }
 
@@ -83,12 +102,6 @@ pub fn wait_until(what: &str, mut done: impl FnMut() -> bool) {
         assert!(t.elapsed() < Duration::from_secs(60), "waited a minute for {what}");
         std::thread::sleep(Duration::from_millis(2));
     }
-}
-
-/// kill -9 and reap.
-pub fn kill(mut child: Child) {
-    child.kill().ok();
-    child.wait().expect("reap");
 }
 
 /// The bytes of a file (to show it was left alone).

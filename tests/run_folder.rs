@@ -1,7 +1,7 @@
 //! A run folder: locked while a `vipgran run` writes it, and its analysis committed together
 //! (issue 13, items 4 and 6).
 
-use e2e::{kill, wait_until, Scratch, TINY};
+use e2e::{wait_until, Scratch, TINY};
 use formats::{read_profiles, Attr};
 
 fn holder(s: &Scratch) -> String {
@@ -18,7 +18,7 @@ fn a_second_run_into_a_folder_is_refused_and_a_killed_holder_is_taken_over() {
     for part in ["out is in use by another `vipgran run`", &format!("pid {pid} on "), "started ", "run c.toml -o out"] {
         assert!(e.contains(part), "{e}");
     }
-    kill(child);
+    drop(child); // kill -9
     let o = s.ok(&["run", "c.toml", "-o", "out"]);
     let said = e2e::stderr(&o);
     assert!(
@@ -35,7 +35,7 @@ fn a_file_being_written_is_said_to_be_in_use() {
     let child = s.spawn(&["simulate", "c.toml", "-o", "t.h5"]);
     wait_until("the first checkpoint", || s.path("t.h5").exists());
     let e = s.fails(&["truth", "t.h5", "-o", "truth.h5", "--allow-incomplete"]);
-    kill(child);
+    drop(child); // kill -9
     assert!(e.contains("t.h5: is open for writing by another process") && !e.contains("errno"), "{e}");
 }
 
@@ -57,7 +57,7 @@ fn a_run_stopped_after_writing_its_profiles_leaves_one_analysis() {
     let before = modified();
     let child = s.spawn(&["run", "c.toml", "-o", "out", "--set", "density.slice_px=20"]);
     wait_until("the new profiles", || s.path("out/.staging/profiles.h5").exists() || modified() != before);
-    kill(child);
+    drop(child); // kill -9
     let (profiles, metrics) = analyses(&s);
     assert_eq!(profiles, metrics, "profiles.h5 and metrics.json come from two analyses");
     s.ok(&["run", "c.toml", "-o", "out", "--set", "density.slice_px=20"]);

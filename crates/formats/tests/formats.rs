@@ -73,6 +73,20 @@ fn resume_drops_frames_after_the_checkpoint() {
 }
 
 #[test]
+fn a_new_trajectory_replaces_a_file_only_at_its_first_checkpoint() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("t.h5");
+    std::fs::write(&path, "an earlier run").unwrap();
+    let mut w = TrajectoryWriter::create(&path, &info(3)).unwrap();
+    w.append(&snap(0, 3)).unwrap();
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), "an earlier run", "killed in the warm-up: nothing lost");
+    w.checkpoint(&Checkpoint { time: 0.1, steps: 10, frames_done: 1, state: vec![0.0] }).unwrap();
+    assert!(!partial_path(&path).exists());
+    drop(w);
+    assert_eq!(TrajectoryReader::open(&path).unwrap().len(), 1);
+}
+
+#[test]
 fn wrong_particle_count_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let mut w = TrajectoryWriter::create(&dir.path().join("t.h5"), &info(3)).unwrap();
@@ -104,6 +118,8 @@ fn frames_h5_round_trips_with_camera() {
     let path = dir.path().join("frames.h5");
     let cam = camera();
     let mut w = FramesWriter::create(&path, &cam).unwrap();
+    let from = RenderedFrom { simulation_toml: "seed = 3\n".into(), first_frame: 7 };
+    w.rendered_from(&from).unwrap();
     for k in 0..3 {
         w.write("bottom", k, &vec![k as u8; 160]).unwrap();
         w.write("front", k, &vec![(10 + k) as u8; 96]).unwrap();
@@ -116,6 +132,7 @@ fn frames_h5_round_trips_with_camera() {
     assert_eq!(r.len(), 3);
     assert_eq!(r.camera(), &cam);
     assert_eq!(r.views(), vec!["bottom", "front"]);
+    assert_eq!(r.rendered_from(), Some(&from));
     let f = r.read("front", 2).unwrap();
     assert_eq!((f.width, f.height), (12, 8));
     assert!(f.data.iter().all(|&v| v == 12));

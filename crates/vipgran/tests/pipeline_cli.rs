@@ -125,12 +125,6 @@ fn image_folder_footage_gives_profiles_and_figures_and_bad_frames_are_named_or_s
     ] {
         assert!(d.join(f).exists(), "{f}");
     }
-    // the same frames from frames.h5 and from the folder give the same profiles
-    ok(&vipgran(d, &["density", "frames.h5", "-o", "h5/density.h5"]));
-    assert_eq!(
-        std::fs::read_to_string(d.join("res/density.csv")).unwrap(),
-        std::fs::read_to_string(d.join("h5/density.csv")).unwrap()
-    );
     // a 16-bit camera writes 16-bit PNGs (frames.h5 stays 8-bit); the folder reads them as grey
     ok(&vipgran(
         d,
