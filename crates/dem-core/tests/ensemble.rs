@@ -156,8 +156,19 @@ fn random_placement_is_inside_and_clear() {
 fn throughput_counts_particle_steps() {
     let c = cfg("[particles]\ncount = 100\n[run]\nwarmup_periods = 0\n");
     let rate = dem_core::throughput(&c, 0.1, 0.3).unwrap();
-    eprintln!("100 rods: {rate:.3e} particle-steps/s");
-    assert!(rate.is_finite() && rate > 1e5);
-    let dt = Simulation::new(&c).unwrap().dt();
-    eprintln!("auto dt for 3 mm rods: {:.4} µs", dt * 1e6);
+    // the same work counted here: steps (of t_c / dt_divisor each) times rods per wall second
+    let mut sim = Simulation::new(&c).unwrap();
+    assert!((sim.dt() - sim.contact_time() / c.run.dt_divisor).abs() <= 1e-12 * sim.dt());
+    sim.advance_to(0.1 / c.pistons.frequency_hz);
+    let (start, steps0, time0) = (std::time::Instant::now(), sim.steps(), sim.time());
+    while start.elapsed().as_secs_f64() < 0.3 {
+        sim.advance_frame();
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let steps = sim.steps() - steps0;
+    assert!(((sim.time() - time0) / (steps as f64 * sim.dt()) - 1.0).abs() < 0.01, "steps are of dt");
+    let counted = steps as f64 * 100.0 / wall;
+    eprintln!("100 rods: {rate:.3e} particle-steps/s (counted here: {counted:.3e}), dt {:.4} µs", sim.dt() * 1e6);
+    // timing on a shared machine varies, a miscount (per step, per frame, per rod) is 100x off
+    assert!((rate / counted) > 1.0 / 3.0 && (rate / counted) < 3.0, "throughput {rate:.3e} vs {counted:.3e}");
 }
