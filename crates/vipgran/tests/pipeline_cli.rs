@@ -132,7 +132,7 @@ fn image_folder_footage_gives_profiles_and_figures_and_bad_frames_are_named_or_s
             "render",
             "t.h5",
             "-o",
-            "f16.h5",
+            "f16/frames.h5",
             "--views",
             "bottom",
             "--png",
