@@ -67,5 +67,10 @@ def test_velocity_profiles_of_numpy_frames(run_dir):
     assert v["pairs"] == 12 and v["features"] > 100
     assert v["v2_x"].shape == (60, len(v["x_mm"]))
     assert np.isnan(v["v2_x"][30]).all()  # phase 30 was never observed
-    finite = v["v2_x"][:12][np.isfinite(v["v2_x"][:12])]
-    assert finite.size > 0 and (finite >= 0).all()
+    # ⟨Vx²⟩ and ⟨Vy²⟩ tracked over the first 12 phases of one period against the truth of those
+    # phases (over all 4 periods): measured 0.82 and 1.21 of it
+    truth = vipgran.truth_profiles(out / "trajectory.h5")
+    np.testing.assert_allclose(v["x_mm"], truth["x_mm"])
+    for tracked, true in [("v2_x", "v2_x"), ("v2_perp", "v2_y")]:
+        ratio = np.nanmean(v[tracked][:12]) / np.nanmean(truth[true][:12])
+        assert 0.6 < ratio < 1.5, (tracked, ratio)
