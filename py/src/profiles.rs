@@ -36,6 +36,7 @@ fn run(
         None => Config::embedded_default(),
     };
     let opt = pipeline::RunOptions { keep_frames, calibrate, quiet };
+    let _lock = pipeline::lock_run_folder(&out).map_err(err)?;
     let m = py.detach(|| pipeline::run_pipeline(&cfg, &out, &opt)).map_err(err)?;
     Ok(m.to_string())
 }

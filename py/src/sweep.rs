@@ -26,12 +26,14 @@ fn sweep_prepare(spec: &str, out: PathBuf) -> PyResult<Vec<String>> {
     Ok(sweep.cases.into_iter().map(|c| c.name).collect())
 }
 
-/// sweep_case(out, k, quiet=True) -> "skipped", "finished" or "failed: <error>": runs case k.
+/// sweep_case(out, k, quiet=True) -> "skipped", "finished", "busy: <holder>" or
+/// "failed: <error>": runs case k.
 #[pyfunction]
 #[pyo3(signature = (out, k, quiet=true))]
 fn sweep_case(py: Python<'_>, out: PathBuf, k: usize, quiet: bool) -> PyResult<String> {
     Ok(match py.detach(|| sweep::run_case(&out, k, quiet)).map_err(err)? {
         CaseOutcome::Skipped => "skipped".into(),
+        CaseOutcome::Busy { holder } => format!("busy: {holder}"),
         CaseOutcome::Finished { .. } => "finished".into(),
         CaseOutcome::Failed { error, .. } => format!("failed: {error}"),
     })

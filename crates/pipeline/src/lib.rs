@@ -7,6 +7,7 @@ mod calibrate;
 mod density_run;
 mod figures;
 pub mod progress;
+mod run_lock;
 mod render_frames;
 mod rods_run;
 mod run;
@@ -24,6 +25,7 @@ pub use render_frames::{
     parse_range, parse_views, png_name, render_to_file, rendered_frames, renderers, RenderOptions, Rendered,
 };
 pub use rods_run::{rod_params, RodStreams};
+pub use run_lock::{lock_run_folder, RunLock};
 pub use run::{paper_phase, run_pipeline, RunOptions, RunPaths, VIEWS};
 pub use simulate::{config_warnings, simulate_to_file, SimulateOptions, SimulateReport};
 pub use truth::{

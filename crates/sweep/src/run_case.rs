@@ -1,5 +1,5 @@
-//! Running one case: idempotent (a case whose metrics.json comes from its config is
-//! skipped), resumable (`vipgran run` resumes a killed simulation and reuses finished
+//! Running one case: locked (its folder is a run folder: one process at a time), idempotent
+//! (a case whose metrics.json comes from its config is skipped), resumable (`vipgran run` resumes a killed simulation and reuses finished
 //! stages), and recorded in `cases/<name>/status.json` (state, error, seconds).
 
 use crate::cases::{write_atomic, Sweep};
@@ -14,6 +14,10 @@ use std::time::Instant;
 pub enum CaseOutcome {
     /// Already finished with this config: nothing was run.
     Skipped,
+    /// Another process is running it (its folder is locked): nothing was run.
+    Busy {
+        holder: String,
+    },
     Finished {
         seconds: f64,
     },
@@ -45,6 +49,10 @@ pub fn run_case(dir: &Path, k: usize, quiet: bool) -> Result<CaseOutcome> {
         bail!("{}: no case {k} (the sweep has cases 0 to {})", dir.display(), n - 1)
     };
     let case_dir = Sweep::case_dir(dir, &case.name);
+    let _lock = match pipeline::lock_run_folder(&case_dir) {
+        Ok(lock) => lock,
+        Err(e) => return Ok(CaseOutcome::Busy { holder: format!("{e:#}") }),
+    };
     if is_finished(&case_dir, &case.config) {
         return Ok(CaseOutcome::Skipped);
     }

@@ -12,7 +12,6 @@ mod inputs;
 mod outputs;
 mod render_cmd;
 mod run_cmd;
-mod run_lock;
 mod simulate;
 mod sweep_cmd;
 mod track_cmd;

@@ -40,7 +40,7 @@ pub fn run(a: Args) -> Result<()> {
             .collect();
         crate::outputs::check_not_inputs(&[("configuration", c)], &outputs)?;
     }
-    let _lock = crate::run_lock::lock(&a.output)?;
+    let _lock = pipeline::lock_run_folder(&a.output)?;
     let opt = RunOptions { keep_frames: a.keep_frames, calibrate: a.calibrate, quiet: a.quiet };
     let m = run_pipeline(&cfg, &a.output, &opt)?;
     if !a.quiet {

@@ -107,6 +107,7 @@ pub fn run(a: Args) -> Result<()> {
                 eprintln!("case {k}: finished in {seconds:.1} s");
                 Ok(())
             }
+            CaseOutcome::Busy { holder } => bail!("case {k} was not run: {holder}"),
             CaseOutcome::Failed { error, .. } => bail!("case {k} failed: {error}"),
         };
     }

@@ -119,6 +119,20 @@ fn local_sweep_runs_every_case_skips_finished_ones_and_collects() {
     assert!(c.status.success(), "{}", stderr(&c));
     assert!(stderr(&c).contains("3 finished, 0 failed, 0 running, 1 missing"), "{}", stderr(&c));
     assert_eq!(column(&table(&d.join("out/sweep.csv")), "status"), ["ok", "ok", "ok", "missing"]);
+
+    // A case whose folder another process holds is not run, and its status is left alone.
+    let case3 = d.join("out/cases").join(NAMES[3]);
+    let status = std::fs::read_to_string(case3.join("status.json")).unwrap();
+    let held = pipeline::lock_run_folder(&case3).unwrap();
+    let busy = vipgran(d, &["sweep", "out", "--case", "3", "-q"]);
+    assert!(!busy.status.success() && stderr(&busy).contains("case 3 was not run"), "{}", stderr(&busy));
+    assert!(stderr(&busy).contains("in use by another"), "{}", stderr(&busy));
+    assert_eq!(std::fs::read_to_string(case3.join("status.json")).unwrap(), status);
+    assert!(!case3.join("metrics.json").exists());
+    drop(held);
+    let rerun = vipgran(d, &["sweep", "out", "--case", "3", "-q"]);
+    assert!(rerun.status.success(), "{}", stderr(&rerun));
+    assert!(case3.join("metrics.json").exists());
 }
 
 #[test]

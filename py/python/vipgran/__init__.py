@@ -351,7 +351,7 @@ __all__ += ["track_rods", "track_rods_sequence"]
 
 
 def _sweep_task(out: str, k: int) -> str:
-    """One case of a sweep (a Dask task): "skipped", "finished" or "failed: <error>"."""
+    """One case of a sweep (a Dask task): "skipped", "finished", "busy: <holder>" or "failed: <error>"."""
     return _vipgran.sweep_case(out, k)
 
 

@@ -14,7 +14,7 @@ pub struct RunLock {
 }
 
 /// Locks the run folder `dir` (created if missing), or says who holds it.
-pub fn lock(dir: &Path) -> Result<RunLock> {
+pub fn lock_run_folder(dir: &Path) -> Result<RunLock> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let path = dir.join(".lock");
     let mut file = OpenOptions::new()
