@@ -82,8 +82,10 @@ impl ProfilesWriter {
     pub fn strings(&mut self, name: &str, v: &[String]) -> Result<()> {
         crate::ensure_room(&self.tmp, v.iter().map(|s| s.len() as u64 + 16).sum(), name)?;
         let w = || -> hdf5::Result<()> {
-            let text: Vec<hdf5::types::VarLenUnicode> =
-                v.iter().map(|s| s.parse().map_err(|e| hdf5::Error::from(format!("{e:?}")))).collect::<hdf5::Result<_>>()?;
+            let text: Vec<hdf5::types::VarLenUnicode> = v
+                .iter()
+                .map(|s| s.parse().map_err(|e| hdf5::Error::from(format!("{e:?}"))))
+                .collect::<hdf5::Result<_>>()?;
             let (g, leaf) = self.group_of(name)?;
             g.new_dataset_builder().with_data(&text).create(leaf.as_str())?;
             Ok(())

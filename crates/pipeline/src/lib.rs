@@ -7,10 +7,10 @@ mod calibrate;
 mod density_run;
 mod figures;
 pub mod progress;
-mod run_lock;
 mod render_frames;
 mod rods_run;
 mod run;
+mod run_lock;
 mod simulate;
 mod truth;
 mod velocity_run;
@@ -25,8 +25,8 @@ pub use render_frames::{
     parse_range, parse_views, png_name, render_to_file, rendered_frames, renderers, RenderOptions, Rendered,
 };
 pub use rods_run::{rod_params, RodStreams};
-pub use run_lock::{lock_run_folder, RunLock};
 pub use run::{paper_phase, run_pipeline, RunOptions, RunPaths, VIEWS};
+pub use run_lock::{lock_run_folder, RunLock};
 pub use simulate::{config_warnings, simulate_to_file, SimulateOptions, SimulateReport};
 pub use truth::{
     et_of, truth_of_trajectory, write_truth, Truth, TruthAccumulators, VelocityTruth, VelocityTruthAccumulator,
