@@ -78,6 +78,9 @@ fn points_from(p: &PyReadonlyArray2<'_, f32>) -> PyResult<Vec<[f32; 2]>> {
     Ok(a.rows().into_iter().map(|r| [r[0], r[1]]).collect())
 }
 
+/// lk's points [K, 2], status [K] and error [K], as cv2.calcOpticalFlowPyrLK returns them.
+type LkArrays<'py> = (Bound<'py, PyArray2<f32>>, Bound<'py, PyArray1<u8>>, Bound<'py, PyArray1<f32>>);
+
 /// lk(img0, img1, points, window_px=30, max_level=2, iterations=10, eps=0.03, min_eig=1e-4)
 /// -> (points1 [K, 2] float32, status [K] uint8, error [K] float32), as cv2.calcOpticalFlowPyrLK.
 #[allow(clippy::too_many_arguments)]
@@ -93,7 +96,7 @@ fn lk<'py>(
     iterations: usize,
     eps: f64,
     min_eig: f64,
-) -> PyResult<(Bound<'py, PyArray2<f32>>, Bound<'py, PyArray1<u8>>, Bound<'py, PyArray1<f32>>)> {
+) -> PyResult<LkArrays<'py>> {
     let (a, w, h) = gray(&img0, "img0")?;
     let (b, w1, h1) = gray(&img1, "img1")?;
     let pts = points_from(&points)?;

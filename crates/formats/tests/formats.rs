@@ -121,8 +121,8 @@ fn frames_h5_round_trips_with_camera() {
     let from = RenderedFrom { simulation_toml: "seed = 3\n".into(), first_frame: 7 };
     w.rendered_from(&from).unwrap();
     for k in 0..3 {
-        w.write("bottom", k, &vec![k as u8; 160]).unwrap();
-        w.write("front", k, &vec![(10 + k) as u8; 96]).unwrap();
+        w.write("bottom", k, &[k as u8; 160]).unwrap();
+        w.write("front", k, &[(10 + k) as u8; 96]).unwrap();
         w.write_time(k, k as f64, [-0.02, 0.02]).unwrap();
     }
     assert!(!path.exists(), "frames.h5 appears only when complete");

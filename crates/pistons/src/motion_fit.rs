@@ -173,7 +173,9 @@ mod tests {
     use rand::SeedableRng;
     use rand_distr::{Distribution, Normal};
 
-    fn faces(d: Drive, nu: f64, phase: f64, a: f64, h: f64, c: f64, n: usize, noise: f64) -> Vec<[Option<f64>; 2]> {
+    /// `n` frames of faces moved by drive `d` with [ν, φ, A, h, c] = `m`, plus Gaussian noise.
+    fn faces(d: Drive, m: [f64; 5], n: usize, noise: f64) -> Vec<[Option<f64>; 2]> {
+        let [nu, phase, a, h, c] = m;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         let z = Normal::new(0.0, noise.max(1e-12)).unwrap();
         (0..n)
@@ -192,7 +194,7 @@ mod tests {
     fn recovers_either_drive_at_any_phase() {
         for d in [Drive::Mirror, Drive::Parallel] {
             for phase in [0.0, 1.0, 2.5, 4.0, 6.0] {
-                let f = faces(d, 1.0 / 60.0, phase, 80.0, 400.0, 511.5, 300, 0.2);
+                let f = faces(d, [1.0 / 60.0, phase, 80.0, 400.0, 511.5], 300, 0.2);
                 let [best, other] = fit_motion(&f).unwrap();
                 assert_eq!(best.drive, d);
                 assert!(other.residual_px > 10.0 * best.residual_px);
@@ -207,7 +209,7 @@ mod tests {
 
     #[test]
     fn still_pistons_and_missing_faces_are_errors() {
-        let still = faces(Drive::Mirror, 1.0 / 60.0, 0.0, 0.0, 400.0, 500.0, 100, 0.3);
+        let still = faces(Drive::Mirror, [1.0 / 60.0, 0.0, 0.0, 400.0, 500.0], 100, 0.3);
         assert!(matches!(fit_motion(&still), Err(PistonError::NotFound(_))));
         let none = vec![[None, Some(3.0)]; 50];
         assert!(fit_motion(&none).unwrap_err().to_string().contains("0 of 50 frames"));

@@ -42,7 +42,7 @@ fn run_writes_everything_reuses_stages_and_resumes_after_kill() {
     child.kill().unwrap();
     child.wait().unwrap();
     let killed = formats::TrajectoryReader::open(&d.join("out/trajectory.h5")).expect("readable after kill -9");
-    assert!(!killed.is_complete() && killed.len() > 0 && killed.len() < 121, "killed at {} frames", killed.len());
+    assert!(!killed.is_complete() && !killed.is_empty() && killed.len() < 121, "killed at {} frames", killed.len());
     drop(killed);
     let o = vipgran(d, &["run", "c.toml", "-o", "out"]);
     ok(&o);
