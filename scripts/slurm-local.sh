@@ -34,6 +34,8 @@ if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
 fi
 
 host=$(hostname)
+# munged runs as the munge user: it must be able to reach its folder inside DIR.
+chmod 755 "$dir"
 mkdir -p "$dir/state" "$dir/spool" "$dir/log" "$dir/munge" /run/munge /etc/munge
 chown munge:munge /run/munge "$dir/munge"
 if [ ! -s /etc/munge/munge.key ]; then
