@@ -37,7 +37,6 @@ fn frames_h5_and_the_same_frames_as_images_give_the_same_profiles() {
     let s = Scratch::new(&TINY.replace("frames = 61", "frames = 20"));
     s.ok(&["simulate", "c.toml", "-o", "t.h5"]);
     s.ok(&["render", "t.h5", "-o", "frames.h5", "--views", "bottom", "--png", "footage"]);
-    std::fs::copy(s.path("camera.toml"), s.path("footage/camera.toml")).unwrap();
     for (cmd, name) in [("density", "d.h5"), ("track", "v.h5")] {
         s.ok(&[cmd, "frames.h5", "-o", &format!("h5/{name}")]);
         s.ok(&[cmd, "footage", "-o", &format!("png/{name}")]);

@@ -84,9 +84,10 @@ pub fn parse_range(s: Option<&str>, len: usize) -> Result<Range<usize>> {
     Ok(a..b)
 }
 
-/// The PNG file of frame `k` of `view` that `render --png` writes.
+/// The PNG file of frame `k` of `view` that `render --png DIR` writes, relative to DIR: one
+/// sub-folder per view, as footage is read (with DIR/camera.toml beside them).
 pub fn png_name(view: &str, k: usize) -> String {
-    format!("{view}-{k:06}.png")
+    format!("{view}/frame-{k:06}.png")
 }
 
 /// What `vipgran render` was asked for.
@@ -100,7 +101,8 @@ pub struct RenderOptions {
     pub quiet: bool,
 }
 
-/// Renders a trajectory into frames.h5 (plus camera.toml beside it, and PNGs if asked).
+/// Renders a trajectory into frames.h5 (plus camera.toml beside it, and if asked PNGs in
+/// `png_dir/<view>/` with `png_dir/camera.toml`).
 pub fn render_to_file(trajectory: &Path, out: &Path, opt: &RenderOptions) -> Result<usize> {
     let reader = TrajectoryReader::open(trajectory)?;
     let cfg = reader.config()?.with_overrides(&opt.set)?;
@@ -114,7 +116,10 @@ pub fn render_to_file(trajectory: &Path, out: &Path, opt: &RenderOptions) -> Res
         first_frame: range.start,
     })?;
     if let Some(d) = &opt.png_dir {
-        std::fs::create_dir_all(d).with_context(|| format!("cannot create {}", d.display()))?;
+        for name in &names {
+            let sub = d.join(name);
+            std::fs::create_dir_all(&sub).with_context(|| format!("cannot create {}", sub.display()))?;
+        }
     }
     let pb = progress::bar(range.len() as u64, "frames", opt.quiet);
     pb.set_prefix("render");
@@ -140,8 +145,11 @@ pub fn render_to_file(trajectory: &Path, out: &Path, opt: &RenderOptions) -> Res
         pb.inc(1);
     }
     writer.finish()?;
-    let cam_path = out.with_file_name("camera.toml");
-    camera.save(&cam_path)?;
+    camera.save(&out.with_file_name("camera.toml"))?;
+    if let Some(d) = &opt.png_dir {
+        // The PNG folder is footage as it stands: its camera beside the view folders.
+        camera.save(&d.join("camera.toml"))?;
+    }
     pb.finish_and_clear();
     Ok(range.len())
 }

@@ -40,6 +40,7 @@ pub fn run(a: Args) -> Result<()> {
     let mut outputs = vec![a.output.clone(), a.output.with_file_name("camera.toml")];
     if let Some(d) = &a.png {
         let range = parse_range(a.frames.as_deref(), reader.len())?;
+        outputs.push(d.join("camera.toml"));
         outputs.extend(views.iter().flat_map(|v| range.clone().map(move |k| d.join(png_name(v.name(), k)))));
     }
     drop(reader); // rendering reopens it

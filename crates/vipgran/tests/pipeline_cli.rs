@@ -106,7 +106,8 @@ fn image_folder_footage_gives_profiles_and_figures_and_bad_frames_are_named_or_s
     std::fs::write(d.join("c.toml"), SMALL.replace("frames = 121", "frames = 20")).unwrap();
     ok(&vipgran(d, &["simulate", "c.toml", "-o", "t.h5"]));
     ok(&vipgran(d, &["render", "t.h5", "-o", "frames.h5", "--views", "bottom", "--png", "footage"]));
-    std::fs::copy(d.join("camera.toml"), d.join("footage/camera.toml")).unwrap();
+    // The PNG folder is footage as it stands: footage/bottom/frame-*.png and footage/camera.toml.
+    assert!(d.join("footage/camera.toml").exists() && d.join("footage/bottom/frame-000000.png").exists());
     ok(&vipgran(d, &["density", "footage", "-o", "res/density.h5"]));
     ok(&vipgran(d, &["track", "footage", "-o", "res/velocity.h5"]));
     ok(&vipgran(
@@ -143,9 +144,9 @@ fn image_folder_footage_gives_profiles_and_figures_and_bad_frames_are_named_or_s
             "camera.bottom.bit_depth=16",
         ],
     ));
-    let img = image::open(d.join("png16/bottom-000001.png")).unwrap();
+    let img = image::open(d.join("png16/bottom/frame-000001.png")).unwrap();
     assert_eq!(img.color(), image::ColorType::L16);
-    let eight = image::open(d.join("footage/bottom-000001.png")).unwrap().to_luma8();
+    let eight = image::open(d.join("footage/bottom/frame-000001.png")).unwrap().to_luma8();
     let sixteen = img.to_luma16();
     let max_diff = eight
         .pixels()
@@ -154,9 +155,9 @@ fn image_folder_footage_gives_profiles_and_figures_and_bad_frames_are_named_or_s
         .max()
         .unwrap();
     assert!(max_diff <= 2, "16-bit frame differs from the 8-bit one by {max_diff} levels");
-    std::fs::write(d.join("footage/bottom-000003.png"), b"not a png").unwrap();
+    std::fs::write(d.join("footage/bottom/frame-000003.png"), b"not a png").unwrap();
     let o = vipgran(d, &["density", "footage", "-o", "res/d2.h5"]);
-    assert!(!o.status.success() && stderr(&o).contains("bottom-000003.png"), "{}", stderr(&o));
+    assert!(!o.status.success() && stderr(&o).contains("frame-000003.png"), "{}", stderr(&o));
     let o = vipgran(d, &["density", "footage", "-o", "res/d2.h5", "--skip-bad"]);
     ok(&o);
     assert!(stderr(&o).contains("skipped 1 unreadable frames"), "{}", stderr(&o));
