@@ -70,7 +70,23 @@ fn check_config(config: &str) -> PyResult<String> {
     Ok(config::Config::from_path_or_text(config).map_err(value_error)?.to_toml())
 }
 
+/// export(trajectory, out, format, frames=None) -> frames written: the trajectory's frames as
+/// OVITO extended XYZ or ParaView VTK files, one per frame (out/frame-000000.xyz, ...).
+#[pyfunction]
+#[pyo3(signature = (trajectory, out, format, frames=None))]
+fn export(py: Python<'_>, trajectory: PathBuf, out: PathBuf, format: &str, frames: Option<&str>) -> PyResult<usize> {
+    let format = match format {
+        "xyz" => pipeline::ExportFormat::Xyz,
+        "vtk" => pipeline::ExportFormat::Vtk,
+        other => return Err(value_error(format!("format {other:?}: expected \"xyz\" or \"vtk\""))),
+    };
+    let reader = formats::TrajectoryReader::open(&trajectory).map_err(value_error)?;
+    py.detach(|| pipeline::export_frames(&reader, &out, format, frames, true))
+        .map_err(|e| value_error(format!("{e:#}")))
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(export, m)?)?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(check_config, m)?)?;

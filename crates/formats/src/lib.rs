@@ -6,6 +6,7 @@
 mod camera_file;
 mod disk_space;
 mod error;
+mod export;
 mod frame_source;
 mod frames_h5;
 mod h5util;
@@ -18,6 +19,7 @@ pub use camera_file::{CameraFile, ViewCamera};
 pub use config::Checkpoint;
 pub use disk_space::{ensure_room, free_bytes};
 pub use error::FormatError;
+pub use export::{quaternion_from_z, vtk_frame, xyz_frame, RodSize};
 pub use frame_source::{open_frames, FrameSource, GrayFrame, RenderedFrom};
 pub use frames_h5::{FramesH5, FramesWriter};
 pub use image_folder::{read_gray, ImageFolder};

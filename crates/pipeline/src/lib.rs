@@ -5,6 +5,7 @@
 
 mod calibrate;
 mod density_run;
+mod export;
 mod figures;
 pub mod progress;
 mod render_frames;
@@ -20,6 +21,7 @@ pub use density_run::{
     density_of_source, l1_per_phase, slice_grid, write_density, write_density_csv, DensityResult, DensityStreams,
     ViewDensity,
 };
+pub use export::{export_frames, export_path, ExportFormat};
 pub use figures::{density_figures, et_figures, pistons_mm, relative_l2, DensityFigureData, Matrix};
 pub use render_frames::{
     parse_range, parse_views, png_name, render_to_file, rendered_frames, renderers, RenderOptions, Rendered,

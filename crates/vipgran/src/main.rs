@@ -7,6 +7,7 @@ mod calibrate_cmd;
 mod camera_cmd;
 mod config_cmd;
 mod density_cmd;
+mod export_cmd;
 mod footage;
 mod inputs;
 mod outputs;
@@ -52,6 +53,8 @@ enum Command {
     Config(config_cmd::Args),
     /// Measure the simulation's speed in particle-steps per second.
     Bench(bench::Args),
+    /// A trajectory's frames for OVITO (extended XYZ) or ParaView (VTK).
+    Export(export_cmd::Args),
     /// Run a grid of configurations locally or as a Slurm job array, and collect them.
     Sweep(sweep_cmd::Args),
 }
@@ -69,6 +72,7 @@ fn main() {
         Command::Camera(a) => camera_cmd::run(a),
         Command::Config(a) => config_cmd::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Export(a) => export_cmd::run(a),
         Command::Sweep(a) => sweep_cmd::run(a),
     };
     if let Err(e) = result {

@@ -20,7 +20,7 @@ DEFAULT_CONFIG: str = _vipgran.DEFAULT_CONFIG
 
 PathLike = Union[str, "os.PathLike[str]"]
 
-__all__ = ["Trajectory", "simulate", "load", "check_config", "DEFAULT_CONFIG", "__version__"]
+__all__ = ["Trajectory", "simulate", "load", "export", "check_config", "DEFAULT_CONFIG", "__version__"]
 
 
 @dataclass
@@ -100,6 +100,15 @@ def simulate(config: Union[str, PathLike] = DEFAULT_CONFIG, out: PathLike | None
         return _trajectory(_vipgran.simulate(config, os.fspath(out), resume, quiet))
     with tempfile.TemporaryDirectory(prefix="vipgran-") as tmp:
         return _trajectory(_vipgran.simulate(config, os.path.join(tmp, "trajectory.h5"), False, quiet))
+
+
+def export(trajectory: PathLike, out: PathLike, format: str = "xyz", frames: str | None = None) -> int:
+    """Writes a trajectory.h5's frames for viewers, one file per frame in folder ``out``:
+    ``format="xyz"``: extended XYZ that OVITO reads as spherocylinders (orientation quaternion,
+    aspherical shape, velocity, angular velocity); ``"vtk"``: legacy VTK polydata for ParaView
+    (centres with axis, velocity and angular velocity vectors). ``frames``: "A:B". SI units.
+    Returns the number of frames written."""
+    return _vipgran.export(os.fspath(trajectory), os.fspath(out), format, frames)
 
 
 def check_config(config: Union[str, PathLike]) -> str:
