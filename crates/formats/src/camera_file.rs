@@ -33,9 +33,10 @@ fn thirty() -> f64 {
 pub struct CameraFile {
     pub fps: f64,
     pub frequency_hz: f64,
-    /// Piston phase at frame 0 (0 = widest separation).
-    #[serde(default)]
-    pub phase_deg: f64,
+    /// Piston phase at frame 0 (0 = widest separation); `None` where camera.toml leaves it
+    /// out: `density` and `track` then find it from the pistons in the footage.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub phase_deg: Option<f64>,
     pub gap_mm: f64,
     pub amplitude_mm: f64,
     #[serde(default = "mirror")]
@@ -75,7 +76,7 @@ impl CameraFile {
         CameraFile {
             fps: c.run.fps,
             frequency_hz: c.pistons.frequency_hz,
-            phase_deg: c.pistons.phase_deg,
+            phase_deg: Some(c.pistons.phase_deg),
             gap_mm: c.container.gap_mm,
             amplitude_mm: c.pistons.amplitude_mm,
             mode: c.pistons.mode,
@@ -117,7 +118,7 @@ impl CameraFile {
             }
         }
         let (a, l) = (self.amplitude_mm, self.gap_mm);
-        if !(a >= 0.0 && 2.0 * a < l && self.phase_deg.is_finite()) {
+        if !(a >= 0.0 && 2.0 * a < l && self.phase_deg.is_none_or(f64::is_finite)) {
             return Err(format!("`amplitude_mm` must be ≥ 0 and under half of gap_mm ({l}), and `phase_deg` finite"));
         }
         if self.bottom.is_none() && self.front.is_none() {
@@ -151,7 +152,7 @@ impl CameraFile {
         }
     }
 
-    /// The drive and box, in SI units.
+    /// The drive and box, in SI units (phase 0 where it is not known).
     pub fn geometry(&self) -> Geometry {
         Geometry {
             gap_m: self.gap_mm * 1e-3,
@@ -159,7 +160,7 @@ impl CameraFile {
             half_z_m: self.height_mm * 0.5e-3,
             amplitude_m: self.amplitude_mm * 1e-3,
             frequency_hz: self.frequency_hz,
-            phase_rad: self.phase_deg.to_radians(),
+            phase_rad: self.phase_deg.unwrap_or(0.0).to_radians(),
             mode: self.mode,
         }
     }

@@ -12,7 +12,9 @@ fn write_camera_attrs(ds: &Dataset, c: &CameraFile, v: &ViewCamera) -> hdf5::Res
     set_attr_f64s(ds, "center_px", &v.center_px)?;
     set_attr_f64(ds, "fps", c.fps)?;
     set_attr_f64(ds, "frequency_hz", c.frequency_hz)?;
-    set_attr_f64(ds, "phase_deg", c.phase_deg)?;
+    if let Some(phase) = c.phase_deg {
+        set_attr_f64(ds, "phase_deg", phase)?;
+    }
     set_attr_f64(ds, "gap_mm", c.gap_mm)?;
     set_attr_f64(ds, "amplitude_mm", c.amplitude_mm)?;
     set_attr_f64(ds, "width_mm", c.width_mm)?;
@@ -47,7 +49,7 @@ fn read_camera_attrs(file: &File, views: &[&str]) -> hdf5::Result<CameraFile> {
     Ok(CameraFile {
         fps: attr_f64(&first, "fps")?,
         frequency_hz: attr_f64(&first, "frequency_hz")?,
-        phase_deg: attr_f64(&first, "phase_deg")?,
+        phase_deg: attr_f64(&first, "phase_deg").ok(),
         gap_mm: attr_f64(&first, "gap_mm")?,
         amplitude_mm: attr_f64(&first, "amplitude_mm")?,
         mode,

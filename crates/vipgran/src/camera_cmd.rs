@@ -49,7 +49,7 @@ fn provisional_camera(dir: &Path, fps: f64) -> Result<CameraFile> {
     let mut cam = CameraFile {
         fps,
         frequency_hz: 1.0,
-        phase_deg: 0.0,
+        phase_deg: None,
         gap_mm: 1.0,
         amplitude_mm: 0.0,
         mode: PistonMode::Mirror,
@@ -85,16 +85,22 @@ fn provisional_camera(dir: &Path, fps: f64) -> Result<CameraFile> {
     Ok(cam)
 }
 
-/// One view's faces, fit and shadow rows.
-struct ViewFit {
+/// One view's faces, fit (the better drive first) and shadow rows.
+pub(crate) struct ViewFit {
     name: String,
     faces: Vec<[Option<f64>; 2]>,
-    fits: [MotionFit; 2],
+    pub(crate) fits: [MotionFit; 2],
     rows: Option<[usize; 2]>,
     size: [usize; 2],
 }
 
-fn fit_view(source: &dyn FrameSource, view: &str, quiet: bool) -> Result<ViewFit> {
+/// A phase in degrees in (−180°, 180°].
+pub(crate) fn degrees(phase_rad: f64) -> f64 {
+    (phase_rad.to_degrees() + 180.0).rem_euclid(360.0) - 180.0
+}
+
+/// Finds the faces in every frame of `view` and fits the drive.
+pub(crate) fn fit_view(source: &dyn FrameSource, view: &str, quiet: bool) -> Result<ViewFit> {
     let n = source.len();
     let bar = pipeline::progress::bar(n as u64, "frames", quiet);
     bar.set_prefix(format!("pistons ({view})"));
@@ -133,7 +139,7 @@ fn fit_view(source: &dyn FrameSource, view: &str, quiet: bool) -> Result<ViewFit
     Ok(ViewFit { name: view.to_string(), faces, fits, rows, size: [first.width, first.height] })
 }
 
-fn drive_name(d: Drive) -> &'static str {
+pub(crate) fn drive_name(d: Drive) -> &'static str {
     match d {
         Drive::Mirror => "mirror",
         Drive::Parallel => "parallel",
@@ -204,11 +210,11 @@ pub fn run(a: Args) -> Result<()> {
         );
         fitted_hz
     };
-    let phase_deg = (main.phase_rad.to_degrees() + 180.0).rem_euclid(360.0) - 180.0;
+    let phase_deg = degrees(main.phase_rad);
     let mut cam = CameraFile {
         fps,
         frequency_hz,
-        phase_deg,
+        phase_deg: Some(phase_deg),
         gap_mm,
         amplitude_mm: main.amplitude_px / ppm0,
         mode: if main.drive == Drive::Mirror { PistonMode::Mirror } else { PistonMode::Parallel },
@@ -245,7 +251,7 @@ pub fn run(a: Args) -> Result<()> {
             f.faces,
             vf.faces.len(),
             f.cycles_per_frame * fps,
-            (f.phase_rad.to_degrees() + 180.0).rem_euclid(360.0) - 180.0,
+            degrees(f.phase_rad),
             f.amplitude_px / ppm,
             f.gap_px / ppm,
             ppm,

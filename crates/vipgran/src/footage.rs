@@ -51,7 +51,7 @@ impl Footage {
 
     /// Opens the footage and the truth, checked against each other.
     pub fn open(&self) -> Result<Opened> {
-        let source = open_frames(&self.frames, self.camera.as_deref())?;
+        let source = with_phase(open_frames(&self.frames, self.camera.as_deref())?, &self.frames)?;
         let truth = self.truth.as_deref().map(|p| open_trajectory(p, self.allow_incomplete)).transpose()?;
         if let Some(t) = &truth {
             check_truth_matches(source.as_ref(), t)?;
@@ -64,6 +64,42 @@ impl Footage {
         .with_overrides(&self.set)?;
         Ok(Opened { source, truth, cfg })
     }
+}
+
+/// Footage whose camera leaves out the piston phase gets the phase its pistons show (found
+/// as `vipgran camera` finds it, docs/camera-from-footage.md), said on stderr, with a warning
+/// where the pistons disagree with the camera's frequency or drive.
+fn with_phase(source: Box<dyn FrameSource>, frames: &Path) -> Result<Box<dyn FrameSource>> {
+    if source.camera().phase_deg.is_some() {
+        return Ok(source);
+    }
+    let view = source.views()[0].clone();
+    let fit = crate::camera_cmd::fit_view(source.as_ref(), &view, true)?.fits[0];
+    let mut cam = source.camera().clone();
+    let (phase, hz) = (crate::camera_cmd::degrees(fit.phase_rad), fit.cycles_per_frame * cam.fps);
+    let drive = crate::camera_cmd::drive_name(fit.drive);
+    eprintln!(
+        "{}: the camera gives no phase_deg; the pistons in the {view} view give {phase:.2}° at the first frame \
+         ({drive} drive, {hz:.4} Hz, faces fitted to {:.3} px rms)",
+        source.name(),
+        fit.residual_px
+    );
+    if (hz / cam.frequency_hz - 1.0).abs() > 0.01 {
+        eprintln!("warning: the pistons move at {hz:.4} Hz, the camera says {} Hz", cam.frequency_hz);
+    }
+    let same_drive = matches!(
+        (fit.drive, cam.mode),
+        (pistons::Drive::Mirror, config::PistonMode::Mirror) | (pistons::Drive::Parallel, config::PistonMode::Parallel)
+    );
+    if !same_drive {
+        eprintln!("warning: the pistons move in the {drive} drive, the camera says {:?}", cam.mode);
+    }
+    cam.phase_deg = Some(phase);
+    Ok(if frames.is_dir() {
+        Box::new(formats::ImageFolder::open(frames, Some(cam))?)
+    } else {
+        Box::new(formats::FramesH5::open(frames, Some(cam))?)
+    })
 }
 
 /// The figures folder beside an output file.

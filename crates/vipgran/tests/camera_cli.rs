@@ -84,8 +84,9 @@ fn the_camera_found_in_the_footage_is_the_true_one() {
         assert!(d.join("found-fit.png").exists());
         let want = if mode == "mirror" { PistonMode::Mirror } else { PistonMode::Parallel };
         assert_eq!(found.mode, want, "{mode} {phase}");
-        let dphi = (found.phase_deg - phase + 180.0).rem_euclid(360.0) - 180.0;
-        assert!(dphi.abs() < 2.0, "{mode} {phase}: phase {}", found.phase_deg);
+        let found_phase = found.phase_deg.expect("camera writes the phase");
+        let dphi = (found_phase - phase + 180.0).rem_euclid(360.0) - 180.0;
+        assert!(dphi.abs() < 2.0, "{mode} {phase}: phase {found_phase}");
         assert!((found.frequency_hz / 15.0 - 1.0).abs() < 0.002, "{mode} {phase}: {} Hz", found.frequency_hz);
         assert!((found.amplitude_mm / 4.0 - 1.0).abs() < 0.03, "{mode} {phase}: {} mm", found.amplitude_mm);
         let (f, t) = (found.bottom.as_ref().unwrap(), truth.bottom.as_ref().unwrap());
@@ -113,5 +114,19 @@ fn the_camera_found_in_the_footage_is_the_true_one() {
             found.frequency_hz, found.amplitude_mm, f.center_px
         );
         assert!(l1 < 0.005, "{mode} {phase}: density L1 between the cameras {l1}");
+
+        // A camera.toml without phase_deg: density finds the phase from the pistons itself.
+        let text = std::fs::read_to_string(d.join("true.toml")).unwrap();
+        std::fs::write(
+            d.join("nophase.toml"),
+            text.lines().filter(|l| !l.starts_with("phase_deg")).collect::<Vec<_>>().join("\n"),
+        )
+        .unwrap();
+        let said = vipgran(d, &["density", "footage", "--camera", "nophase.toml", "-o", "nophase.h5"]);
+        assert!(said.contains("the camera gives no phase_deg; the pistons in the bottom view give"), "{said}");
+        let rc = &read_profiles(&d.join("nophase.h5")).unwrap().arrays["bottom/density"].1;
+        let l1: f64 =
+            ra.iter().zip(rc).map(|(x, y)| (x - y).abs()).filter(|v| v.is_finite()).sum::<f64>() * dx / shape[0] as f64;
+        assert!(l1 < 0.005, "{mode} {phase}: density L1 without the phase {l1}");
     }
 }
