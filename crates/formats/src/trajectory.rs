@@ -78,6 +78,8 @@ pub struct TrajectoryWriter {
     written: usize,
     /// Frames appended since the last checkpoint, not yet in the file.
     pending: Vec<Snapshot>,
+    /// The checkpoint slot the next checkpoint goes to (the one not holding the last).
+    next_slot: usize,
 }
 
 impl TrajectoryWriter {
@@ -117,6 +119,7 @@ impl TrajectoryWriter {
             n,
             written: 0,
             pending: Vec::new(),
+            next_slot: 0,
         })
     }
 
@@ -125,7 +128,7 @@ impl TrajectoryWriter {
         let file = File::open_rw(path).map_err(|e| open_error(path, e, "cannot open to resume"))?;
         let info = read_info(&file, path)?;
         let ds = Datasets::open(&file).at(path, "not a vipgran trajectory")?;
-        let cp = read_checkpoint(&file).map_err(|_| {
+        let (cp, slot) = read_checkpoint(&file).map_err(|_| {
             FormatError::new(path, "has no checkpoint to resume from (was it written by `vipgran simulate`?)")
         })?;
         let frames = cp.frames_done as usize;
@@ -147,6 +150,7 @@ impl TrajectoryWriter {
             n,
             written: frames,
             pending: Vec::new(),
+            next_slot: slot.map_or(0, |s| 1 - s),
         };
         Ok((w, info, cp))
     }
@@ -203,26 +207,27 @@ impl TrajectoryWriter {
     }
 
     /// Writes the pending frames and flushes them to disk, then stores the checkpoint (of the
-    /// state after them) and flushes again: the checkpoint never claims frames not on disk.
+    /// state after them) in the slot that does not hold the last one, and flushes again: the
+    /// checkpoint never claims frames not on disk, and a kill while it is written leaves the
+    /// last one whole (see [`CHECKPOINT_SLOTS`]).
     pub fn checkpoint(&mut self, c: &Checkpoint) -> Result<()> {
-        self.ensure_room(c.state.len() * 8)?;
+        self.ensure_room(c.state.len() * 8 + 64)?;
         self.write_pending()?;
         self.file.flush().at(&self.path, "cannot flush the frames")?;
+        let slot = CHECKPOINT_SLOTS[self.next_slot];
         let write = || -> hdf5::Result<()> {
             let g = match self.file.group("checkpoint") {
                 Ok(g) => g,
                 Err(_) => self.file.create_group("checkpoint")?,
             };
-            if g.link_exists("state") {
-                g.unlink("state")?;
+            if g.link_exists(slot) {
+                g.unlink(slot)?;
             }
-            g.new_dataset_builder().with_data(&c.state[..]).create("state")?;
-            set_attr_f64(&g, "time_s", c.time)?;
-            set_attr_u64(&g, "steps", c.steps)?;
-            set_attr_u64(&g, "frames_done", c.frames_done)?;
+            g.new_dataset_builder().with_data(&checkpoint_record(c)[..]).create(slot)?;
             self.file.flush()
         };
         write().at(&self.path, "cannot write the checkpoint")?;
+        self.next_slot = 1 - self.next_slot;
         self.put_in_place()
     }
 
@@ -261,14 +266,67 @@ fn read_info(file: &File, path: &Path) -> Result<TrajectoryInfo> {
     read().at(path, "incomplete trajectory header")
 }
 
-fn read_checkpoint(file: &File) -> hdf5::Result<Checkpoint> {
+/// The two datasets of `/checkpoint` that checkpoints alternate between. Each holds one
+/// whole record, [`checkpoint_record`]: a checkpoint is written into the slot not holding the
+/// last one, so that a kill while HDF5 writes it (dataset, data, metadata in any order) leaves
+/// the last one whole; the reader takes the valid record with the most frames.
+const CHECKPOINT_SLOTS: [&str; 2] = ["state_a", "state_b"];
+
+/// Marks a checkpoint record (the ASCII of "vipgran1").
+const RECORD_MAGIC: u64 = 0x7669_7067_7261_6e31;
+
+/// FNV-1a over the bits of `values`: a torn record fails it.
+fn checksum(values: impl Iterator<Item = u64>) -> u64 {
+    values.fold(0xcbf2_9ce4_8422_2325, |h, v| {
+        v.to_le_bytes().iter().fold(h, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+    })
+}
+
+/// A checkpoint as one array of f64: magic, frames done, steps, time, the state's checksum,
+/// then the state (integers stored by their bits, so nothing is rounded).
+fn checkpoint_record(c: &Checkpoint) -> Vec<f64> {
+    let head = [RECORD_MAGIC, c.frames_done, c.steps, c.time.to_bits()];
+    let sum = checksum(head.iter().copied().chain(c.state.iter().map(|v| v.to_bits())));
+    head.iter().map(|&b| f64::from_bits(b)).chain([f64::from_bits(sum)]).chain(c.state.iter().copied()).collect()
+}
+
+/// The checkpoint in a record, when the record is whole.
+fn parse_record(r: &[f64]) -> Option<Checkpoint> {
+    if r.len() < 5 {
+        return None;
+    }
+    let bits = |i: usize| r[i].to_bits();
+    let head = [bits(0), bits(1), bits(2), bits(3)];
+    let state = &r[5..];
+    let whole =
+        head[0] == RECORD_MAGIC && checksum(head.iter().copied().chain(state.iter().map(|v| v.to_bits()))) == bits(4);
+    whole.then(|| Checkpoint {
+        time: f64::from_bits(head[3]),
+        steps: head[2],
+        frames_done: head[1],
+        state: state.to_vec(),
+    })
+}
+
+/// The last whole checkpoint and its slot (`None` for the single checkpoint of files written
+/// before the slots, whose `state` dataset carries its numbers as attributes).
+fn read_checkpoint(file: &File) -> hdf5::Result<(Checkpoint, Option<usize>)> {
     let g = file.group("checkpoint")?;
-    Ok(Checkpoint {
+    let slots: Vec<(Checkpoint, usize)> = CHECKPOINT_SLOTS
+        .iter()
+        .enumerate()
+        .filter_map(|(k, name)| Some((parse_record(&g.dataset(name).ok()?.read_raw::<f64>().ok()?)?, k)))
+        .collect();
+    if let Some((c, k)) = slots.into_iter().max_by_key(|(c, _)| c.frames_done) {
+        return Ok((c, Some(k)));
+    }
+    let legacy = Checkpoint {
         time: attr_f64(&g, "time_s")?,
         steps: attr_u64(&g, "steps")?,
         frames_done: attr_u64(&g, "frames_done")?,
         state: g.dataset("state")?.read_raw()?,
-    })
+    };
+    Ok((legacy, None))
 }
 
 /// Reads trajectory.h5 frame by frame.
@@ -319,7 +377,7 @@ impl TrajectoryReader {
 
     /// The checkpoint stored in the file, if any.
     pub fn checkpoint(&self) -> Option<Checkpoint> {
-        read_checkpoint(&self.file).ok()
+        read_checkpoint(&self.file).ok().map(|(c, _)| c)
     }
 
     /// All frame times, s.

@@ -72,6 +72,42 @@ fn resume_drops_frames_after_the_checkpoint() {
     assert_eq!(r.snapshot(3).unwrap(), snap(3, 3));
 }
 
+/// A kill while a checkpoint is written (here: its record torn, as a partly written dataset
+/// leaves it) must leave the previous checkpoint to resume from, never a mix of the two.
+#[test]
+fn a_torn_checkpoint_falls_back_to_the_one_before() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("t.h5");
+    let mut w = TrajectoryWriter::create(&path, &info(2)).unwrap();
+    let cps: Vec<Checkpoint> = (1..=3)
+        .map(|k| Checkpoint { time: 0.1 * k as f64, steps: 100 * k, frames_done: 2 * k, state: vec![k as f64; 24] })
+        .collect();
+    for (k, cp) in cps.iter().enumerate() {
+        w.append(&snap(2 * k, 2)).unwrap();
+        w.append(&snap(2 * k + 1, 2)).unwrap();
+        w.checkpoint(cp).unwrap();
+    }
+    drop(w);
+    assert_eq!(TrajectoryReader::open(&path).unwrap().checkpoint().unwrap(), cps[2]);
+    // Checkpoints alternate between two slots: the third is in the first slot. Tear it.
+    {
+        let f = hdf5::File::open_rw(&path).unwrap();
+        let ds = f.dataset("checkpoint/state_a").unwrap();
+        let mut record: Vec<f64> = ds.read_raw().unwrap();
+        record[10] = 99.0;
+        ds.write_raw(&record).unwrap();
+    }
+    let (mut w, _, got) = TrajectoryWriter::resume(&path).unwrap();
+    assert_eq!(got, cps[1], "the torn third checkpoint must not be used");
+    assert_eq!(w.frames(), 4);
+    // The next checkpoint goes to the torn slot, not over the one resumed from.
+    w.append(&snap(4, 2)).unwrap();
+    let fourth = Checkpoint { time: 0.45, steps: 450, frames_done: 5, state: vec![4.0; 24] };
+    w.checkpoint(&fourth).unwrap();
+    drop(w);
+    assert_eq!(TrajectoryReader::open(&path).unwrap().checkpoint().unwrap(), fourth);
+}
+
 #[test]
 fn a_new_trajectory_replaces_a_file_only_at_its_first_checkpoint() {
     let dir = tempfile::tempdir().unwrap();

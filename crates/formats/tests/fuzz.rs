@@ -66,6 +66,8 @@ fn dataset() -> impl Strategy<Value = (&'static str, Vec<usize>, bool)> {
         "particles/velocity",
         "particles/angular_velocity",
         "checkpoint/state",
+        "checkpoint/state_a",
+        "checkpoint/state_b",
         "x_mm",
         "bottom/density",
     ][..];
