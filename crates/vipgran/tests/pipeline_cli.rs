@@ -162,3 +162,25 @@ fn image_folder_footage_gives_profiles_and_figures_and_bad_frames_are_named_or_s
     ok(&o);
     assert!(stderr(&o).contains("skipped 1 unreadable frames"), "{}", stderr(&o));
 }
+
+/// A reused profiles.h5 that lacks its attributes (another version's, or a damaged one) is an
+/// error naming the file and the attribute, not a division by zero in the figures.
+#[test]
+fn a_reused_profiles_file_without_its_attributes_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("c.toml"), SMALL.replace("frames = 121", "frames = 31")).unwrap();
+    ok(&vipgran(d, &["run", "c.toml", "-o", "out"]));
+    {
+        let f = hdf5::File::open_rw(d.join("out/profiles.h5")).unwrap();
+        f.delete_attr("frames_per_period").unwrap();
+    }
+    let o = vipgran(d, &["run", "c.toml", "-o", "out"]);
+    let err = stderr(&o);
+    assert!(!o.status.success(), "a profiles.h5 without frames_per_period was accepted");
+    assert!(
+        err.contains("profiles.h5") && err.contains("frames_per_period") && err.contains("delete the file"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+}

@@ -66,6 +66,12 @@ fn config_errors_name_file_key_and_line() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("c.toml:3") && err.contains("particles.restitution"), "{err}");
     assert!(!dir.path().join("t.h5").exists());
+    // --frames 0 names the key it overrides (it used to cite a line of the resolved TOML)
+    std::fs::write(dir.path().join("c.toml"), "[particles]\ncount = 10\n").unwrap();
+    let out = simulate(dir.path(), "t.h5", &["--frames", "0"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("`run.frames`: must be ≥ 1") && err.contains("--frames"), "{err}");
+    assert!(!err.contains("panicked") && !dir.path().join("t.h5").exists(), "{err}");
 }
 
 #[test]
