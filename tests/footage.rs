@@ -1,5 +1,5 @@
 //! The real renderer into the analysis: shadow density against the ground truth, and
-//! frames.h5 and the same frames as an image folder giving the same profiles.
+//! frames.h5, the same frames as an image folder and as a TIFF stack giving the same profiles.
 
 use e2e::{Scratch, TINY};
 use formats::read_profiles;
@@ -33,22 +33,37 @@ fn rendered_shadow_density_follows_the_truth() {
 const L1_BOUND: f64 = 0.2;
 
 #[test]
-fn frames_h5_and_the_same_frames_as_images_give_the_same_profiles() {
+fn frames_h5_images_and_a_tiff_stack_of_the_same_frames_give_the_same_profiles() {
     let s = Scratch::new(&TINY.replace("frames = 61", "frames = 20"));
     s.ok(&["simulate", "c.toml", "-o", "t.h5"]);
     s.ok(&["render", "t.h5", "-o", "frames.h5", "--views", "bottom", "--png", "footage"]);
+    // The same frames as one multi-page TIFF stack.
+    std::fs::create_dir(s.path("stack")).unwrap();
+    std::fs::copy(s.path("footage/camera.toml"), s.path("stack/camera.toml")).unwrap();
+    {
+        let file = std::fs::File::create(s.path("stack/bottom.tif")).unwrap();
+        let mut enc = tiff::encoder::TiffEncoder::new(file).unwrap();
+        for k in 0..20 {
+            let f = formats::read_gray(&s.path(&format!("footage/bottom/frame-{k:06}.png"))).unwrap();
+            enc.write_image::<tiff::encoder::colortype::Gray8>(f.width as u32, f.height as u32, &f.data).unwrap();
+        }
+    }
     for (cmd, name) in [("density", "d.h5"), ("track", "v.h5")] {
         s.ok(&[cmd, "frames.h5", "-o", &format!("h5/{name}")]);
-        s.ok(&[cmd, "footage", "-o", &format!("png/{name}")]);
-        let (a, b) = (
-            read_profiles(&s.path(&format!("h5/{name}"))).unwrap(),
-            read_profiles(&s.path(&format!("png/{name}"))).unwrap(),
-        );
-        assert!(a.arrays.len() > 5, "{cmd}: {:?}", a.arrays.keys());
-        for (k, (shape, v)) in &a.arrays {
-            let (shape_b, w) = &b.arrays[k];
-            assert_eq!(shape, shape_b, "{cmd} /{k}");
-            assert!(v.iter().zip(w).all(|(x, y)| x == y || (x.is_nan() && y.is_nan())), "{cmd}: /{k} differs");
+        for other in ["png", "tif"] {
+            let input = if other == "png" { "footage" } else { "stack" };
+            s.ok(&[cmd, input, "-o", &format!("{other}/{name}")]);
+            let (a, b) = (
+                read_profiles(&s.path(&format!("h5/{name}"))).unwrap(),
+                read_profiles(&s.path(&format!("{other}/{name}"))).unwrap(),
+            );
+            assert!(a.arrays.len() > 5, "{cmd}: {:?}", a.arrays.keys());
+            for (k, (shape, v)) in &a.arrays {
+                let (shape_b, w) = &b.arrays[k];
+                assert_eq!(shape, shape_b, "{cmd} {other} /{k}");
+                let same = v.iter().zip(w).all(|(x, y)| x == y || (x.is_nan() && y.is_nan()));
+                assert!(same, "{cmd}: /{k} of the {other} frames differs from frames.h5");
+            }
         }
     }
 }

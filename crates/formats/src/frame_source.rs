@@ -43,11 +43,23 @@ pub trait FrameSource: Send + Sync {
     }
 }
 
-/// Opens frames.h5 or an image folder; `camera` overrides the camera stored with the frames
-/// (a folder's default is `camera.toml` inside it).
+/// Opens frames.h5, an image folder, or TIFF stacks (a `.tif` file, or a folder holding
+/// `bottom.tif` / `front.tif`); `camera` overrides the camera stored with the frames (a
+/// folder's default is `camera.toml` inside it).
 pub fn open_frames(path: &Path, camera: Option<&Path>) -> Result<Box<dyn FrameSource>> {
-    let camera = camera.map(CameraFile::load).transpose()?;
-    if path.is_dir() {
+    open_footage(path, camera.map(CameraFile::load).transpose()?)
+}
+
+/// [`open_frames`] with the camera itself (`None`: the one stored with the frames).
+pub fn open_footage(path: &Path, camera: Option<CameraFile>) -> Result<Box<dyn FrameSource>> {
+    let is_stack_file = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("tif") || e.eq_ignore_ascii_case("tiff"));
+    let holds_stacks = path.is_dir() && ["bottom", "front"].iter().any(|v| crate::stack_file(path, v).is_some());
+    if is_stack_file || holds_stacks {
+        Ok(Box::new(crate::TiffStack::open(path, camera)?))
+    } else if path.is_dir() {
         Ok(Box::new(ImageFolder::open(path, camera)?))
     } else {
         Ok(Box::new(FramesH5::open(path, camera)?))

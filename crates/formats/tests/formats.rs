@@ -286,3 +286,74 @@ fn a_view_that_is_not_frames_is_an_error_not_a_panic() {
     let e = FramesH5::open(&path, None).err().expect("a 2-D view is refused").to_string();
     assert!(e.contains("/bottom") && e.contains("[F, H, W]"), "{e}");
 }
+
+/// A gradient frame `k` of `w` x `h` grey levels, distinct per frame and pixel.
+fn gradient(k: usize, w: usize, h: usize) -> Vec<u8> {
+    (0..w * h).map(|i| ((i * 7 + k * 31) % 251) as u8).collect()
+}
+
+fn write_stack(path: &Path, pages: &[(usize, usize, Vec<u8>)]) {
+    let mut enc = tiff::encoder::TiffEncoder::new(std::fs::File::create(path).unwrap()).unwrap();
+    for (w, h, data) in pages {
+        enc.write_image::<tiff::encoder::colortype::Gray8>(*w as u32, *h as u32, data).unwrap();
+    }
+}
+
+#[test]
+fn tiff_stacks_read_page_by_page_like_the_same_frames_as_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    camera().save(&d.join("camera.toml")).unwrap();
+    write_stack(&d.join("bottom.tif"), &(0..4).map(|k| (16, 10, gradient(k, 16, 10))).collect::<Vec<_>>());
+    write_stack(&d.join("front.tiff"), &(0..5).map(|k| (12, 8, gradient(k + 9, 12, 8))).collect::<Vec<_>>());
+    let s = open_frames(d, None).unwrap();
+    assert_eq!(s.len(), 4, "the shorter view sets the frame count");
+    for k in [3, 0, 2, 1] {
+        assert_eq!(s.read("bottom", k).unwrap().data, gradient(k, 16, 10), "bottom page {k}");
+        assert_eq!(s.read("front", k).unwrap().data, gradient(k + 9, 12, 8), "front page {k}");
+    }
+    // 16-bit pages read as the 8-bit levels they scale (v * 257 -> v).
+    let one = d.join("one");
+    std::fs::create_dir(&one).unwrap();
+    let mut cam = camera();
+    cam.front = None;
+    cam.save(&one.join("camera.toml")).unwrap();
+    {
+        let mut enc = tiff::encoder::TiffEncoder::new(std::fs::File::create(one.join("stack.tif")).unwrap()).unwrap();
+        for k in 0..2 {
+            let wide: Vec<u16> = gradient(k, 16, 10).iter().map(|&v| v as u16 * 257).collect();
+            enc.write_image::<tiff::encoder::colortype::Gray16>(16, 10, &wide).unwrap();
+        }
+    }
+    let s = open_frames(&one.join("stack.tif"), None).unwrap();
+    assert_eq!((s.len(), s.read("bottom", 1).unwrap().data), (2, gradient(1, 16, 10)));
+}
+
+#[test]
+fn a_bad_tiff_page_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut cam = camera();
+    cam.front = None;
+    cam.save(&d.join("camera.toml")).unwrap();
+    write_stack(
+        &d.join("bottom.tif"),
+        &[(16, 10, gradient(0, 16, 10)), (15, 10, gradient(1, 15, 10)), (16, 10, gradient(2, 16, 10))],
+    );
+    let s = open_frames(d, None).unwrap();
+    assert_eq!(s.read("bottom", 2).unwrap().data, gradient(2, 16, 10));
+    let e = s.read("bottom", 1).unwrap_err().to_string();
+    assert!(e.contains("bottom.tif") && e.contains("page 1") && e.contains("15x10"), "{e}");
+    assert!(s.read("bottom", 3).unwrap_err().to_string().contains("page 3 out of range"));
+    // A stack cut short names where it breaks, and nothing panics.
+    let bytes = std::fs::read(d.join("bottom.tif")).unwrap();
+    std::fs::write(d.join("bottom.tif"), &bytes[..bytes.len() / 2]).unwrap();
+    let e = match open_frames(d, None) {
+        Err(e) => e.to_string(),
+        Ok(s) => (0..s.len())
+            .find_map(|k| s.read("bottom", k).err())
+            .expect("a truncated stack reads with an error")
+            .to_string(),
+    };
+    assert!(e.contains("bottom.tif") && e.contains("page"), "{e}");
+}

@@ -95,11 +95,7 @@ fn with_phase(source: Box<dyn FrameSource>, frames: &Path) -> Result<Box<dyn Fra
         eprintln!("warning: the pistons move in the {drive} drive, the camera says {:?}", cam.mode);
     }
     cam.phase_deg = Some(phase);
-    Ok(if frames.is_dir() {
-        Box::new(formats::ImageFolder::open(frames, Some(cam))?)
-    } else {
-        Box::new(formats::FramesH5::open(frames, Some(cam))?)
-    })
+    Ok(formats::open_footage(frames, Some(cam))?)
 }
 
 /// The figures folder beside an output file.
