@@ -14,7 +14,8 @@ use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// frames.h5, or a folder of frames (one view, or bottom/ and front/ sub-folders).
+    /// frames.h5, a folder of frames (one view, or bottom/ and front/ sub-folders), or TIFF
+    /// stacks (FOLDER/bottom.tif, front.tif, or one .tif).
     footage: PathBuf,
     /// Frames per second (default: the one stored in frames.h5).
     #[arg(long)]
@@ -42,9 +43,15 @@ pub struct Args {
     quiet: bool,
 }
 
-/// The views of an image folder: its bottom/ and front/ sub-folders, or the folder as the
-/// bottom view, with a provisional camera of the right image size.
+/// The views of footage without a camera: TIFF stacks (`bottom.tif`, `front.tif`, or one
+/// `.tif` file as the bottom view), or an image folder's bottom/ and front/ sub-folders (or
+/// the folder as the bottom view), with a provisional camera of the right image size.
 fn provisional_camera(dir: &Path, fps: f64) -> Result<CameraFile> {
+    let stacks: Vec<(&str, PathBuf)> = if dir.is_file() {
+        vec![("bottom", dir.to_path_buf())]
+    } else {
+        ["bottom", "front"].into_iter().filter_map(|v| formats::stack_file(dir, v).map(|f| (v, f))).collect()
+    };
     let subs: Vec<&str> = ["bottom", "front"].into_iter().filter(|v| dir.join(v).is_dir()).collect();
     let mut cam = CameraFile {
         fps,
@@ -58,6 +65,19 @@ fn provisional_camera(dir: &Path, fps: f64) -> Result<CameraFile> {
         bottom: None,
         front: None,
     };
+    for (name, file) in &stacks {
+        // The first page gives the size.
+        let g = read_gray(file)?;
+        let v = ViewCamera { px_per_mm: 1.0, center_px: [0.0, 0.0], width_px: g.width, height_px: g.height };
+        if *name == "bottom" {
+            cam.bottom = Some(v);
+        } else {
+            cam.front = Some(v);
+        }
+    }
+    if !stacks.is_empty() {
+        return Ok(cam);
+    }
     let views: Vec<(&str, PathBuf)> = if subs.is_empty() {
         vec![("bottom", dir.to_path_buf())]
     } else {
@@ -177,11 +197,19 @@ pub fn run(a: Args) -> Result<()> {
     if a.output.exists() && !a.force {
         bail!("{} exists: give --force to replace it, or another -o", a.output.display());
     }
-    let source: Box<dyn FrameSource> = if a.footage.is_dir() {
-        let Some(fps) = a.fps else { bail!("give the frame rate with --fps (an image folder does not record it)") };
-        open_frames(&a.footage, None).or_else(|_| -> Result<_> {
-            Ok(Box::new(formats::ImageFolder::open(&a.footage, Some(provisional_camera(&a.footage, fps)?))?))
-        })?
+    let stack_file = a
+        .footage
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("tif") || e.eq_ignore_ascii_case("tiff"));
+    let source: Box<dyn FrameSource> = if a.footage.is_dir() || stack_file {
+        let Some(fps) = a.fps else {
+            bail!("give the frame rate with --fps (image folders and TIFF stacks do not record it)")
+        };
+        match open_frames(&a.footage, None) {
+            Ok(s) => s,
+            Err(_) => formats::open_footage(&a.footage, Some(provisional_camera(&a.footage, fps)?))?,
+        }
     } else {
         open_frames(&a.footage, None)?
     };

@@ -115,6 +115,19 @@ fn the_camera_found_in_the_footage_is_the_true_one() {
         );
         assert!(l1 < 0.005, "{mode} {phase}: density L1 between the cameras {l1}");
 
+        // The same footage as one TIFF stack without a camera gives the same camera.
+        if phase == 137.0 {
+            let file = std::fs::File::create(d.join("stack.tif")).unwrap();
+            let mut enc = tiff::encoder::TiffEncoder::new(file).unwrap();
+            for k in 0..120 {
+                let f = formats::read_gray(&d.join(format!("footage/bottom/frame-{k:04}.png"))).unwrap();
+                enc.write_image::<tiff::encoder::colortype::Gray8>(f.width as u32, f.height as u32, &f.data).unwrap();
+            }
+            drop(enc);
+            vipgran(d, &["camera", "stack.tif", "--fps", "900", "--gap-mm", "40", "-o", "stack.toml"]);
+            assert_eq!(CameraFile::load(&d.join("stack.toml")).unwrap(), found, "camera from the TIFF stack");
+        }
+
         // A camera.toml without phase_deg: density finds the phase from the pistons itself.
         let text = std::fs::read_to_string(d.join("true.toml")).unwrap();
         std::fs::write(
