@@ -98,6 +98,18 @@ impl CameraFile {
         Ok(c)
     }
 
+    /// `camera` if given, else `dir/camera.toml`; footage `what` is named when there is none.
+    pub fn given_or_in(camera: Option<CameraFile>, dir: &Path, what: &Path) -> Result<CameraFile> {
+        if let Some(c) = camera {
+            return Ok(c);
+        }
+        let p = dir.join("camera.toml");
+        if !p.exists() {
+            return Err(FormatError::new(what, format!("has no camera file {} (give one with --camera)", p.display())));
+        }
+        CameraFile::load(&p)
+    }
+
     /// Writes camera.toml (to a temporary file, then renamed into place).
     pub fn save(&self, path: &Path) -> Result<()> {
         let text = toml::to_string(self).at(path, "cannot serialise camera")?;

@@ -52,12 +52,8 @@ pub fn open_frames(path: &Path, camera: Option<&Path>) -> Result<Box<dyn FrameSo
 
 /// [`open_frames`] with the camera itself (`None`: the one stored with the frames).
 pub fn open_footage(path: &Path, camera: Option<CameraFile>) -> Result<Box<dyn FrameSource>> {
-    let is_stack_file = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("tif") || e.eq_ignore_ascii_case("tiff"));
     let holds_stacks = path.is_dir() && ["bottom", "front"].iter().any(|v| crate::stack_file(path, v).is_some());
-    if is_stack_file || holds_stacks {
+    if crate::is_stack_file(path) || holds_stacks {
         Ok(Box::new(crate::TiffStack::open(path, camera)?))
     } else if path.is_dir() {
         Ok(Box::new(ImageFolder::open(path, camera)?))

@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 
 const EXTENSIONS: [&str; 6] = ["png", "tif", "tiff", "bmp", "jpg", "jpeg"];
 
-fn list_images(dir: &Path) -> Result<Vec<PathBuf>> {
+/// The PNG/TIFF/BMP/JPEG files in `dir`, sorted by name.
+pub fn list_images(dir: &Path) -> Result<Vec<PathBuf>> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .at(dir, "cannot list")?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -32,16 +33,7 @@ pub struct ImageFolder {
 impl ImageFolder {
     /// `camera` defaults to `dir/camera.toml`.
     pub fn open(dir: &Path, camera: Option<CameraFile>) -> Result<ImageFolder> {
-        let camera = match camera {
-            Some(c) => c,
-            None => {
-                let p = dir.join("camera.toml");
-                if !p.exists() {
-                    return Err(FormatError::new(dir, "has no camera.toml (give one with --camera)"));
-                }
-                CameraFile::load(&p)?
-            }
-        };
+        let camera = CameraFile::given_or_in(camera, dir, dir)?;
         let names: Vec<&str> = camera.views().into_iter().map(|(n, _)| n).collect();
         let mut views = Vec::new();
         for name in &names {

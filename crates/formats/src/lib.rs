@@ -23,10 +23,10 @@ pub use error::FormatError;
 pub use export::{quaternion_from_z, vtk_frame, xyz_frame, RodSize};
 pub use frame_source::{open_footage, open_frames, FrameSource, GrayFrame, RenderedFrom};
 pub use frames_h5::{FramesH5, FramesWriter};
-pub use image_folder::{read_gray, ImageFolder};
+pub use image_folder::{list_images, read_gray, ImageFolder};
 pub use profiles_h5::{read_profiles, Attr, Profiles, ProfilesWriter};
 pub use staging::Staging;
-pub use tiff_stack::{stack_file, TiffStack};
+pub use tiff_stack::{is_stack_file, stack_file, TiffStack};
 pub use trajectory::{TrajectoryInfo, TrajectoryReader, TrajectoryWriter};
 
 /// This software's name and version, recorded in every file it writes.

@@ -12,6 +12,13 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use tiff::decoder::{Decoder, DecodingResult};
 
+/// Whether `path` names a TIFF file (a stack of one view).
+pub fn is_stack_file(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("tif") || e.eq_ignore_ascii_case("tiff"))
+}
+
 /// The stack file of `view` in `dir`, if there is one.
 pub fn stack_file(dir: &Path, view: &str) -> Option<PathBuf> {
     ["tif", "tiff", "TIF", "TIFF"].iter().map(|e| dir.join(format!("{view}.{e}"))).find(|p| p.is_file())
@@ -43,16 +50,7 @@ impl TiffStack {
     pub fn open(path: &Path, camera: Option<CameraFile>) -> Result<TiffStack> {
         let dir =
             if path.is_dir() { path.to_path_buf() } else { path.parent().unwrap_or(Path::new(".")).to_path_buf() };
-        let camera = match camera {
-            Some(c) => c,
-            None => {
-                let p = dir.join("camera.toml");
-                if !p.exists() {
-                    return Err(FormatError::new(path, "has no camera.toml beside it (give one with --camera)"));
-                }
-                CameraFile::load(&p)?
-            }
-        };
+        let camera = CameraFile::given_or_in(camera, &dir, path)?;
         let mut stacks = Vec::new();
         for (view, _) in camera.views() {
             let file = if path.is_dir() {

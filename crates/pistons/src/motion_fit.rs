@@ -6,6 +6,7 @@
 //! the faces' gap (mirror) or sum (parallel), refined by golden-section search.
 
 use crate::PistonError;
+use nalgebra::{Matrix4, Vector4};
 use std::f64::consts::PI;
 
 /// The drive that moves the pistons.
@@ -41,58 +42,28 @@ type Obs = (f64, f64, f64);
 /// Least squares of the faces for drive `d` at frequency `nu`: (c, h, a, b) with
 /// g = a cos + b sin, and the rms residual.
 fn linear_fit(obs: &[Obs], d: Drive, nu: f64) -> Option<([f64; 4], f64)> {
-    let mut ata = [[0f64; 4]; 4];
-    let mut atb = [0f64; 4];
     let rows = |&(k, side, x): &Obs| {
         let (s, c) = (2.0 * PI * nu * k).sin_cos();
         // Mirror: the left face moves by −g, the right by +g; parallel: both by +g.
         let sign = if d == Drive::Mirror { side } else { 1.0 };
-        ([1.0, side, sign * c, sign * s], x)
+        (Vector4::new(1.0, side, sign * c, sign * s), x)
     };
+    let (mut ata, mut atb) = (Matrix4::zeros(), Vector4::zeros());
     for o in obs {
         let (j, x) = rows(o);
-        for r in 0..4 {
-            for q in 0..4 {
-                ata[r][q] += j[r] * j[q];
-            }
-            atb[r] += j[r] * x;
-        }
+        ata += j * j.transpose();
+        atb += j * x;
     }
-    let p = solve(ata, atb)?;
+    // The normal equations are symmetric positive definite unless the columns are dependent.
+    let p = ata.cholesky()?.solve(&atb);
     let ss: f64 = obs
         .iter()
         .map(|o| {
             let (j, x) = rows(o);
-            let m: f64 = (0..4).map(|r| j[r] * p[r]).sum();
-            (x - m) * (x - m)
+            (x - j.dot(&p)).powi(2)
         })
         .sum();
-    Some((p, (ss / obs.len() as f64).sqrt()))
-}
-
-/// Gaussian elimination with partial pivoting of a 4 x 4 system.
-#[allow(clippy::needless_range_loop)] // index arithmetic of the elimination
-fn solve(mut a: [[f64; 4]; 4], mut b: [f64; 4]) -> Option<[f64; 4]> {
-    for k in 0..4 {
-        let p = (k..4).max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs()))?;
-        if a[p][k].abs() < 1e-9 {
-            return None;
-        }
-        a.swap(k, p);
-        b.swap(k, p);
-        for i in k + 1..4 {
-            let f = a[i][k] / a[k][k];
-            for j in k..4 {
-                a[i][j] -= f * a[k][j];
-            }
-            b[i] -= f * b[k];
-        }
-    }
-    let mut x = [0.0; 4];
-    for k in (0..4).rev() {
-        x[k] = (b[k] - (k + 1..4).map(|j| a[k][j] * x[j]).sum::<f64>()) / a[k][k];
-    }
-    Some(x)
+    Some((p.into(), (ss / obs.len() as f64).sqrt()))
 }
 
 /// The fit for drive `d`: grid over ν from one cycle per recording to 0.5 per frame in steps

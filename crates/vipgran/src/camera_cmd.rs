@@ -43,6 +43,15 @@ pub struct Args {
     quiet: bool,
 }
 
+/// Puts `v` as camera view `name` ("bottom" or "front").
+fn set_view(cam: &mut CameraFile, name: &str, v: ViewCamera) {
+    if name == "bottom" {
+        cam.bottom = Some(v);
+    } else {
+        cam.front = Some(v);
+    }
+}
+
 /// The views of footage without a camera: TIFF stacks (`bottom.tif`, `front.tif`, or one
 /// `.tif` file as the bottom view), or an image folder's bottom/ and front/ sub-folders (or
 /// the folder as the bottom view), with a provisional camera of the right image size.
@@ -52,7 +61,24 @@ fn provisional_camera(dir: &Path, fps: f64) -> Result<CameraFile> {
     } else {
         ["bottom", "front"].into_iter().filter_map(|v| formats::stack_file(dir, v).map(|f| (v, f))).collect()
     };
-    let subs: Vec<&str> = ["bottom", "front"].into_iter().filter(|v| dir.join(v).is_dir()).collect();
+    // A stack's first page, or a folder's first frame, gives the view's size.
+    let firsts: Vec<(&str, PathBuf)> = if !stacks.is_empty() {
+        stacks
+    } else {
+        let subs: Vec<&str> = ["bottom", "front"].into_iter().filter(|v| dir.join(v).is_dir()).collect();
+        let folders: Vec<(&str, PathBuf)> = if subs.is_empty() {
+            vec![("bottom", dir.to_path_buf())]
+        } else {
+            subs.iter().map(|v| (*v, dir.join(v))).collect()
+        };
+        folders
+            .into_iter()
+            .map(|(name, folder)| {
+                let first = formats::list_images(&folder)?.into_iter().next();
+                Ok((name, first.with_context(|| format!("{} holds no PNG/TIFF/BMP/JPEG frames", folder.display()))?))
+            })
+            .collect::<Result<_>>()?
+    };
     let mut cam = CameraFile {
         fps,
         frequency_hz: 1.0,
@@ -65,53 +91,24 @@ fn provisional_camera(dir: &Path, fps: f64) -> Result<CameraFile> {
         bottom: None,
         front: None,
     };
-    for (name, file) in &stacks {
-        // The first page gives the size.
-        let g = read_gray(file)?;
-        let v = ViewCamera { px_per_mm: 1.0, center_px: [0.0, 0.0], width_px: g.width, height_px: g.height };
-        if *name == "bottom" {
-            cam.bottom = Some(v);
-        } else {
-            cam.front = Some(v);
-        }
-    }
-    if !stacks.is_empty() {
-        return Ok(cam);
-    }
-    let views: Vec<(&str, PathBuf)> = if subs.is_empty() {
-        vec![("bottom", dir.to_path_buf())]
-    } else {
-        subs.iter().map(|v| (*v, dir.join(v))).collect()
-    };
-    for (name, folder) in views {
-        let first = std::fs::read_dir(&folder)
-            .with_context(|| format!("cannot list {}", folder.display()))?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| {
-                p.extension().and_then(|e| e.to_str()).is_some_and(|e| {
-                    ["png", "tif", "tiff", "bmp", "jpg", "jpeg"].contains(&e.to_ascii_lowercase().as_str())
-                })
-            })
-            .min()
-            .with_context(|| format!("{} holds no PNG/TIFF/BMP/JPEG frames", folder.display()))?;
-        let g = read_gray(&first)?;
-        let v = ViewCamera { px_per_mm: 1.0, center_px: [0.0, 0.0], width_px: g.width, height_px: g.height };
-        if name == "bottom" {
-            cam.bottom = Some(v);
-        } else {
-            cam.front = Some(v);
-        }
+    for (name, file) in firsts {
+        let g = read_gray(&file)?;
+        set_view(
+            &mut cam,
+            name,
+            ViewCamera { px_per_mm: 1.0, center_px: [0.0, 0.0], width_px: g.width, height_px: g.height },
+        );
     }
     Ok(cam)
 }
 
-/// One view's faces, fit (the better drive first) and shadow rows.
+/// One view's faces and fit (the better drive first).
 pub(crate) struct ViewFit {
     name: String,
     faces: Vec<[Option<f64>; 2]>,
     pub(crate) fits: [MotionFit; 2],
-    rows: Option<[usize; 2]>,
-    size: [usize; 2],
+    /// Halfway between the pistons' level and the back-light, averaged over the frames.
+    dark_level: f64,
 }
 
 /// A phase in degrees in (−180°, 180°].
@@ -136,27 +133,25 @@ pub(crate) fn fit_view(source: &dyn FrameSource, view: &str, quiet: bool) -> Res
     bar.finish_and_clear();
     let faces: Vec<[Option<f64>; 2]> = found.iter().map(|f| f.0).collect();
     let fits = fit_motion(&faces).map_err(|e| anyhow::anyhow!("{} ({view}): {e}", source.name()))?;
-    let first = source.read(view, 0)?;
-    // The container's rows: where the rods' shadows fall, between the faces' innermost places.
-    let inner = |side: usize| {
-        faces.iter().filter_map(|f| f[side]).fold(if side == 0 { f64::MIN } else { f64::MAX }, |a, b| {
-            if side == 0 {
-                a.max(b)
-            } else {
-                a.min(b)
-            }
-        })
-    };
-    let cols = [(inner(0) + 3.0).max(0.0) as usize, (inner(1) - 3.0).clamp(0.0, first.width as f64) as usize];
-    let threshold = found.iter().map(|f| f.1).sum::<f64>() / n as f64;
+    let dark_level = found.iter().map(|f| f.1).sum::<f64>() / n as f64;
+    Ok(ViewFit { name: view.to_string(), faces, fits, dark_level })
+}
+
+/// The container's rows in a view: where the rods' shadows fall over 200 sampled frames,
+/// between the faces' innermost places.
+fn container_rows(source: &dyn FrameSource, vf: &ViewFit, width: usize) -> Result<Option<[usize; 2]>> {
+    let left = vf.faces.iter().filter_map(|f| f[0]).fold(f64::MIN, f64::max);
+    let right = vf.faces.iter().filter_map(|f| f[1]).fold(f64::MAX, f64::min);
+    let cols = [(left + 3.0).max(0.0) as usize, (right - 3.0).clamp(0.0, width as f64) as usize];
+    if cols[0] >= cols[1] {
+        return Ok(None);
+    }
+    let n = source.len();
     let sample: Vec<Vec<u8>> = (0..n)
         .step_by((n / 200).max(1))
-        .map(|k| source.read(view, k).map(|f| f.data))
+        .map(|k| source.read(&vf.name, k).map(|f| f.data))
         .collect::<formats::Result<_>>()?;
-    let rows = (cols[0] < cols[1])
-        .then(|| shadow_rows(sample.iter().map(|v| v.as_slice()), first.width, cols, threshold))
-        .flatten();
-    Ok(ViewFit { name: view.to_string(), faces, fits, rows, size: [first.width, first.height] })
+    Ok(shadow_rows(sample.iter().map(|v| v.as_slice()), width, cols, vf.dark_level))
 }
 
 pub(crate) fn drive_name(d: Drive) -> &'static str {
@@ -197,12 +192,7 @@ pub fn run(a: Args) -> Result<()> {
     if a.output.exists() && !a.force {
         bail!("{} exists: give --force to replace it, or another -o", a.output.display());
     }
-    let stack_file = a
-        .footage
-        .extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("tif") || e.eq_ignore_ascii_case("tiff"));
-    let source: Box<dyn FrameSource> = if a.footage.is_dir() || stack_file {
+    let source: Box<dyn FrameSource> = if a.footage.is_dir() || formats::is_stack_file(&a.footage) {
         let Some(fps) = a.fps else {
             bail!("give the frame rate with --fps (image folders and TIFF stacks do not record it)")
         };
@@ -253,19 +243,19 @@ pub fn run(a: Args) -> Result<()> {
     };
     for vf in &views {
         let f = &vf.fits[0];
+        let size = source.camera().view(&vf.name).map(|v| [v.width_px, v.height_px]).expect("a view of the footage");
+        let rows = container_rows(source.as_ref(), vf, size[0])?;
         // Each view's scale from its own gap (the gap is the same box seen by both).
         let ppm = if a.px_per_mm.is_some() { ppm0 } else { f.gap_px / gap_mm };
-        let row = vf.rows.map_or((vf.size[1] as f64 - 1.0) / 2.0, |r| 0.5 * (r[0] + r[1]) as f64);
-        let extent = vf.rows.map(|r| (r[1] - r[0] + 1) as f64 / ppm);
-        let v =
-            ViewCamera { px_per_mm: ppm, center_px: [f.centre_px, row], width_px: vf.size[0], height_px: vf.size[1] };
+        let row = rows.map_or((size[1] as f64 - 1.0) / 2.0, |r| 0.5 * (r[0] + r[1]) as f64);
+        let extent = rows.map(|r| (r[1] - r[0] + 1) as f64 / ppm);
         if vf.name == "bottom" {
             cam.width_mm = a.width_mm.or(extent).unwrap_or(30.0);
-            cam.bottom = Some(v);
         } else {
             cam.height_mm = a.height_mm.or(extent).unwrap_or(30.0);
-            cam.front = Some(v);
         }
+        let v = ViewCamera { px_per_mm: ppm, center_px: [f.centre_px, row], width_px: size[0], height_px: size[1] };
+        set_view(&mut cam, &vf.name, v);
         let other = &vf.fits[1];
         eprintln!(
             "{}: {} drive fits the faces to {:.3} px rms ({} drive: {:.3} px), {} faces in {} frames: {:.5} Hz, \
@@ -284,7 +274,7 @@ pub fn run(a: Args) -> Result<()> {
             f.gap_px / ppm,
             ppm,
             f.centre_px,
-            vf.rows.map_or("not found (image centre taken)".to_string(), |r| format!(
+            rows.map_or("not found (image centre taken)".to_string(), |r| format!(
                 "{}..={} ({:.2} mm)",
                 r[0],
                 r[1],
