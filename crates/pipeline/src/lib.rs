@@ -28,7 +28,7 @@ pub use render_frames::{
 };
 pub use rods_run::{rod_params, RodStreams};
 pub use run::{paper_phase, run_pipeline, RunOptions, RunPaths, VIEWS};
-pub use run_lock::{lock_run_folder, RunLock};
+pub use run_lock::{host, lock_run_folder, RunLock};
 pub use simulate::{config_warnings, simulate_to_file, SimulateOptions, SimulateReport};
 pub use truth::{
     et_of, truth_of_trajectory, write_truth, Truth, TruthAccumulators, VelocityTruth, VelocityTruthAccumulator,

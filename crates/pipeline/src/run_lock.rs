@@ -59,7 +59,8 @@ impl Drop for RunLock {
     }
 }
 
-fn host() -> String {
+/// This machine's host name, for the records of who holds or ran what.
+pub fn host() -> String {
     std::fs::read_to_string("/proc/sys/kernel/hostname")
         .map(|h| h.trim().to_string())
         .or_else(|_| std::env::var("HOSTNAME"))

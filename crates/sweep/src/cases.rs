@@ -142,13 +142,13 @@ impl Sweep {
         for c in &self.cases {
             let case_dir = Sweep::case_dir(dir, &c.name);
             std::fs::create_dir_all(&case_dir).with_context(|| format!("cannot create {}", case_dir.display()))?;
-            write_atomic(&case_dir.join("config.toml"), &c.config.to_toml())?;
+            formats::write_then_rename(&case_dir.join("config.toml"), c.config.to_toml().as_bytes())?;
         }
         let manifest = Manifest {
             software: format!("vipgran {}", env!("CARGO_PKG_VERSION")),
             cases: self.cases.iter().map(|c| ManifestCase { name: c.name.clone(), params: c.params.clone() }).collect(),
         };
-        write_atomic(&dir.join("sweep.json"), &serde_json::to_string_pretty(&manifest)?)
+        Ok(formats::write_then_rename(&dir.join("sweep.json"), serde_json::to_string_pretty(&manifest)?.as_bytes())?)
     }
 
     /// Reads the sweep written to `dir` by [`Sweep::write`].
@@ -167,13 +167,6 @@ impl Sweep {
             .collect::<Result<Vec<Case>>>()?;
         Ok(Sweep { cases })
     }
-}
-
-/// Writes `text` to `path` through a temporary file and a rename.
-pub(crate) fn write_atomic(path: &Path, text: &str) -> Result<()> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot write {}", path.display()))
 }
 
 #[cfg(test)]

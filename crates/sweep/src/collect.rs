@@ -4,7 +4,7 @@
 //! against each swept parameter, and `report.html` linking every case's own report.
 //! Missing, running and failed cases are listed, not fatal.
 
-use crate::cases::{write_atomic, Sweep};
+use crate::cases::Sweep;
 use crate::run_case::is_finished;
 use anyhow::{Context, Result};
 use formats::{read_profiles, Attr, Profiles, ProfilesWriter};
@@ -145,7 +145,7 @@ fn write_csv(path: &Path, rows: &[CaseRow]) -> Result<()> {
         cells.extend([r.log.clone(), r.error.clone()]);
         text += &(cells.iter().map(|c| csv_field(c)).collect::<Vec<_>>().join(",") + "\n");
     }
-    write_atomic(path, &text)
+    Ok(formats::write_then_rename(path, text.as_bytes())?)
 }
 
 /// sweep.h5: each profile of profiles.h5 as [cases, …] (NaN for cases without it), the case
@@ -223,7 +223,10 @@ fn overlay(
         let truth = if measured.ends_with("et") {
             let v2: Option<Vec<(Vec<f64>, Vec<f64>)>> =
                 ["truth/v2_x", "truth/v2_y", "truth/v2_z"].iter().map(|n| profile_at(p, n, phase)).collect();
-            v2.map(|v| (v[0].0.clone(), (0..v[0].1.len()).map(|i| v[0].1[i] + v[1].1[i] + v[2].1[i]).collect()))
+            v2.map(|v| {
+                let et = pipeline::et_of([&[v[0].1.clone()], &[v[1].1.clone()], &[v[2].1.clone()]]);
+                (v[0].0.clone(), et.into_iter().next().unwrap_or_default())
+            })
         } else {
             profile_at(p, "truth/density", phase)
         };

@@ -2,7 +2,7 @@
 //! (a case whose metrics.json comes from its config is skipped), resumable (`vipgran run` resumes a killed simulation and reuses finished
 //! stages), and recorded in `cases/<name>/status.json` (state, error, seconds).
 
-use crate::cases::{write_atomic, Sweep};
+use crate::cases::Sweep;
 use anyhow::{bail, Result};
 use config::Config;
 use pipeline::{run_pipeline, RunOptions};
@@ -36,7 +36,7 @@ pub(crate) fn is_finished(case_dir: &Path, cfg: &Config) -> bool {
 }
 
 fn write_status(case_dir: &Path, status: &serde_json::Value) -> Result<()> {
-    write_atomic(&case_dir.join("status.json"), &serde_json::to_string_pretty(status)?)
+    Ok(formats::write_then_rename(&case_dir.join("status.json"), serde_json::to_string_pretty(status)?.as_bytes())?)
 }
 
 /// Runs case `k` of the sweep in `dir` (`vipgran sweep DIR --case K`, one Slurm array task).
@@ -56,8 +56,10 @@ pub fn run_case(dir: &Path, k: usize, quiet: bool) -> Result<CaseOutcome> {
     if is_finished(&case_dir, &case.config) {
         return Ok(CaseOutcome::Skipped);
     }
-    let host = std::env::var("HOSTNAME").or_else(|_| std::fs::read_to_string("/etc/hostname")).unwrap_or_default();
-    write_status(&case_dir, &serde_json::json!({"status": "running", "host": host.trim(), "pid": std::process::id()}))?;
+    write_status(
+        &case_dir,
+        &serde_json::json!({"status": "running", "host": pipeline::host(), "pid": std::process::id()}),
+    )?;
     let t = Instant::now();
     let opt = RunOptions { keep_frames: false, calibrate: false, quiet };
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_pipeline(&case.config, &case_dir, &opt)));

@@ -73,6 +73,6 @@ pub fn write_sbatch(dir: &Path, opt: &SlurmOptions) -> Result<(PathBuf, String)>
     let sweep = Sweep::read(dir)?;
     let script = sbatch_script(dir, &sweep, opt)?;
     let path = dir.join("sweep.sbatch");
-    crate::cases::write_atomic(&path, &script)?;
+    formats::write_then_rename(&path, script.as_bytes())?;
     Ok((path, script))
 }
