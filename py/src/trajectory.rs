@@ -59,7 +59,7 @@ fn simulate<'py>(
     quiet: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let cfg = config::Config::from_path_or_text(config).map_err(value_error)?;
-    let opt = pipeline::SimulateOptions { resume, force: !resume, quiet };
+    let opt = pipeline::SimulateOptions { resume, force: !resume, quiet, ..Default::default() };
     py.detach(|| pipeline::simulate_to_file(&cfg, &out, &opt)).map_err(|e| value_error(format!("{e:#}")))?;
     read_trajectory(py, &out)
 }

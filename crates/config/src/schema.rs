@@ -465,6 +465,9 @@ impl TrackMode {
 #[serde(deny_unknown_fields, default)]
 pub struct VelocityAnalysis {
     pub mode: TrackMode,
+    /// `vipgran run` also analyses with the other of the sparse and rods modes and compares
+    /// both with the truth (profiles.h5 `/sparse/…` and `/rods/…`, `et_methods.png`).
+    pub compare_modes: bool,
     pub window_px: usize,
     pub backtrack_px: f64,
     pub max_level: usize,
@@ -499,6 +502,7 @@ impl Default for VelocityAnalysis {
     fn default() -> Self {
         VelocityAnalysis {
             mode: TrackMode::Sparse,
+            compare_modes: false,
             window_px: 30,
             backtrack_px: 10.0,
             max_level: 2,

@@ -105,6 +105,16 @@ fn number_attr(p: &Profiles, name: &str) -> f64 {
     }
 }
 
+/// What the report's velocity section says about its methods.
+fn velocity_text(cfg: &Config) -> String {
+    let measures = "Relative L2 error of E_T against truth, mean ratio of each component to its truth, in-plane ⟨ω²⟩ against its truth (rods), and the share of the rods measured per slice (coverage).";
+    if cfg.velocity.compare_modes {
+        format!("Two methods on the same frames: the paper's sparse feature tracking (Shi-Tomasi corners, pyramidal Lucas-Kanade, forward-backward check; `sparse.*`) and rod-level tracking (capsules fitted to the shadows, velocities of the rods' centres; `rods.*`). Unprefixed rows are the configured `[velocity] mode`. {measures}")
+    } else {
+        format!("{} (`[velocity] mode = \"{}\"`; `compare_modes = true` also runs the other of sparse and rods and compares both). {measures}", capitalised(method_name(cfg.velocity.mode)), cfg.velocity.mode.name())
+    }
+}
+
 /// How the figures name a velocity mode.
 fn method_name(mode: config::TrackMode) -> &'static str {
     match mode {
@@ -497,7 +507,7 @@ fn write_report(cfg: &Config, paths: &RunPaths, m: &Value, figures: Vec<(String,
             },
             Section {
                 heading: "Velocity profiles".into(),
-                text: "Two methods on the same frames: the paper's sparse feature tracking (Shi-Tomasi corners, pyramidal Lucas-Kanade, forward-backward check; `sparse.*`) and rod-level tracking (capsules fitted to the shadows, velocities of the rods' centres; `rods.*`). Unprefixed rows are the configured `[velocity] mode`. Relative L2 error of E_T against truth, mean ratio of each component to its truth, in-plane ⟨ω²⟩ against its truth, and the share of the rods measured per slice (coverage).".into(),
+                text: velocity_text(cfg),
                 figures: of("velocity"),
                 tables: vec![table("Velocity accuracy", &["metric", "value"], velocity_rows)],
             },
@@ -528,4 +538,9 @@ fn et_methods_figure(path: &Path, p: &Profiles, x: &[f64], fpp: usize) -> Result
     }
     report::profile_figure(path, &plot)?;
     Ok(())
+}
+
+fn capitalised(s: &str) -> String {
+    let mut c = s.chars();
+    c.next().map(|f| f.to_uppercase().chain(c).collect()).unwrap_or_default()
 }

@@ -3,6 +3,7 @@
 //! velocity analyses, the ground truth, and the end-to-end run with figures and a report.
 //! Long stages show an indicatif progress bar unless asked to be quiet.
 
+pub mod batches;
 mod calibrate;
 mod density_run;
 mod export;
@@ -16,6 +17,7 @@ mod simulate;
 mod truth;
 mod velocity_run;
 
+pub use batches::{rendered_batches, Rendered};
 pub use calibrate::{calibrate, Calibration, CalibrationGrid, CalibrationRow};
 pub use density_run::{
     density_of_source, l1_per_phase, slice_grid, write_density, write_density_csv, DensityResult, DensityStreams,
@@ -23,13 +25,11 @@ pub use density_run::{
 };
 pub use export::{export_frames, export_path, ExportFormat};
 pub use figures::{density_figures, et_figures, pistons_mm, relative_l2, DensityFigureData, Matrix};
-pub use render_frames::{
-    parse_range, parse_views, png_name, render_to_file, rendered_frames, renderers, RenderOptions, Rendered,
-};
+pub use render_frames::{parse_range, parse_views, png_name, render_to_file, renderers, RenderOptions};
 pub use rods_run::{rod_params, RodStreams};
 pub use run::{paper_phase, run_pipeline, RunOptions, RunPaths, VIEWS};
 pub use run_lock::{host, lock_run_folder, RunLock};
-pub use simulate::{config_warnings, simulate_to_file, SimulateOptions, SimulateReport};
+pub use simulate::{config_warnings, simulate_streaming, simulate_to_file, SimulateOptions, SimulateReport};
 pub use truth::{
     et_of, truth_of_trajectory, write_truth, Truth, TruthAccumulators, VelocityTruth, VelocityTruthAccumulator,
 };

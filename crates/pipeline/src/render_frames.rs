@@ -1,12 +1,12 @@
-//! Rendering a trajectory: snapshots read in order, every view of a batch of frames rendered
-//! in parallel, handed on in order, so memory holds one batch whatever the frame count.
+//! Rendering a trajectory into frames.h5 (and PNG footage): snapshots read in order and
+//! rendered in batches ([`crate::batches`]), so memory holds one batch whatever the frame
+//! count.
 
 use crate::progress;
 use anyhow::{bail, Context, Result};
-use config::{Config, Snapshot};
+use config::Config;
 use formats::{CameraFile, FramesWriter, RenderedFrom, TrajectoryReader};
-use rayon::prelude::*;
-use render::{Frame, Renderer, View};
+use render::{Renderer, View};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -24,40 +24,6 @@ pub fn renderers(cfg: &Config, views: &[View]) -> Vec<Renderer> {
             Renderer::new(cam, v, p.length_mm * 1e-3, p.diameter_mm * 1e-3, cfg.geometry(), cfg.seed)
         })
         .collect()
-}
-
-/// A rendered frame: its index, the snapshot it shows and one image per renderer.
-pub type Rendered = (usize, Snapshot, Vec<Frame>);
-
-/// Frames `range` of `reader` rendered by every renderer, in order, in parallel batches.
-pub fn rendered_frames<'a>(
-    reader: &'a TrajectoryReader,
-    renderers: &'a [Renderer],
-    range: Range<usize>,
-) -> impl Iterator<Item = Result<Rendered>> + 'a {
-    let batch = 2 * rayon::current_num_threads();
-    let mut next = range.start;
-    let mut ready: std::collections::VecDeque<Rendered> = Default::default();
-    std::iter::from_fn(move || {
-        if ready.is_empty() && next < range.end {
-            let end = (next + batch).min(range.end);
-            let snaps: Result<Vec<(usize, Snapshot)>> = (next..end).map(|k| Ok((k, reader.snapshot(k)?))).collect();
-            next = end;
-            let snaps = match snaps {
-                Ok(s) => s,
-                Err(e) => return Some(Err(e)),
-            };
-            let done: Vec<Rendered> = snaps
-                .into_par_iter()
-                .map(|(k, s)| {
-                    let frames = renderers.par_iter().map(|r| r.render(&s, k as u64)).collect();
-                    (k, s, frames)
-                })
-                .collect();
-            ready.extend(done);
-        }
-        ready.pop_front().map(Ok)
-    })
 }
 
 /// Parses "bottom,front".
@@ -124,25 +90,27 @@ pub fn render_to_file(trajectory: &Path, out: &Path, opt: &RenderOptions) -> Res
     let pb = progress::bar(range.len() as u64, "frames", opt.quiet);
     pb.set_prefix("render");
     let mut last_flush = Instant::now();
-    for item in rendered_frames(&reader, &renderers, range.clone()) {
-        let (k, snap, frames) = item?;
-        let row = k - range.start;
-        for ((name, f), r) in names.iter().zip(&frames).zip(&renderers) {
-            writer.write(name, row, &f.data)?;
-            if let Some(d) = &opt.png_dir {
-                let p = d.join(png_name(name, k));
-                // frames.h5 holds 8-bit frames; a 16-bit camera gets 16-bit PNGs
-                let saved =
-                    if r.bit_depth() == 16 { r.render_u16(&snap, k as u64).save_png(&p) } else { f.save_png(&p) };
-                saved.with_context(|| format!("cannot write {}", p.display()))?;
+    let snapshots = range.clone().map(|k| Ok((k, reader.snapshot(k)?)));
+    for batch in crate::batches::rendered_batches(snapshots, &renderers) {
+        for (k, snap, frames) in batch? {
+            let row = k - range.start;
+            for ((name, f), r) in names.iter().zip(&frames).zip(&renderers) {
+                writer.write(name, row, &f.data)?;
+                if let Some(d) = &opt.png_dir {
+                    let p = d.join(png_name(name, k));
+                    // frames.h5 holds 8-bit frames; a 16-bit camera gets 16-bit PNGs
+                    let saved =
+                        if r.bit_depth() == 16 { r.render_u16(&snap, k as u64).save_png(&p) } else { f.save_png(&p) };
+                    saved.with_context(|| format!("cannot write {}", p.display()))?;
+                }
             }
+            writer.write_time(row, snap.time, snap.piston_x)?;
+            if last_flush.elapsed().as_secs_f64() > 5.0 {
+                writer.flush()?;
+                last_flush = Instant::now();
+            }
+            pb.inc(1);
         }
-        writer.write_time(row, snap.time, snap.piston_x)?;
-        if last_flush.elapsed().as_secs_f64() > 5.0 {
-            writer.flush()?;
-            last_flush = Instant::now();
-        }
-        pb.inc(1);
     }
     writer.finish()?;
     camera.save(&out.with_file_name("camera.toml"))?;

@@ -1,7 +1,8 @@
 //! `vipgran run`: simulate, render both views, analyse the synthetic frames as real footage
 //! would be, bin the ground truth the same way, compare, and write profiles.h5, figures,
-//! metrics.json and report.html. Frames stream from the renderer into the analysis in memory;
-//! a stage is skipped when its inputs are unchanged, and an interrupted simulation resumes.
+//! metrics.json and report.html. A new simulation's frames stream through a bounded queue
+//! into rendering and analysis while it runs (frames are never stored unless asked); a stage
+//! is skipped when its inputs are unchanged, and an interrupted simulation resumes.
 //! The analysis' files are written into a staging folder and committed together, so that a
 //! folder's profiles, figures, metrics and report always come from one analysis.
 
@@ -10,9 +11,10 @@ use crate::progress;
 use crate::velocity_run::{FrameViews, VelocityStreams};
 use crate::RodStreams;
 use crate::{
-    renderers, simulate_to_file, write_density, CalibrationGrid, DensityStreams, SimulateOptions, TruthAccumulators,
+    renderers, simulate_streaming, simulate_to_file, write_density, CalibrationGrid, DensityStreams, SimulateOptions,
+    TruthAccumulators,
 };
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use config::{Config, TrackMode};
 use formats::{Attr, CameraFile, FramesWriter, ProfilesWriter, RenderedFrom, Staging, TrajectoryReader};
 use render::View;
@@ -109,29 +111,37 @@ pub fn run_pipeline(cfg: &Config, dir: &Path, opt: &RunOptions) -> Result<serde_
         stored.as_ref().and_then(|r| r.config().ok()).is_some_and(|s| s.simulation_toml() == cfg.simulation_toml());
     let complete = same_simulation && stored.as_ref().is_some_and(|r| r.is_complete());
     drop(stored); // the simulation below reopens the file for writing
-    if !complete {
-        let sim = SimulateOptions { resume: same_simulation, force: true, quiet: opt.quiet };
-        if let Err(e) = simulate_to_file(cfg, &paths.trajectory, &sim) {
-            if !same_simulation {
-                return Err(e);
-            }
-            eprintln!("warning: cannot resume {} ({e:#}); simulating again from the start", paths.trajectory.display());
-            simulate_to_file(cfg, &paths.trajectory, &SimulateOptions { resume: false, ..sim })?;
-        }
-    }
-    times.record("simulate", t, complete);
-
-    let t = Instant::now();
     let keep_frames = opt.keep_frames || opt.calibrate;
-    let analysed = analysis_is_current(&committed.profiles, cfg) && (!keep_frames || committed.frames.exists());
-    if analysed {
-        for name in REUSED {
-            staging.keep(name)?;
-        }
+    let opt = &RunOptions { keep_frames, ..opt.clone() };
+    if !same_simulation {
+        let simulated = simulate_and_analyse(cfg, &paths, opt)?;
+        times.stages.push(("simulate".into(), simulated, false));
+        times.record("render + analyse", t, false);
     } else {
-        analyse(cfg, &paths, &RunOptions { keep_frames, ..opt.clone() })?;
+        if !complete {
+            let sim = SimulateOptions { resume: true, force: true, quiet: opt.quiet, bars: None };
+            if let Err(e) = simulate_to_file(cfg, &paths.trajectory, &sim) {
+                eprintln!(
+                    "warning: cannot resume {} ({e:#}); simulating again from the start",
+                    paths.trajectory.display()
+                );
+                simulate_to_file(cfg, &paths.trajectory, &SimulateOptions { resume: false, ..sim })?;
+            }
+        }
+        times.record("simulate", t, complete);
+        let t = Instant::now();
+        let analysed = analysis_is_current(&committed.profiles, cfg) && (!keep_frames || committed.frames.exists());
+        if analysed {
+            for name in REUSED {
+                staging.keep(name)?;
+            }
+        } else {
+            let reader = TrajectoryReader::open(&paths.trajectory)?;
+            let snapshots = (0..reader.len()).map(|k| Ok((k, reader.snapshot(k)?)));
+            analyse(cfg, &paths, opt, snapshots, None)?;
+        }
+        times.record("render + analyse", t, analysed);
     }
-    times.record("render + analyse", t, analysed);
 
     if opt.calibrate {
         let t = Instant::now();
@@ -176,10 +186,49 @@ pub fn paper_phase(n: usize, fpp: usize) -> usize {
     ((n as f64 / 60.0) * fpp as f64).round() as usize % fpp
 }
 
-/// Renders every frame of the trajectory into the density, velocity and truth accumulators
-/// and writes profiles.h5 (and frames.h5 when asked).
-fn analyse(cfg: &Config, paths: &RunPaths, opt: &RunOptions) -> Result<()> {
-    let reader = TrajectoryReader::open(&paths.trajectory)?;
+/// Frames the simulation may run ahead of the analysis (snapshots of a few hundred rods:
+/// kilobytes each).
+const QUEUE_FRAMES: usize = 64;
+
+/// Simulates `cfg` into a new trajectory while rendering and analysing its frames as they
+/// come, through a bounded queue; returns the simulation's seconds. Each side stops when the
+/// other fails (the simulation at a checkpoint, so a rerun resumes it) and the first failure
+/// is reported.
+fn simulate_and_analyse(cfg: &Config, paths: &RunPaths, opt: &RunOptions) -> Result<f64> {
+    let bars = (!opt.quiet).then(indicatif::MultiProgress::new);
+    let sim = SimulateOptions { resume: false, force: true, quiet: opt.quiet, bars: bars.clone() };
+    let (send, frames) = std::sync::mpsc::sync_channel::<(usize, config::Snapshot)>(QUEUE_FRAMES);
+    std::thread::scope(|s| {
+        let simulation = s.spawn(move || {
+            let started = Instant::now();
+            simulate_streaming(cfg, &paths.trajectory, &sim, &mut |k, snap| send.send((k, snap.clone())).is_ok())
+                .map(|_| started.elapsed().as_secs_f64())
+        });
+        let analysed = analyse(cfg, paths, opt, frames.into_iter().map(Ok), bars.as_ref());
+        let simulated = simulation.join().map_err(|_| anyhow::anyhow!("the simulation thread panicked"))?;
+        match (simulated, analysed) {
+            (Ok(seconds), Ok(())) => Ok(seconds),
+            // a simulation stopped by the analysis' failure: the analysis' error is the cause
+            (Err(e), Err(a)) if e.downcast_ref::<crate::simulate::Stopped>().is_some() => Err(a),
+            (Err(e), _) => Err(e),
+            (Ok(_), Err(a)) => Err(a),
+        }
+    })
+}
+
+/// Renders the frames `snapshots` (every frame of the run, in order) into the density,
+/// velocity and truth accumulators and writes profiles.h5 (and frames.h5 when asked).
+fn analyse<I>(
+    cfg: &Config,
+    paths: &RunPaths,
+    opt: &RunOptions,
+    snapshots: I,
+    bars: Option<&indicatif::MultiProgress>,
+) -> Result<()>
+where
+    I: Iterator<Item = Result<(usize, config::Snapshot)>>,
+{
+    let n_frames = cfg.run.frames;
     let views: Vec<String> = VIEWS.iter().map(|v| v.name().to_string()).collect();
     let names: Vec<&str> = views.iter().map(|s| s.as_str()).collect();
     let camera = CameraFile::from_config(cfg, &names);
@@ -188,8 +237,15 @@ fn analyse(cfg: &Config, paths: &RunPaths, opt: &RunOptions) -> Result<()> {
     let mut density = DensityStreams::new(&camera, &views, &cfg.density, p.length_mm, p.diameter_mm)?;
     let edges = density.edges_mm();
     let mut truth = TruthAccumulators::new(edges.clone(), cfg)?;
-    let mut velocity = VelocityStreams::new(&camera, &views, &cfg.velocity, edges.clone(), reader.len())?;
-    let mut rod_tracks = RodStreams::new(&camera, &views, cfg, edges, reader.len())?;
+    let rods_mode = cfg.velocity.mode == TrackMode::Rods;
+    let mut velocity = match !rods_mode || cfg.velocity.compare_modes {
+        true => Some(VelocityStreams::new(&camera, &views, &cfg.velocity, edges.clone(), n_frames)?),
+        false => None,
+    };
+    let mut rod_tracks = match rods_mode || cfg.velocity.compare_modes {
+        true => Some(RodStreams::new(&camera, &views, cfg, edges, n_frames)?),
+        false => None,
+    };
     let mut frames = match opt.keep_frames {
         true => {
             let mut w = FramesWriter::create(&paths.frames, &camera)?;
@@ -201,16 +257,12 @@ fn analyse(cfg: &Config, paths: &RunPaths, opt: &RunOptions) -> Result<()> {
     let renderers = renderers(cfg, &VIEWS);
     let sample = paper_phase(45, fpp);
 
-    let pb = progress::bar(reader.len() as u64, "frames", opt.quiet);
+    let pb = progress::bar(n_frames as u64, "frames", opt.quiet);
+    let pb = progress::among(&bars.cloned(), pb);
     pb.set_prefix("render + analyse");
-    let mut batch = Vec::new();
-    let batch_len = 2 * rayon::current_num_threads() + 1;
-    let mut stream = crate::rendered_frames(&reader, &renderers, 0..reader.len()).peekable();
-    while stream.peek().is_some() {
-        batch.clear();
-        for item in stream.by_ref().take(batch_len) {
-            batch.push(item?);
-        }
+    let mut seen = 0;
+    for batch in crate::rendered_batches(snapshots, &renderers) {
+        let batch = batch?;
         for (k, snap, imgs) in &batch {
             truth.add(*k, snap)?;
             for (i, f) in imgs.iter().enumerate() {
@@ -231,31 +283,45 @@ fn analyse(cfg: &Config, paths: &RunPaths, opt: &RunOptions) -> Result<()> {
         }
         let views_of: Vec<FrameViews> =
             batch.iter().map(|(k, _, imgs)| (*k, imgs.iter().map(|f| f.data.as_slice()).collect())).collect();
-        velocity.add_batch(&views_of)?;
-        rod_tracks.add_batch(&views_of)?;
+        if let Some(v) = velocity.as_mut() {
+            v.add_batch(&views_of)?;
+        }
+        if let Some(r) = rod_tracks.as_mut() {
+            r.add_batch(&views_of)?;
+        }
+        seen += batch.len();
         pb.inc(batch.len() as u64);
     }
     pb.finish_and_clear();
+    if seen < n_frames {
+        bail!("the simulation ended after {seen} of {n_frames} frames");
+    }
     if let Some(w) = frames {
         w.finish()?;
     }
     let result = density.finish(Vec::new())?;
     let truth = truth.finish()?;
-    let features = velocity.finish()?;
-    let rods = rod_tracks.finish();
+    let features = velocity.map(|v| v.finish()).transpose()?;
+    let rods = rod_tracks.map(|r| r.finish());
     let mut w = ProfilesWriter::create(&paths.profiles, "vipgran.profiles")?;
     write_density(&mut w, &result, Some(&truth))?;
     let rod_counts: Vec<&[Vec<f64>]> = result.views.iter().map(|v| v.density.count.as_slice()).collect();
-    let main = if cfg.velocity.mode == TrackMode::Rods { &rods } else { &features };
+    let main = if rods_mode { rods.as_ref() } else { features.as_ref() }.context("the configured mode was not run")?;
     main.write(&mut w)?;
     main.write_coverage(&mut w, "", &rod_counts)?;
-    features.write_profiles(&mut w, "sparse/")?;
-    rods.write_profiles(&mut w, "rods/")?;
-    rods.write_coverage(&mut w, "rods/", &rod_counts)?;
-    features.write_sample(&paths.dir.join("sample-bottom-tracks.csv"))?;
-    rods.write_sample_rods(&paths.dir.join("sample-bottom-rods.csv"))?;
+    if let (Some(features), Some(rods)) = (&features, &rods) {
+        features.write_profiles(&mut w, "sparse/")?;
+        rods.write_profiles(&mut w, "rods/")?;
+        rods.write_coverage(&mut w, "rods/", &rod_counts)?;
+    }
+    if let Some(features) = &features {
+        features.write_sample(&paths.dir.join("sample-bottom-tracks.csv"))?;
+    }
+    if let Some(rods) = &rods {
+        rods.write_sample_rods(&paths.dir.join("sample-bottom-rods.csv"))?;
+    }
     w.attr("config_toml", Attr::Text(cfg.to_toml()))?;
-    w.attr("frames", Attr::Number(reader.len() as f64))?;
+    w.attr("frames", Attr::Number(n_frames as f64))?;
     w.attr("frames_per_period", Attr::Number(fpp as f64))?;
     w.finish()?;
     Ok(())

@@ -1,9 +1,10 @@
 //! Simulation into trajectory.h5: warm-up, then one frame at a time, with a checkpoint at
 //! every flush so that a killed run resumes and ends with the same frames as one never killed.
+//! Each new frame can also be handed on as it is made (`vipgran run` analyses it meanwhile).
 
 use crate::progress;
 use anyhow::{bail, Context, Result};
-use config::Config;
+use config::{Config, Snapshot};
 use dem_core::Simulation;
 use formats::{TrajectoryInfo, TrajectoryWriter};
 use std::path::Path;
@@ -22,6 +23,8 @@ pub struct SimulateOptions {
     pub force: bool,
     /// No progress bar.
     pub quiet: bool,
+    /// Draw the progress bars among these (when other stages show theirs at the same time).
+    pub bars: Option<indicatif::MultiProgress>,
 }
 
 /// What a finished simulation did.
@@ -43,6 +46,22 @@ pub fn config_warnings(cfg: &Config) -> Result<Vec<String>> {
     Ok(out)
 }
 
+/// A simulation stopped because the consumer of its frames went away; its file ends at a
+/// checkpoint that `--resume` continues.
+#[derive(Debug)]
+pub struct Stopped {
+    pub file: std::path::PathBuf,
+    pub frame: usize,
+}
+
+impl std::fmt::Display for Stopped {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(f, "{}: stopped at frame {}, as the analysis it feeds ended", self.file.display(), self.frame)
+    }
+}
+
+impl std::error::Error for Stopped {}
+
 /// Fails when a rod has left the box: the integration is unstable and the frames would be
 /// meaningless.
 fn ensure_stable(sim: &Simulation) -> Result<()> {
@@ -57,6 +76,18 @@ fn ensure_stable(sim: &Simulation) -> Result<()> {
 
 /// Simulates `cfg` into `out` (trajectory.h5 per the contract).
 pub fn simulate_to_file(cfg: &Config, out: &Path, opt: &SimulateOptions) -> Result<SimulateReport> {
+    simulate_streaming(cfg, out, opt, &mut |_, _| true)
+}
+
+/// As [`simulate_to_file`], handing each new frame (index, snapshot) to `sink` once it is
+/// appended (frames already in a resumed file are not handed on). When `sink` returns false
+/// the simulation takes a checkpoint (so `--resume` continues it) and fails with "stopped".
+pub fn simulate_streaming(
+    cfg: &Config,
+    out: &Path,
+    opt: &SimulateOptions,
+    sink: &mut dyn FnMut(usize, &Snapshot) -> bool,
+) -> Result<SimulateReport> {
     let started = Instant::now();
     if let Some(w) = dem_core::check_time_step(cfg)? {
         eprintln!("warning: {w}");
@@ -109,7 +140,7 @@ pub fn simulate_to_file(cfg: &Config, out: &Path, opt: &SimulateOptions) -> Resu
     }
     if sim.frames_done() == 0 {
         let periods = cfg.run.warmup_periods as u64;
-        let pb = progress::bar(periods, "warm-up periods", opt.quiet);
+        let pb = progress::among(&opt.bars, progress::bar(periods, "warm-up periods", opt.quiet));
         pb.set_prefix(name.clone());
         for k in 1..=periods {
             sim.advance_to(k as f64 / cfg.pistons.frequency_hz);
@@ -118,10 +149,14 @@ pub fn simulate_to_file(cfg: &Config, out: &Path, opt: &SimulateOptions) -> Resu
         }
         pb.finish_and_clear();
         sim.warm_up();
-        writer.append(&sim.snapshot())?;
+        let first = sim.snapshot();
+        writer.append(&first)?;
         writer.checkpoint(&sim.checkpoint())?;
+        if !sink(0, &first) {
+            return Err(Stopped { file: out.to_path_buf(), frame: 0 }.into());
+        }
     }
-    let pb = progress::bar(cfg.run.frames as u64, "frames", opt.quiet);
+    let pb = progress::among(&opt.bars, progress::bar(cfg.run.frames as u64, "frames", opt.quiet));
     pb.set_prefix(name);
     pb.set_position(writer.frames() as u64);
     let (t_start, wall_start) = (sim.time(), Instant::now());
@@ -129,7 +164,12 @@ pub fn simulate_to_file(cfg: &Config, out: &Path, opt: &SimulateOptions) -> Resu
     while writer.frames() < cfg.run.frames {
         sim.advance_frame();
         ensure_stable(&sim)?;
-        writer.append(&sim.snapshot())?;
+        let snap = sim.snapshot();
+        writer.append(&snap)?;
+        if !sink(writer.frames() - 1, &snap) {
+            writer.checkpoint(&sim.checkpoint())?;
+            return Err(Stopped { file: out.to_path_buf(), frame: writer.frames() - 1 }.into());
+        }
         if last_flush.elapsed().as_secs_f64() >= cfg.run.flush_interval_s || writer.pending_bytes() > MAX_PENDING_BYTES
         {
             writer.checkpoint(&sim.checkpoint())?;

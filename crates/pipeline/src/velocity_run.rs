@@ -557,11 +557,10 @@ fn feed_source(
     let views = source.views();
     let pb = crate::progress::bar(n as u64, "frames", quiet);
     pb.set_prefix("track");
-    let batch = 2 * rayon::current_num_threads() + 1;
-    for start in (0..n).step_by(batch) {
-        let frames: Vec<(usize, Vec<formats::GrayFrame>)> = (start..(start + batch).min(n))
-            .map(|k| Ok((k, views.iter().map(|view| source.read(view, k)).collect::<formats::Result<Vec<_>>>()?)))
-            .collect::<Result<_>>()?;
+    let reads =
+        (0..n).map(|k| Ok((k, views.iter().map(|view| source.read(view, k)).collect::<formats::Result<Vec<_>>>()?)));
+    for frames in crate::batches::batches(reads, crate::batches::batch_len()) {
+        let frames: Vec<(usize, Vec<formats::GrayFrame>)> = frames?;
         let refs: Vec<FrameViews> =
             frames.iter().map(|(k, f)| (*k, f.iter().map(|g| g.data.as_slice()).collect())).collect();
         add(&refs)?;

@@ -21,8 +21,7 @@
 //!    quantisation ([`frame`]). Grey levels are given on the 8-bit scale and scaled by
 //!    65535/255 for 16-bit frames.
 //!
-//! [`Renderer`] draws one frame; [`stream()`] renders an iterator of snapshots in parallel, in
-//! order, with bounded memory.
+//! [`Renderer`] draws one frame (it is `Sync`: callers render frames in parallel).
 
 pub mod capsule;
 mod dirty;
@@ -33,10 +32,8 @@ pub mod noise;
 pub mod optics;
 pub mod pistons;
 mod renderer;
-pub mod stream;
 mod view;
 
 pub use frame::{Frame, Pixel};
 pub use renderer::Renderer;
-pub use stream::{stream, stream_u16, Stream};
 pub use view::{ParseViewError, View};

@@ -93,7 +93,7 @@ fn run_one(job: &Job, opt: &SimulateOptions) -> Result<()> {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let opt = SimulateOptions { resume: a.resume, force: a.force, quiet: a.quiet };
+    let opt = SimulateOptions { resume: a.resume, force: a.force, quiet: a.quiet, ..Default::default() };
     let jobs = jobs(&a)?;
     if jobs.len() == 1 {
         return run_one(&jobs[0], &opt);

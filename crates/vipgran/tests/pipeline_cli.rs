@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 const BIN: &str = env!("CARGO_BIN_EXE_vipgran");
 
-const SMALL: &str = "seed = 4\n[particles]\ncount = 60\n[run]\nwarmup_periods = 1\nframes = 121\nflush_interval_s = 0.05\n[velocity]\nwindow_px = 40\n";
+const SMALL: &str = "seed = 4\n[particles]\ncount = 60\n[run]\nwarmup_periods = 1\nframes = 121\nflush_interval_s = 0.05\n[velocity]\nwindow_px = 40\ncompare_modes = true\n";
 
 fn vipgran(dir: &Path, args: &[&str]) -> Output {
     Command::new(BIN).args(args).arg("-q").current_dir(dir).output().unwrap()
@@ -85,6 +85,32 @@ fn run_writes_everything_reuses_stages_and_resumes_after_kill() {
     ok(&vipgran(d, &["run", "c.toml", "-o", "out", "--set", "density.slice_px=20"]));
     let m3 = std::fs::read_to_string(d.join("out/metrics.json")).unwrap();
     assert!(m3.contains("\"stage\": \"simulate\"") && m3.matches("\"reused\": true").count() == 1, "{m3}");
+}
+
+/// A new run simulates and analyses at once (frames through a queue); a run on a finished
+/// trajectory analyses it from the file: both give the same profiles, bit for bit.
+#[test]
+fn a_run_alongside_its_simulation_equals_one_after_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("c.toml"), SMALL.replace("frames = 121", "frames = 61")).unwrap();
+    ok(&vipgran(d, &["run", "c.toml", "-o", "live"]));
+    std::fs::create_dir(d.join("after")).unwrap();
+    std::fs::copy(d.join("live/trajectory.h5"), d.join("after/trajectory.h5")).unwrap();
+    ok(&vipgran(d, &["run", "c.toml", "-o", "after"]));
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("after/metrics.json")).unwrap()).unwrap();
+    assert_eq!(m["stages"][0]["reused"], true, "the copied trajectory is reused: {}", m["stages"]);
+    let live = formats::read_profiles(&d.join("live/profiles.h5")).unwrap();
+    let after = formats::read_profiles(&d.join("after/profiles.h5")).unwrap();
+    assert!(live.arrays.len() > 40, "{} arrays", live.arrays.len());
+    assert_eq!(live.arrays.keys().collect::<Vec<_>>(), after.arrays.keys().collect::<Vec<_>>());
+    for (name, (shape, values)) in &live.arrays {
+        let (s2, v2) = &after.arrays[name];
+        assert_eq!(shape, s2, "{name}");
+        let same = values.iter().zip(v2).all(|(a, b)| a.to_bits() == b.to_bits());
+        assert!(same, "/{name} differs between the two runs");
+    }
 }
 
 #[test]

@@ -1,26 +1,10 @@
-//! Streams render in order, identically to single frames; PNG export round-trips.
+//! PNG export round-trips.
 
 mod common;
 
 use common::*;
 use config::Camera;
 use render::View;
-
-#[test]
-fn a_stream_yields_every_frame_in_order_as_rendered_alone() {
-    let camera = Camera::default();
-    let r = renderer(&camera, View::Front);
-    let snaps: Vec<(u64, config::Snapshot)> =
-        (0..7u64).map(|k| (100 + k, rods(&[([k as f64 * 1e-3, 0.0, -2e-3], [1.0, 0.0, k as f64 * 0.1])]))).collect();
-    let expected: Vec<_> = snaps.iter().map(|(k, s)| (*k, r.render(s, *k))).collect();
-    let got: Vec<_> = render::stream(&r, snaps.clone()).with_batch(3).collect();
-    assert_eq!(got, expected);
-    let wide: Vec<_> = render::stream(r.clone(), snaps.clone()).collect();
-    assert_eq!(wide, expected);
-    let deep: Vec<_> = render::stream_u16(&r, snaps.clone()).with_batch(2).collect();
-    assert_eq!(deep.len(), 7);
-    assert_eq!(deep[4].1, r.render_u16(&snaps[4].1, 104));
-}
 
 #[test]
 fn png_export_round_trips_8_and_16_bit() {
