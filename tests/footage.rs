@@ -45,7 +45,8 @@ fn frames_h5_images_and_a_tiff_stack_of_the_same_frames_give_the_same_profiles()
         let mut enc = tiff::encoder::TiffEncoder::new(file).unwrap();
         for k in 0..20 {
             let f = formats::read_gray(&s.path(&format!("footage/bottom/frame-{k:06}.png"))).unwrap();
-            enc.write_image::<tiff::encoder::colortype::Gray8>(f.width as u32, f.height as u32, &f.data).unwrap();
+            enc.write_image::<tiff::encoder::colortype::Gray8>(f.width as u32, f.height as u32, &f.to_u8(None))
+                .unwrap();
         }
     }
     for (cmd, name) in [("density", "d.h5"), ("track", "v.h5")] {

@@ -113,7 +113,7 @@ impl FrameSource for ArrayFrames {
     }
     fn read(&self, _view: &str, k: usize) -> formats::Result<GrayFrame> {
         let n = self.width * self.height;
-        Ok(GrayFrame { width: self.width, height: self.height, data: self.data[k * n..(k + 1) * n].to_vec() })
+        Ok(GrayFrame::gray8(self.width, self.height, self.data[k * n..(k + 1) * n].to_vec()))
     }
 }
 

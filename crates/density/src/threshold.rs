@@ -114,10 +114,13 @@ pub fn shadow_level(threshold: Threshold, hist: &[u64]) -> u32 {
     }
 }
 
-/// The shadow level of a fixed grey level v: ⌈v⌉, so that `p < v` holds exactly for
-/// integer `p`, clamped to 0..=levels (levels makes every pixel shadow).
+/// The shadow level of a fixed grey level v, given on the 8-bit scale as every grey level of
+/// the config is: ⌈v (levels − 1) / 255⌉ (⌈v⌉ for 8-bit frames, so that `p < v` holds exactly
+/// for integer `p`; × 257 for 16-bit frames), clamped to 0..=levels (levels makes every pixel
+/// shadow).
 pub fn fixed_level(v: f64, levels: usize) -> u32 {
-    v.ceil().clamp(0.0, levels as f64) as u32
+    let scaled = if levels == 256 { v } else { v * (levels - 1) as f64 / 255.0 };
+    scaled.ceil().clamp(0.0, levels as f64) as u32
 }
 
 /// The shadow mask of a buffer: 1 where `p < level`, else 0 (row-major, same layout).

@@ -95,5 +95,7 @@ fn constant_image_has_no_split_and_shadow_level_semantics() {
     assert_eq!(fixed_level(100.2, 256), 101);
     assert_eq!(fixed_level(-5.0, 256), 0);
     assert_eq!(fixed_level(1e9, 256), 256);
+    // 16-bit frames: the 8-bit scale times 257
+    assert_eq!(fixed_level(100.0, 1 << 16), 25_700);
     assert_eq!(shadow_level(config::Threshold::Level(10.5), &hist), 11);
 }

@@ -32,7 +32,10 @@ fn thirty() -> f64 {
 #[serde(deny_unknown_fields)]
 pub struct CameraFile {
     pub fps: f64,
-    pub frequency_hz: f64,
+    /// Piston frequency; `None` where camera.toml leaves it out: `density` and `track` then
+    /// find it (with the phase) from the pistons in the footage.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frequency_hz: Option<f64>,
     /// Piston phase at frame 0 (0 = widest separation); `None` where camera.toml leaves it
     /// out: `density` and `track` then find it from the pistons in the footage.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -75,7 +78,7 @@ impl CameraFile {
         let has = |v: &str| views.contains(&v);
         CameraFile {
             fps: c.run.fps,
-            frequency_hz: c.pistons.frequency_hz,
+            frequency_hz: Some(c.pistons.frequency_hz),
             phase_deg: Some(c.pistons.phase_deg),
             gap_mm: c.container.gap_mm,
             amplitude_mm: c.pistons.amplitude_mm,
@@ -119,7 +122,7 @@ impl CameraFile {
     fn check(&self) -> std::result::Result<(), String> {
         let positive = [
             ("fps", self.fps),
-            ("frequency_hz", self.frequency_hz),
+            ("frequency_hz", self.frequency_hz.unwrap_or(1.0)),
             ("gap_mm", self.gap_mm),
             ("width_mm", self.width_mm),
             ("height_mm", self.height_mm),
@@ -164,14 +167,15 @@ impl CameraFile {
         }
     }
 
-    /// The drive and box, in SI units (phase 0 where it is not known).
+    /// The drive and box, in SI units (phase 0 and standing pistons where they are not known:
+    /// `density` and `track` fill both in from the footage before they use it).
     pub fn geometry(&self) -> Geometry {
         Geometry {
             gap_m: self.gap_mm * 1e-3,
             half_y_m: self.width_mm * 0.5e-3,
             half_z_m: self.height_mm * 0.5e-3,
             amplitude_m: self.amplitude_mm * 1e-3,
-            frequency_hz: self.frequency_hz,
+            frequency_hz: self.frequency_hz.unwrap_or(0.0),
             phase_rad: self.phase_deg.unwrap_or(0.0).to_radians(),
             mode: self.mode,
         }
@@ -179,8 +183,8 @@ impl CameraFile {
 
     /// Frames per excitation period, or an error when fps / f is not whole.
     pub fn frames_per_period(&self) -> std::result::Result<usize, String> {
-        config::frames_per_period(self.fps, self.frequency_hz).ok_or_else(|| {
-            format!("fps / frequency_hz = {} is not a whole number of frames per period", self.fps / self.frequency_hz)
-        })
+        let f = self.frequency_hz.ok_or("the camera gives no frequency_hz")?;
+        config::frames_per_period(self.fps, f)
+            .ok_or_else(|| format!("fps / frequency_hz = {} is not a whole number of frames per period", self.fps / f))
     }
 }

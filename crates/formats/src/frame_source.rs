@@ -1,14 +1,60 @@
 //! One way to read footage, whether it is frames.h5 or a folder of images with camera.toml.
 
-use crate::{CameraFile, FramesH5, ImageFolder, Result};
+use crate::{CameraFile, FramesH5, ImageFolder, Result, Stretch};
 use std::path::Path;
 
-/// An 8-bit grey frame, row-major.
+/// A grey frame, row-major, at the bit depth it was stored with: the density analysis
+/// thresholds it as it is; the tracker and the piston finder take it as 8 bit
+/// ([`GrayFrame::to_u8`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct GrayFrame {
     pub width: usize,
     pub height: usize,
-    pub data: Vec<u8>,
+    pub pixels: Pixels,
+}
+
+/// The grey values of a frame.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Pixels {
+    U8(Vec<u8>),
+    U16(Vec<u16>),
+}
+
+impl GrayFrame {
+    pub fn gray8(width: usize, height: usize, data: Vec<u8>) -> GrayFrame {
+        GrayFrame { width, height, pixels: Pixels::U8(data) }
+    }
+
+    pub fn gray16(width: usize, height: usize, data: Vec<u16>) -> GrayFrame {
+        GrayFrame { width, height, pixels: Pixels::U16(data) }
+    }
+
+    /// 8 or 16.
+    pub fn bit_depth(&self) -> u32 {
+        match self.pixels {
+            Pixels::U8(_) => 8,
+            Pixels::U16(_) => 16,
+        }
+    }
+
+    /// The frame as 8 bit: an 8-bit frame as it is, a 16-bit one through `stretch`, the
+    /// recording's (a whole-frame stretch when `None`).
+    pub fn to_u8(&self, stretch: Option<&Stretch>) -> std::borrow::Cow<'_, [u8]> {
+        match &self.pixels {
+            Pixels::U8(d) => std::borrow::Cow::Borrowed(d),
+            Pixels::U16(d) => {
+                let own;
+                let s = match stretch {
+                    Some(s) => s,
+                    None => {
+                        own = Stretch::of_frames(&[d]);
+                        &own
+                    }
+                };
+                std::borrow::Cow::Owned(s.apply(d))
+            }
+        }
+    }
 }
 
 /// The simulation synthetic footage was rendered from.

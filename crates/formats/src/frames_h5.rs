@@ -1,5 +1,6 @@
-//! frames.h5 (docs/model.md, "Contract: files"): `/bottom`, `/front` [F, H, W] uint8, one chunk
-//! per frame, with the camera as attributes, and `/time`, `/piston_x`.
+//! frames.h5 (docs/model.md, "Contract: files"): `/bottom`, `/front` [F, H, W] uint8 (uint16
+//! for 16-bit cameras), one chunk per frame, with the camera as attributes, and `/time`,
+//! `/piston_x`.
 
 use crate::error::{open_error, Context};
 use crate::h5util::*;
@@ -11,7 +12,9 @@ fn write_camera_attrs(ds: &Dataset, c: &CameraFile, v: &ViewCamera) -> hdf5::Res
     set_attr_f64(ds, "px_per_mm", v.px_per_mm)?;
     set_attr_f64s(ds, "center_px", &v.center_px)?;
     set_attr_f64(ds, "fps", c.fps)?;
-    set_attr_f64(ds, "frequency_hz", c.frequency_hz)?;
+    if let Some(f) = c.frequency_hz {
+        set_attr_f64(ds, "frequency_hz", f)?;
+    }
     if let Some(phase) = c.phase_deg {
         set_attr_f64(ds, "phase_deg", phase)?;
     }
@@ -48,7 +51,7 @@ fn read_camera_attrs(file: &File, views: &[&str]) -> hdf5::Result<CameraFile> {
         .map_err(|e| hdf5::Error::from(format!("mode: {e}")))?;
     Ok(CameraFile {
         fps: attr_f64(&first, "fps")?,
-        frequency_hz: attr_f64(&first, "frequency_hz")?,
+        frequency_hz: attr_f64(&first, "frequency_hz").ok(),
         phase_deg: attr_f64(&first, "phase_deg").ok(),
         gap_mm: attr_f64(&first, "gap_mm")?,
         amplitude_mm: attr_f64(&first, "amplitude_mm")?,
@@ -66,12 +69,22 @@ pub struct FramesWriter {
     tmp: PathBuf,
     file: File,
     views: Vec<(String, Dataset, usize)>,
+    bit_depth: u32,
     time: Dataset,
     piston_x: Dataset,
 }
 
 impl FramesWriter {
+    /// frames.h5 of 8-bit frames of `camera`'s views.
     pub fn create(path: &Path, camera: &CameraFile) -> Result<FramesWriter> {
+        FramesWriter::create_with_depth(path, camera, 8)
+    }
+
+    /// frames.h5 of `bit_depth` (8 or 16) frames: uint8 or uint16 datasets.
+    pub fn create_with_depth(path: &Path, camera: &CameraFile, bit_depth: u32) -> Result<FramesWriter> {
+        if bit_depth != 8 && bit_depth != 16 {
+            return Err(FormatError::new(path, format!("bit depth {bit_depth}: frames are 8 or 16 bit")));
+        }
         crate::create_parent(path)?;
         let tmp = crate::partial_path(path);
         crate::ensure_room(&tmp, 0, "creating the frames")?;
@@ -81,7 +94,10 @@ impl FramesWriter {
             set_attr_str(&file, "software", SOFTWARE)?;
             let mut views = Vec::new();
             for (name, v) in camera.views() {
-                let ds = extendable::<u8>(&file, name, &[v.height_px, v.width_px])?;
+                let ds = match bit_depth {
+                    16 => extendable::<u16>(&file, name, &[v.height_px, v.width_px])?,
+                    _ => extendable::<u8>(&file, name, &[v.height_px, v.width_px])?,
+                };
                 write_camera_attrs(&ds, camera, v)?;
                 views.push((name.to_string(), ds, v.width_px * v.height_px));
             }
@@ -92,13 +108,29 @@ impl FramesWriter {
                 piston_x: extendable::<f64>(&file, "piston_x", &[2])?,
                 file: file.clone(),
                 views,
+                bit_depth,
             })
         };
         build().at(&tmp, "cannot lay out frames")
     }
 
-    /// Writes frame `k` of `view`.
+    /// Writes 8-bit frame `k` of `view`.
     pub fn write(&mut self, view: &str, k: usize, data: &[u8]) -> Result<()> {
+        self.write_pixels(view, k, data, 8)
+    }
+
+    /// Writes 16-bit frame `k` of `view` (a file made with bit depth 16).
+    pub fn write_u16(&mut self, view: &str, k: usize, data: &[u16]) -> Result<()> {
+        self.write_pixels(view, k, data, 16)
+    }
+
+    fn write_pixels<T: hdf5::H5Type>(&mut self, view: &str, k: usize, data: &[T], bits: u32) -> Result<()> {
+        if bits != self.bit_depth {
+            return Err(FormatError::new(
+                &self.tmp,
+                format!("frame {k} of {view} is {bits} bit, the file holds {}-bit frames", self.bit_depth),
+            ));
+        }
         let (_, ds, size) = self
             .views
             .iter()
@@ -110,7 +142,8 @@ impl FramesWriter {
                 format!("frame {k} of {view} has {} pixels, expected {size}", data.len()),
             ));
         }
-        crate::ensure_room(&self.tmp, data.len() as u64, &format!("frame {k} of {view}"))?;
+        let bytes = std::mem::size_of_val(data) as u64;
+        crate::ensure_room(&self.tmp, bytes, &format!("frame {k} of {view}"))?;
         write_row(ds, k, data).at(&self.tmp, &format!("cannot write frame {k} of {view}"))
     }
 
@@ -217,7 +250,11 @@ impl FrameSource for FramesH5 {
             return Err(FormatError::new(&self.path, format!("frame {k} of {view} out of range (0..{})", self.frames)));
         }
         let s = ds.shape();
-        let data = read_row::<u8>(ds, k).at(&self.path, &format!("cannot read frame {k} of {view}"))?;
-        Ok(GrayFrame { width: s[2], height: s[1], data })
+        let what = || format!("cannot read frame {k} of {view}");
+        let bytes = ds.dtype().map(|t| t.size()).at(&self.path, &what())?;
+        Ok(match bytes {
+            2 => GrayFrame::gray16(s[2], s[1], read_row::<u16>(ds, k).at(&self.path, &what())?),
+            _ => GrayFrame::gray8(s[2], s[1], read_row::<u8>(ds, k).at(&self.path, &what())?),
+        })
     }
 }

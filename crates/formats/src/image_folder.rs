@@ -56,7 +56,8 @@ impl ImageFolder {
     }
 }
 
-/// Decodes an image file to 8-bit grey (16-bit scaled by 1/257, colour by luma).
+/// Decodes an image file to grey at its own depth: 16-bit images (grey or colour) as 16 bit,
+/// all others as 8 bit (colour by luma).
 pub fn read_gray(path: &Path) -> Result<GrayFrame> {
     let img = image::ImageReader::open(path)
         .at(path, "cannot open")?
@@ -64,8 +65,12 @@ pub fn read_gray(path: &Path) -> Result<GrayFrame> {
         .at(path, "cannot read")?
         .decode()
         .at(path, "corrupt or unsupported image")?;
-    let g = img.to_luma8();
-    Ok(GrayFrame { width: g.width() as usize, height: g.height() as usize, data: g.into_raw() })
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    let sixteen = img.color().bits_per_pixel() / u16::from(img.color().channel_count()) == 16;
+    Ok(match sixteen {
+        true => GrayFrame::gray16(w, h, img.to_luma16().into_raw()),
+        false => GrayFrame::gray8(w, h, img.to_luma8().into_raw()),
+    })
 }
 
 impl FrameSource for ImageFolder {

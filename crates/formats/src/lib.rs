@@ -13,6 +13,7 @@ mod h5util;
 mod image_folder;
 mod profiles_h5;
 mod staging;
+mod stretch;
 mod tiff_stack;
 mod trajectory;
 
@@ -21,11 +22,12 @@ pub use config::Checkpoint;
 pub use disk_space::{ensure_room, free_bytes};
 pub use error::FormatError;
 pub use export::{quaternion_from_z, vtk_frame, xyz_frame, RodSize};
-pub use frame_source::{open_footage, open_frames, FrameSource, GrayFrame, RenderedFrom};
+pub use frame_source::{open_footage, open_frames, FrameSource, GrayFrame, Pixels, RenderedFrom};
 pub use frames_h5::{FramesH5, FramesWriter};
 pub use image_folder::{list_images, read_gray, ImageFolder};
 pub use profiles_h5::{read_profiles, Attr, Profiles, ProfilesWriter};
 pub use staging::Staging;
+pub use stretch::{Stretch, STRETCH_CLIP, STRETCH_SAMPLES};
 pub use tiff_stack::{is_stack_file, stack_file, TiffStack};
 pub use trajectory::{TrajectoryInfo, TrajectoryReader, TrajectoryWriter};
 

@@ -109,14 +109,15 @@ impl FrameSource for TiffStack {
                 format!("is {w}x{h} px, camera.toml says {}x{}", v.width_px, v.height_px),
             ));
         }
-        let data = match d.read_image().map_err(|e| page_error(&s.path, k, e))? {
-            DecodingResult::U8(v) => v,
-            DecodingResult::U16(v) => v.iter().map(|&x| ((x as u32 + 128) / 257) as u8).collect(),
+        let (w, h) = (v.width_px, v.height_px);
+        let frame = match d.read_image().map_err(|e| page_error(&s.path, k, e))? {
+            DecodingResult::U8(data) if data.len() == w * h => GrayFrame::gray8(w, h, data),
+            DecodingResult::U16(data) if data.len() == w * h => GrayFrame::gray16(w, h, data),
+            DecodingResult::U8(_) | DecodingResult::U16(_) => {
+                return Err(page_error(&s.path, k, "is not one grey channel"))
+            }
             _ => return Err(page_error(&s.path, k, "is not 8- or 16-bit grey")),
         };
-        if data.len() != v.width_px * v.height_px {
-            return Err(page_error(&s.path, k, "is not one grey channel"));
-        }
-        Ok(GrayFrame { width: v.width_px, height: v.height_px, data })
+        Ok(frame)
     }
 }

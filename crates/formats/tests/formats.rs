@@ -171,7 +171,52 @@ fn frames_h5_round_trips_with_camera() {
     assert_eq!(r.rendered_from(), Some(&from));
     let f = r.read("front", 2).unwrap();
     assert_eq!((f.width, f.height), (12, 8));
-    assert!(f.data.iter().all(|&v| v == 12));
+    assert_eq!(f.pixels, Pixels::U8(vec![12; 96]));
+}
+
+/// An 8-bit frame's grey values (a test failure for a 16-bit one).
+fn bytes(f: GrayFrame) -> Vec<u8> {
+    match f.pixels {
+        Pixels::U8(d) => d,
+        Pixels::U16(_) => panic!("a 16-bit frame where 8 bit was written"),
+    }
+}
+
+#[test]
+fn frames_h5_keeps_16_bit_frames_and_refuses_a_mixed_depth() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("frames16.h5");
+    let mut cam = camera();
+    cam.front = None;
+    let mut w = FramesWriter::create_with_depth(&path, &cam, 16).unwrap();
+    let frame: Vec<u16> = (0..160).map(|i| (i * 409) as u16).collect();
+    w.write_u16("bottom", 0, &frame).unwrap();
+    let e = w.write("bottom", 1, &[0u8; 160]).unwrap_err().to_string();
+    assert!(e.contains("8 bit") && e.contains("16-bit"), "{e}");
+    w.write_time(0, 0.0, [-0.02, 0.02]).unwrap();
+    w.finish().unwrap();
+    let r = open_frames(&path, None).unwrap();
+    let f = r.read("bottom", 0).unwrap();
+    assert_eq!((f.bit_depth(), f.pixels), (16, Pixels::U16(frame)));
+    assert!(FramesWriter::create_with_depth(&dir.path().join("x.h5"), &cam, 12).is_err());
+}
+
+#[test]
+fn the_stretch_maps_the_recordings_percentiles_onto_0_to_255() {
+    // 10,000 pixels from 1,000 to 10,999: the 0.1% and 99.9% points are 1,009 and 10,989
+    let px: Vec<u16> = (0..10_000).map(|i| 1_000 + i as u16).collect();
+    let s = Stretch::of_frames(&[&px]);
+    assert_eq!((s.lo, s.hi), (1_009, 10_989));
+    let out = s.apply(&[0, 1_009, 5_999, 10_989, 65_535]);
+    assert_eq!(out, vec![0, 0, 128, 255, 255]);
+    // a flat frame does not divide by zero
+    let flat = Stretch::of_frames(&[&[7u16; 50]]);
+    assert!(flat.hi > flat.lo);
+    // 16-bit frames whose values sit in the low byte keep their contrast (not black)
+    let low: Vec<u16> = (0..256).collect();
+    let f = GrayFrame::gray16(16, 16, low);
+    let eight = f.to_u8(None);
+    assert!(eight[0] == 0 && eight[255] == 255 && eight[128].abs_diff(128) <= 2, "{:?}", &eight[120..136]);
 }
 
 #[test]
@@ -204,8 +249,8 @@ fn image_folder_reads_sorted_frames_and_names_bad_ones() {
     std::fs::write(dir.path().join("f005.png"), b"\x89PNG broken").unwrap();
     let src = open_frames(dir.path(), None).unwrap();
     assert_eq!(src.len(), 5);
-    assert_eq!(src.read("bottom", 0).unwrap().data[0], 1);
-    assert_eq!(src.read("bottom", 2).unwrap().data[0], 30);
+    assert_eq!(bytes(src.read("bottom", 0).unwrap())[0], 1);
+    assert_eq!(bytes(src.read("bottom", 2).unwrap())[0], 30);
     let e = src.read("bottom", 3).unwrap_err().to_string();
     assert!(e.contains("f004.png") && e.contains("15x10"), "{e}");
     let e = src.read("bottom", 4).unwrap_err().to_string();
@@ -309,10 +354,10 @@ fn tiff_stacks_read_page_by_page_like_the_same_frames_as_files() {
     let s = open_frames(d, None).unwrap();
     assert_eq!(s.len(), 4, "the shorter view sets the frame count");
     for k in [3, 0, 2, 1] {
-        assert_eq!(s.read("bottom", k).unwrap().data, gradient(k, 16, 10), "bottom page {k}");
-        assert_eq!(s.read("front", k).unwrap().data, gradient(k + 9, 12, 8), "front page {k}");
+        assert_eq!(s.read("bottom", k).unwrap().pixels, Pixels::U8(gradient(k, 16, 10)), "bottom page {k}");
+        assert_eq!(s.read("front", k).unwrap().pixels, Pixels::U8(gradient(k + 9, 12, 8)), "front page {k}");
     }
-    // 16-bit pages read as the 8-bit levels they scale (v * 257 -> v).
+    // 16-bit pages read as 16 bit, and through the recording's stretch as 8 bit.
     let one = d.join("one");
     std::fs::create_dir(&one).unwrap();
     let mut cam = camera();
@@ -326,7 +371,8 @@ fn tiff_stacks_read_page_by_page_like_the_same_frames_as_files() {
         }
     }
     let s = open_frames(&one.join("stack.tif"), None).unwrap();
-    assert_eq!((s.len(), s.read("bottom", 1).unwrap().data), (2, gradient(1, 16, 10)));
+    let wide: Vec<u16> = gradient(1, 16, 10).iter().map(|&v| v as u16 * 257).collect();
+    assert_eq!((s.len(), s.read("bottom", 1).unwrap().pixels), (2, Pixels::U16(wide)));
 }
 
 #[test]
@@ -341,7 +387,7 @@ fn a_bad_tiff_page_is_named() {
         &[(16, 10, gradient(0, 16, 10)), (15, 10, gradient(1, 15, 10)), (16, 10, gradient(2, 16, 10))],
     );
     let s = open_frames(d, None).unwrap();
-    assert_eq!(s.read("bottom", 2).unwrap().data, gradient(2, 16, 10));
+    assert_eq!(bytes(s.read("bottom", 2).unwrap()), gradient(2, 16, 10));
     let e = s.read("bottom", 1).unwrap_err().to_string();
     assert!(e.contains("bottom.tif") && e.contains("page 1") && e.contains("15x10"), "{e}");
     assert!(s.read("bottom", 3).unwrap_err().to_string().contains("page 3 out of range"));

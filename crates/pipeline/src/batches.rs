@@ -40,15 +40,16 @@ where
 }
 
 /// A rendered frame: its index, the snapshot it shows and one image per renderer.
-pub type Rendered = (usize, Snapshot, Vec<Frame>);
+pub type Rendered<P = u8> = (usize, Snapshot, Vec<Frame<P>>);
 
-/// `(frame index, snapshot)` items rendered by every renderer, a batch at a time in parallel
-/// over frames and views, in order.
-pub fn rendered_batches<'a, I>(
+/// `(frame index, snapshot)` items rendered by every renderer as `P` (u8 or u16) frames, a
+/// batch at a time in parallel over frames and views, in order.
+pub fn rendered_batches<'a, P, I>(
     snapshots: I,
     renderers: &'a [Renderer],
-) -> impl Iterator<Item = Result<Vec<Rendered>>> + 'a
+) -> impl Iterator<Item = Result<Vec<Rendered<P>>>> + 'a
 where
+    P: render::Pixel,
     I: IntoIterator<Item = Result<(usize, Snapshot)>>,
     I: 'a,
 {
@@ -56,7 +57,7 @@ where
         Ok(batch?
             .into_par_iter()
             .map(|(k, s)| {
-                let frames = renderers.par_iter().map(|r| r.render(&s, k as u64)).collect();
+                let frames = renderers.par_iter().map(|r| r.render_as::<P>(&s, k as u64)).collect();
                 (k, s, frames)
             })
             .collect())

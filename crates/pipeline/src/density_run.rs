@@ -96,11 +96,26 @@ impl DensityStreams {
 
     /// Adds frame `k` of view number `view` (in the order given to [`DensityStreams::new`]).
     pub fn add(&mut self, view: usize, k: usize, data: &[u8], width: usize, height: usize) -> Result<()> {
+        self.add_pixels(view, k, data, width, height)
+    }
+
+    /// Adds frame `k` of view number `view` at its own bit depth (a 16-bit frame is
+    /// thresholded on its 16-bit histogram).
+    pub fn add_frame(&mut self, view: usize, k: usize, f: &formats::GrayFrame) -> Result<()> {
+        match &f.pixels {
+            formats::Pixels::U8(d) => self.add_pixels(view, k, d, f.width, f.height),
+            formats::Pixels::U16(d) => self.add_pixels(view, k, d, f.width, f.height),
+        }
+    }
+
+    fn add_pixels<T: density::Pixel>(&mut self, view: usize, k: usize, px: &[T], w: usize, h: usize) -> Result<()> {
         let t = k as f64 / self.camera.fps;
         let pistons = self.camera.geometry().pistons(t).0;
         let v = &mut self.views[view];
-        v.linear.add_with_pistons(k, data, width, height, pistons).with_context(|| format!("{} frame {k}", v.name))?;
-        v.overlap.add_with_pistons(k, data, width, height, pistons).with_context(|| format!("{} frame {k}", v.name))?;
+        for acc in [&mut v.linear, &mut v.overlap] {
+            let open = acc.grid().open_cols(pistons);
+            acc.add_pixels(k, px, w, h, open).with_context(|| format!("{} frame {k}", v.name))?;
+        }
         Ok(())
     }
 
@@ -141,7 +156,7 @@ pub fn density_of_source(
     for k in 0..source.len() {
         for (i, view) in views.iter().enumerate() {
             match source.read(view, k) {
-                Ok(f) => streams.add(i, k, &f.data, f.width, f.height)?,
+                Ok(f) => streams.add_frame(i, k, &f)?,
                 Err(e) if skip_bad => skipped.push(e.to_string()),
                 Err(e) => return Err(e.into()),
             }

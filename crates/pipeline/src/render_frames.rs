@@ -3,10 +3,11 @@
 //! count.
 
 use crate::progress;
+use crate::Rendered;
 use anyhow::{bail, Context, Result};
 use config::Config;
 use formats::{CameraFile, FramesWriter, RenderedFrom, TrajectoryReader};
-use render::{Renderer, View};
+use render::{Frame, Renderer, View};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -76,7 +77,9 @@ pub fn render_to_file(trajectory: &Path, out: &Path, opt: &RenderOptions) -> Res
     let renderers = renderers(&cfg, &opt.views);
     let names: Vec<&str> = opt.views.iter().map(|v| v.name()).collect();
     let camera = CameraFile::from_config(&cfg, &names);
-    let mut writer = FramesWriter::create(out, &camera)?;
+    // one bit depth per file: 16 when a view's camera is 16 bit
+    let deep = renderers.iter().any(|r| r.bit_depth() == 16);
+    let mut writer = FramesWriter::create_with_depth(out, &camera, if deep { 16 } else { 8 })?;
     writer.rendered_from(&RenderedFrom {
         simulation_toml: reader.config()?.simulation_toml(),
         first_frame: range.start,
@@ -89,28 +92,11 @@ pub fn render_to_file(trajectory: &Path, out: &Path, opt: &RenderOptions) -> Res
     }
     let pb = progress::bar(range.len() as u64, "frames", opt.quiet);
     pb.set_prefix("render");
-    let mut last_flush = Instant::now();
+    let to = Output { writer: &mut writer, names: &names, png_dir: opt.png_dir.as_deref(), first: range.start };
     let snapshots = range.clone().map(|k| Ok((k, reader.snapshot(k)?)));
-    for batch in crate::batches::rendered_batches(snapshots, &renderers) {
-        for (k, snap, frames) in batch? {
-            let row = k - range.start;
-            for ((name, f), r) in names.iter().zip(&frames).zip(&renderers) {
-                writer.write(name, row, &f.data)?;
-                if let Some(d) = &opt.png_dir {
-                    let p = d.join(png_name(name, k));
-                    // frames.h5 holds 8-bit frames; a 16-bit camera gets 16-bit PNGs
-                    let saved =
-                        if r.bit_depth() == 16 { r.render_u16(&snap, k as u64).save_png(&p) } else { f.save_png(&p) };
-                    saved.with_context(|| format!("cannot write {}", p.display()))?;
-                }
-            }
-            writer.write_time(row, snap.time, snap.piston_x)?;
-            if last_flush.elapsed().as_secs_f64() > 5.0 {
-                writer.flush()?;
-                last_flush = Instant::now();
-            }
-            pb.inc(1);
-        }
+    match deep {
+        true => write_rendered::<u16>(to, crate::rendered_batches(snapshots, &renderers), &pb)?,
+        false => write_rendered::<u8>(to, crate::rendered_batches(snapshots, &renderers), &pb)?,
     }
     writer.finish()?;
     camera.save(&out.with_file_name("camera.toml"))?;
@@ -120,4 +106,65 @@ pub fn render_to_file(trajectory: &Path, out: &Path, opt: &RenderOptions) -> Res
     }
     pb.finish_and_clear();
     Ok(range.len())
+}
+
+/// Where `vipgran render` puts frames.
+struct Output<'a> {
+    writer: &'a mut FramesWriter,
+    names: &'a [&'a str],
+    png_dir: Option<&'a Path>,
+    /// The trajectory frame that is row 0 of the file.
+    first: usize,
+}
+
+/// A frame sample type as `vipgran render` stores it: frames.h5 rows and PNGs.
+trait Stored: render::Pixel {
+    fn write(w: &mut FramesWriter, view: &str, row: usize, f: &Frame<Self>) -> Result<()>;
+    fn save_png(f: &Frame<Self>, path: &Path) -> std::io::Result<()>;
+}
+
+impl Stored for u8 {
+    fn write(w: &mut FramesWriter, view: &str, row: usize, f: &Frame<u8>) -> Result<()> {
+        Ok(w.write(view, row, &f.data)?)
+    }
+    fn save_png(f: &Frame<u8>, path: &Path) -> std::io::Result<()> {
+        f.save_png(path)
+    }
+}
+
+impl Stored for u16 {
+    fn write(w: &mut FramesWriter, view: &str, row: usize, f: &Frame<u16>) -> Result<()> {
+        Ok(w.write_u16(view, row, &f.data)?)
+    }
+    fn save_png(f: &Frame<u16>, path: &Path) -> std::io::Result<()> {
+        f.save_png(path)
+    }
+}
+
+/// Writes rendered batches into frames.h5 (flushed every 5 s) and the PNGs.
+fn write_rendered<P: Stored>(
+    to: Output,
+    batches: impl Iterator<Item = Result<Vec<Rendered<P>>>>,
+    pb: &indicatif::ProgressBar,
+) -> Result<()> {
+    let mut last_flush = Instant::now();
+    for batch in batches {
+        for (k, snap, frames) in batch? {
+            let row = k - to.first;
+            for (name, f) in to.names.iter().zip(&frames) {
+                P::write(to.writer, name, row, f)?;
+                if let Some(d) = to.png_dir {
+                    let p = d.join(png_name(name, k));
+                    P::save_png(f, &p).with_context(|| format!("cannot write {}", p.display()))?;
+                }
+            }
+            to.writer.write_time(row, snap.time, snap.piston_x)?;
+            if last_flush.elapsed().as_secs_f64() > 5.0 {
+                to.writer.flush()?;
+                last_flush = Instant::now();
+            }
+            pb.inc(1);
+        }
+    }
+    Ok(())
 }

@@ -261,7 +261,7 @@ where
     let pb = progress::among(&bars.cloned(), pb);
     pb.set_prefix("render + analyse");
     let mut seen = 0;
-    for batch in crate::rendered_batches(snapshots, &renderers) {
+    for batch in crate::rendered_batches::<u8, _>(snapshots, &renderers) {
         let batch = batch?;
         for (k, snap, imgs) in &batch {
             truth.add(*k, snap)?;

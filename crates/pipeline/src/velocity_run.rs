@@ -557,12 +557,18 @@ fn feed_source(
     let views = source.views();
     let pb = crate::progress::bar(n as u64, "frames", quiet);
     pb.set_prefix("track");
-    let reads =
-        (0..n).map(|k| Ok((k, views.iter().map(|view| source.read(view, k)).collect::<formats::Result<Vec<_>>>()?)));
-    for frames in crate::batches::batches(reads, crate::batches::batch_len()) {
-        let frames: Vec<(usize, Vec<formats::GrayFrame>)> = frames?;
+    // 16-bit footage reaches the tracker through one stretch per view for the whole recording
+    let stretch: Vec<Option<formats::Stretch>> =
+        views.iter().map(|v| formats::Stretch::of_source(source, v)).collect::<formats::Result<_>>()?;
+    let read = |k: usize| -> Result<(usize, Vec<Vec<u8>>)> {
+        let frames =
+            views.iter().zip(&stretch).map(|(view, s)| Ok(source.read(view, k)?.to_u8(s.as_ref()).into_owned()));
+        Ok((k, frames.collect::<formats::Result<_>>()?))
+    };
+    for frames in crate::batches::batches((0..n).map(read), crate::batches::batch_len()) {
+        let frames = frames?;
         let refs: Vec<FrameViews> =
-            frames.iter().map(|(k, f)| (*k, f.iter().map(|g| g.data.as_slice()).collect())).collect();
+            frames.iter().map(|(k, f)| (*k, f.iter().map(|g| g.as_slice()).collect())).collect();
         add(&refs)?;
         pb.inc(refs.len() as u64);
     }

@@ -81,7 +81,7 @@ fn provisional_camera(dir: &Path, fps: f64) -> Result<CameraFile> {
     };
     let mut cam = CameraFile {
         fps,
-        frequency_hz: 1.0,
+        frequency_hz: None,
         phase_deg: None,
         gap_mm: 1.0,
         amplitude_mm: 0.0,
@@ -111,6 +111,22 @@ pub(crate) struct ViewFit {
     dark_level: f64,
 }
 
+/// The pistons' frequency from a fitted rate in cycles per frame: the phase bins need a whole
+/// number of frames per period, so a rate within 1% of one is taken as exactly fps / P
+/// (otherwise the fitted frequency, with a warning: the phase-binned analysis refuses it).
+pub(crate) fn snapped_frequency(cycles_per_frame: f64, fps: f64) -> f64 {
+    let per_period = (1.0 / cycles_per_frame).round();
+    if per_period >= 1.0 && (per_period * cycles_per_frame - 1.0).abs() < 0.01 {
+        return fps / per_period;
+    }
+    eprintln!(
+        "warning: {:.4} Hz is {:.2} frames per period, not a whole number: the phase-binned analysis refuses it",
+        cycles_per_frame * fps,
+        1.0 / cycles_per_frame
+    );
+    cycles_per_frame * fps
+}
+
 /// A phase in degrees in (−180°, 180°].
 pub(crate) fn degrees(phase_rad: f64) -> f64 {
     (phase_rad.to_degrees() + 180.0).rem_euclid(360.0) - 180.0
@@ -121,11 +137,13 @@ pub(crate) fn fit_view(source: &dyn FrameSource, view: &str, quiet: bool) -> Res
     let n = source.len();
     let bar = pipeline::progress::bar(n as u64, "frames", quiet);
     bar.set_prefix(format!("pistons ({view})"));
+    let stretch = formats::Stretch::of_source(source, view)?;
     let found: Vec<([Option<f64>; 2], f64)> = (0..n)
         .into_par_iter()
         .map(|k| {
             let f = source.read(view, k)?;
-            let (faces, levels) = faces(&f.data, f.width, f.height).map_err(|e| anyhow::anyhow!("frame {k}: {e}"))?;
+            let (faces, levels) =
+                faces(&f.to_u8(stretch.as_ref()), f.width, f.height).map_err(|e| anyhow::anyhow!("frame {k}: {e}"))?;
             bar.inc(1);
             Ok(([faces.left, faces.right], 0.5 * (levels.piston[0].max(levels.piston[1]) + levels.background)))
         })
@@ -140,6 +158,7 @@ pub(crate) fn fit_view(source: &dyn FrameSource, view: &str, quiet: bool) -> Res
 /// The container's rows in a view: where the rods' shadows fall over 200 sampled frames,
 /// between the faces' innermost places.
 fn container_rows(source: &dyn FrameSource, vf: &ViewFit, width: usize) -> Result<Option<[usize; 2]>> {
+    let stretch = formats::Stretch::of_source(source, &vf.name)?;
     let left = vf.faces.iter().filter_map(|f| f[0]).fold(f64::MIN, f64::max);
     let right = vf.faces.iter().filter_map(|f| f[1]).fold(f64::MAX, f64::min);
     let cols = [(left + 3.0).max(0.0) as usize, (right - 3.0).clamp(0.0, width as f64) as usize];
@@ -149,7 +168,7 @@ fn container_rows(source: &dyn FrameSource, vf: &ViewFit, width: usize) -> Resul
     let n = source.len();
     let sample: Vec<Vec<u8>> = (0..n)
         .step_by((n / 200).max(1))
-        .map(|k| source.read(&vf.name, k).map(|f| f.data))
+        .map(|k| source.read(&vf.name, k).map(|f| f.to_u8(stretch.as_ref()).into_owned()))
         .collect::<formats::Result<_>>()?;
     Ok(shadow_rows(sample.iter().map(|v| v.as_slice()), width, cols, vf.dark_level))
 }
@@ -215,23 +234,13 @@ pub fn run(a: Args) -> Result<()> {
     let main = &views[0].fits[0];
     let ppm0 = a.px_per_mm.unwrap_or_else(|| main.gap_px / a.gap_mm.unwrap_or(1.0));
     let gap_mm = a.gap_mm.unwrap_or(main.gap_px / ppm0);
-    // The phase bins need a whole number of frames per period: a fitted frequency within
-    // 1% of one is taken as exactly fps / P.
     let fitted_hz = main.cycles_per_frame * fps;
-    let per_period = (1.0 / main.cycles_per_frame).round();
-    let frequency_hz = if (per_period * main.cycles_per_frame - 1.0).abs() < 0.01 {
-        fps / per_period
-    } else {
-        eprintln!(
-            "warning: {fitted_hz:.4} Hz is {:.2} frames per period, not a whole number: the phase-binned analysis refuses it",
-            1.0 / main.cycles_per_frame
-        );
-        fitted_hz
-    };
+    let frequency_hz = snapped_frequency(main.cycles_per_frame, fps);
+    let per_period = (fps / frequency_hz).round();
     let phase_deg = degrees(main.phase_rad);
     let mut cam = CameraFile {
         fps,
-        frequency_hz,
+        frequency_hz: Some(frequency_hz),
         phase_deg: Some(phase_deg),
         gap_mm,
         amplitude_mm: main.amplitude_px / ppm0,

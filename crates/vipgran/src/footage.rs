@@ -51,7 +51,7 @@ impl Footage {
 
     /// Opens the footage and the truth, checked against each other.
     pub fn open(&self) -> Result<Opened> {
-        let source = with_phase(open_frames(&self.frames, self.camera.as_deref())?, &self.frames)?;
+        let source = with_drive(open_frames(&self.frames, self.camera.as_deref())?, &self.frames)?;
         let truth = self.truth.as_deref().map(|p| open_trajectory(p, self.allow_incomplete)).transpose()?;
         if let Some(t) = &truth {
             check_truth_matches(source.as_ref(), t)?;
@@ -66,26 +66,40 @@ impl Footage {
     }
 }
 
-/// Footage whose camera leaves out the piston phase gets the phase its pistons show (found
-/// as `vipgran camera` finds it, docs/camera-from-footage.md), said on stderr, with a warning
-/// where the pistons disagree with the camera's frequency or drive.
-fn with_phase(source: Box<dyn FrameSource>, frames: &Path) -> Result<Box<dyn FrameSource>> {
-    if source.camera().phase_deg.is_some() {
+/// Footage whose camera leaves out the piston phase or frequency gets those its pistons show
+/// (found as `vipgran camera` finds them, docs/camera-from-footage.md), said on stderr, with a
+/// warning where the pistons disagree with the camera's frequency or drive.
+fn with_drive(source: Box<dyn FrameSource>, frames: &Path) -> Result<Box<dyn FrameSource>> {
+    let cam = source.camera();
+    if cam.phase_deg.is_some() && cam.frequency_hz.is_some() {
         return Ok(source);
     }
     let view = source.views()[0].clone();
     let fit = crate::camera_cmd::fit_view(source.as_ref(), &view, true)?.fits[0];
-    let mut cam = source.camera().clone();
+    let mut cam = cam.clone();
     let (phase, hz) = (crate::camera_cmd::degrees(fit.phase_rad), fit.cycles_per_frame * cam.fps);
     let drive = crate::camera_cmd::drive_name(fit.drive);
+    let missing = match (cam.phase_deg, cam.frequency_hz) {
+        (None, None) => "phase_deg nor frequency_hz",
+        (None, Some(_)) => "phase_deg",
+        _ => "frequency_hz",
+    };
     eprintln!(
-        "{}: the camera gives no phase_deg; the pistons in the {view} view give {phase:.2}° at the first frame \
+        "{}: the camera gives no {missing}; the pistons in the {view} view give {phase:.2}° at the first frame \
          ({drive} drive, {hz:.4} Hz, faces fitted to {:.3} px rms)",
         source.name(),
         fit.residual_px
     );
-    if (hz / cam.frequency_hz - 1.0).abs() > 0.01 {
-        eprintln!("warning: the pistons move at {hz:.4} Hz, the camera says {} Hz", cam.frequency_hz);
+    match cam.frequency_hz {
+        Some(f) if (hz / f - 1.0).abs() > 0.01 => {
+            eprintln!("warning: the pistons move at {hz:.4} Hz, the camera says {f} Hz")
+        }
+        Some(_) => {}
+        None => {
+            let f = crate::camera_cmd::snapped_frequency(fit.cycles_per_frame, cam.fps);
+            eprintln!("{}: frequency_hz = {f} ({} frames per period)", source.name(), (cam.fps / f).round());
+            cam.frequency_hz = Some(f);
+        }
     }
     let same_drive = matches!(
         (fit.drive, cam.mode),
@@ -94,7 +108,9 @@ fn with_phase(source: Box<dyn FrameSource>, frames: &Path) -> Result<Box<dyn Fra
     if !same_drive {
         eprintln!("warning: the pistons move in the {drive} drive, the camera says {:?}", cam.mode);
     }
-    cam.phase_deg = Some(phase);
+    if cam.phase_deg.is_none() {
+        cam.phase_deg = Some(phase);
+    }
     Ok(formats::open_footage(frames, Some(cam))?)
 }
 

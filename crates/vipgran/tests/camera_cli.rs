@@ -87,7 +87,11 @@ fn the_camera_found_in_the_footage_is_the_true_one() {
         let found_phase = found.phase_deg.expect("camera writes the phase");
         let dphi = (found_phase - phase + 180.0).rem_euclid(360.0) - 180.0;
         assert!(dphi.abs() < 2.0, "{mode} {phase}: phase {found_phase}");
-        assert!((found.frequency_hz / 15.0 - 1.0).abs() < 0.002, "{mode} {phase}: {} Hz", found.frequency_hz);
+        assert!(
+            (found.frequency_hz.unwrap() / 15.0 - 1.0).abs() < 0.002,
+            "{mode} {phase}: {:?} Hz",
+            found.frequency_hz
+        );
         assert!((found.amplitude_mm / 4.0 - 1.0).abs() < 0.03, "{mode} {phase}: {} mm", found.amplitude_mm);
         let (f, t) = (found.bottom.as_ref().unwrap(), truth.bottom.as_ref().unwrap());
         for i in 0..2 {
@@ -111,7 +115,7 @@ fn the_camera_found_in_the_footage_is_the_true_one() {
             ra.iter().zip(rb).map(|(x, y)| (x - y).abs()).filter(|v| v.is_finite()).sum::<f64>() * dx / shape[0] as f64;
         eprintln!(
             "{mode} {phase}°: phase error {dphi:.3}°, frequency {:.5} Hz, amplitude {:.4} mm, centre {:?}, density L1 {l1:.5}",
-            found.frequency_hz, found.amplitude_mm, f.center_px
+            found.frequency_hz.unwrap(), found.amplitude_mm, f.center_px
         );
         assert!(l1 < 0.005, "{mode} {phase}: density L1 between the cameras {l1}");
 
@@ -121,7 +125,8 @@ fn the_camera_found_in_the_footage_is_the_true_one() {
             let mut enc = tiff::encoder::TiffEncoder::new(file).unwrap();
             for k in 0..120 {
                 let f = formats::read_gray(&d.join(format!("footage/bottom/frame-{k:04}.png"))).unwrap();
-                enc.write_image::<tiff::encoder::colortype::Gray8>(f.width as u32, f.height as u32, &f.data).unwrap();
+                enc.write_image::<tiff::encoder::colortype::Gray8>(f.width as u32, f.height as u32, &f.to_u8(None))
+                    .unwrap();
             }
             drop(enc);
             vipgran(d, &["camera", "stack.tif", "--fps", "900", "--gap-mm", "40", "-o", "stack.toml"]);
@@ -141,5 +146,21 @@ fn the_camera_found_in_the_footage_is_the_true_one() {
         let l1: f64 =
             ra.iter().zip(rc).map(|(x, y)| (x - y).abs()).filter(|v| v.is_finite()).sum::<f64>() * dx / shape[0] as f64;
         assert!(l1 < 0.005, "{mode} {phase}: density L1 without the phase {l1}");
+
+        // Without the frequency too: both found, the same profiles.
+        let nofreq: Vec<&str> =
+            text.lines().filter(|l| !l.starts_with("phase_deg") && !l.starts_with("frequency_hz")).collect();
+        std::fs::write(d.join("nofreq.toml"), nofreq.join("\n")).unwrap();
+        let said = vipgran(d, &["density", "footage", "--camera", "nofreq.toml", "-o", "nofreq.h5"]);
+        assert!(
+            said.contains("gives no phase_deg nor frequency_hz")
+                && said.contains("frequency_hz = 15 (60 frames per period)"),
+            "{said}"
+        );
+        let rf = &read_profiles(&d.join("nofreq.h5")).unwrap().arrays["bottom/density"].1;
+        assert!(
+            rf.iter().zip(rc).all(|(a, b)| a.to_bits() == b.to_bits()),
+            "{mode} {phase}: the found frequency is the true one"
+        );
     }
 }

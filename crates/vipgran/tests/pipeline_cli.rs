@@ -152,7 +152,7 @@ fn image_folder_footage_gives_profiles_and_figures_and_bad_frames_are_named_or_s
     ] {
         assert!(d.join(f).exists(), "{f}");
     }
-    // a 16-bit camera writes 16-bit PNGs (frames.h5 stays 8-bit); the folder reads them as grey
+    // a 16-bit camera writes 16-bit PNGs; the folder reads them as grey
     ok(&vipgran(
         d,
         &[
@@ -187,6 +187,63 @@ fn image_folder_footage_gives_profiles_and_figures_and_bad_frames_are_named_or_s
     let o = vipgran(d, &["density", "footage", "-o", "res/d2.h5", "--skip-bad"]);
     ok(&o);
     assert!(stderr(&o).contains("skipped 1 unreadable frames"), "{}", stderr(&o));
+}
+
+/// 16-bit footage is analysed at 16 bit: frames whose grey levels sit in the low byte give the
+/// density of the same frames at 8 bit (dropping the low byte would leave black frames), a
+/// 16-bit camera's frames.h5 is uint16, and its density and velocity match the 8-bit render's.
+#[test]
+fn sixteen_bit_footage_is_analysed_at_sixteen_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("c.toml"), SMALL.replace("frames = 121", "frames = 61")).unwrap();
+    ok(&vipgran(d, &["simulate", "c.toml", "-o", "t.h5"]));
+    ok(&vipgran(d, &["render", "t.h5", "-o", "f8/frames.h5", "--views", "bottom", "--png", "png8"]));
+    std::fs::create_dir_all(d.join("low/bottom")).unwrap();
+    std::fs::copy(d.join("png8/camera.toml"), d.join("low/camera.toml")).unwrap();
+    for e in std::fs::read_dir(d.join("png8/bottom")).unwrap() {
+        let p = e.unwrap().path();
+        let g = image::open(&p).unwrap().to_luma8();
+        let low: image::ImageBuffer<image::Luma<u16>, Vec<u16>> =
+            image::ImageBuffer::from_fn(g.width(), g.height(), |x, y| image::Luma([g.get_pixel(x, y)[0] as u16]));
+        low.save(d.join("low/bottom").join(p.file_name().unwrap())).unwrap();
+    }
+    ok(&vipgran(d, &["density", "png8", "-o", "r8/density.h5"]));
+    ok(&vipgran(d, &["density", "low", "-o", "rlow/density.h5"]));
+    let a = formats::read_profiles(&d.join("r8/density.h5")).unwrap();
+    let b = formats::read_profiles(&d.join("rlow/density.h5")).unwrap();
+    let (da, db) = (&a.arrays["bottom/density"].1, &b.arrays["bottom/density"].1);
+    assert!(da.iter().any(|v| *v > 0.01), "the 8-bit density is not empty");
+    assert!(da.iter().zip(db).all(|(x, y)| x.to_bits() == y.to_bits()), "low-byte 16-bit density differs");
+
+    ok(&vipgran(
+        d,
+        &["render", "t.h5", "-o", "f16/frames.h5", "--views", "bottom", "--set", "camera.bottom.bit_depth=16"],
+    ));
+    let f = hdf5::File::open(d.join("f16/frames.h5")).unwrap();
+    assert_eq!(f.dataset("bottom").unwrap().dtype().unwrap().size(), 2, "uint16 frames");
+    drop(f);
+    for (frames, out) in [("f8/frames.h5", "r8"), ("f16/frames.h5", "r16")] {
+        ok(&vipgran(d, &["density", frames, "-o", &format!("{out}/d.h5")]));
+        ok(&vipgran(d, &["track", frames, "--truth", "t.h5", "-o", &format!("{out}/v.h5")]));
+    }
+    let l1 = |name: &str| {
+        let (a, b) =
+            (formats::read_profiles(&d.join("r8/d.h5")).unwrap(), formats::read_profiles(&d.join("r16/d.h5")).unwrap());
+        let (x, y) = (&a.arrays[name].1, &b.arrays[name].1);
+        x.iter().zip(y).filter(|(p, q)| p.is_finite() && q.is_finite()).map(|(p, q)| (p - q).abs()).sum::<f64>()
+            / x.iter().filter(|p| p.is_finite()).map(|p| p.abs()).sum::<f64>()
+    };
+    let dl1 = l1("bottom/density");
+    assert!(dl1 < 0.005, "16-bit density differs from 8-bit by relative L1 {dl1}");
+    let et = |out: &str| -> f64 {
+        let v = formats::read_profiles(&d.join(out).join("v.h5")).unwrap();
+        let e = &v.arrays["et"].1;
+        e.iter().filter(|x| x.is_finite()).sum::<f64>()
+    };
+    let (e8, e16) = (et("r8"), et("r16"));
+    eprintln!("16-bit vs 8-bit: density relative L1 {dl1:.5}, E_T ratio {:.4}", e16 / e8);
+    assert!((e16 / e8 - 1.0).abs() < 0.05, "E_T summed over bins: 16-bit {e16} vs 8-bit {e8}");
 }
 
 /// A reused profiles.h5 that lacks its attributes (another version's, or a damaged one) is an
