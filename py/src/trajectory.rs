@@ -2,7 +2,7 @@
 
 use crate::value_error;
 use numpy::ndarray::{Array1, Array2, Array3};
-use numpy::IntoPyArray;
+use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::{Path, PathBuf};
@@ -85,7 +85,51 @@ fn export(py: Python<'_>, trajectory: PathBuf, out: PathBuf, format: &str, frame
         .map_err(|e| value_error(format!("{e:#}")))
 }
 
+/// write_xyz(path, config, time, piston_x, position, axis, velocity, angular_velocity) ->
+/// frames written: every frame of a trajectory's arrays in one extended XYZ file.
+#[allow(clippy::too_many_arguments)]
+#[pyfunction]
+fn write_xyz(
+    path: PathBuf,
+    config: &str,
+    time: PyReadonlyArray1<'_, f64>,
+    piston_x: PyReadonlyArray2<'_, f64>,
+    position: PyReadonlyArray3<'_, f64>,
+    axis: PyReadonlyArray3<'_, f64>,
+    velocity: PyReadonlyArray3<'_, f64>,
+    angular_velocity: PyReadonlyArray3<'_, f64>,
+) -> PyResult<usize> {
+    let cfg = config::Config::from_toml(config, "Trajectory.config").map_err(value_error)?;
+    let (time, piston_x) = (time.as_array(), piston_x.as_array());
+    let arrays = [position.as_array(), axis.as_array(), velocity.as_array(), angular_velocity.as_array()];
+    let (f, n) = (time.len(), arrays[0].shape()[1]);
+    for (a, name) in arrays.iter().zip(["position", "axis", "velocity", "angular_velocity"]) {
+        if a.shape() != [f, n, 3] {
+            return Err(value_error(format!(
+                "{name} is {:?}, expected [{f}, {n}, 3] like time and position",
+                a.shape()
+            )));
+        }
+    }
+    if piston_x.shape() != [f, 2] {
+        return Err(value_error(format!("piston_x is {:?}, expected [{f}, 2]", piston_x.shape())));
+    }
+    let triples = |a: &numpy::ndarray::ArrayView3<f64>, k: usize| -> Vec<[f64; 3]> {
+        (0..n).map(|i| [a[[k, i, 0]], a[[k, i, 1]], a[[k, i, 2]]]).collect()
+    };
+    let frames = (0..f).map(|k| config::Snapshot {
+        time: time[k],
+        piston_x: [piston_x[[k, 0]], piston_x[[k, 1]]],
+        position: triples(&arrays[0], k),
+        axis: triples(&arrays[1], k),
+        velocity: triples(&arrays[2], k),
+        angular_velocity: triples(&arrays[3], k),
+    });
+    pipeline::write_xyz_animation(&cfg, frames, &path).map_err(|e| value_error(format!("{e:#}")))
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(write_xyz, m)?)?;
     m.add_function(wrap_pyfunction!(export, m)?)?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;

@@ -40,6 +40,27 @@ def test_xyz_reads_back_as_ovito_columns(trajectory, tmp_path):
     assert not (tmp_path / "frame-000000.xyz").exists()
 
 
+def test_to_xyz_writes_every_frame_into_one_file(trajectory, tmp_path):
+    path, t = trajectory
+    out = tmp_path / "all.xyz"
+    assert t.to_xyz(out) == len(t.time)
+    lines = out.read_text().splitlines()
+    assert len(lines) == len(t.time) * 32, "a count line, a header and 30 rods per frame"
+    for k in range(len(t.time)):
+        block = lines[32 * k:32 * (k + 1)]
+        assert int(block[0]) == 30
+        assert float(block[1].split("Time=")[1].split()[0]) == t.time[k]
+        rows = np.array([[float(v) for v in line.split()[1:]] for line in block[2:]])
+        np.testing.assert_array_equal(rows[:, 0:3], t.position[k])
+        np.testing.assert_allclose(_rotate_z(rows[:, 3:7]), t.axis[k], atol=1e-12)
+    # the same as the per-frame files of vipgran.export
+    vipgran.export(path, tmp_path / "frames", "xyz")
+    assert (tmp_path / "frames" / "frame-000001.xyz").read_text().splitlines() == lines[32:64]
+    with pytest.raises(ValueError, match="axis"):
+        vipgran._vipgran.write_xyz(str(out), t.config, t.time, t.piston_x, t.position, t.axis[:, :5],
+                                   t.velocity, t.angular_velocity)
+
+
 def test_vtk_reads_back_in_vtks_own_reader(trajectory, tmp_path):
     vtk = pytest.importorskip("vtk")
     from vtk.util.numpy_support import vtk_to_numpy

@@ -1,10 +1,12 @@
 //! A trajectory's frames as files for OVITO (extended XYZ) or ParaView (legacy VTK), one per
 //! frame (`formats::xyz_frame`, `formats::vtk_frame`); `vipgran export` and Python's
-//! `vipgran.export` call it.
+//! `vipgran.export` call it; or all frames in one extended XYZ file (`Trajectory.to_xyz`).
 
 use crate::{parse_range, progress};
-use anyhow::Result;
+use anyhow::{Context, Result};
+use config::{Config, Snapshot};
 use formats::{vtk_frame, write_then_rename, xyz_frame, RodSize, TrajectoryReader};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The viewer file format.
@@ -38,9 +40,7 @@ pub fn export_frames(
 ) -> Result<usize> {
     let cfg = reader.config()?;
     let range = parse_range(frames, reader.len())?;
-    let size = RodSize { length_m: cfg.particles.length_mm * 1e-3, diameter_m: cfg.particles.diameter_mm * 1e-3 };
-    let c = &cfg.container;
-    let box_m = [c.gap_mm * 1e-3, c.width_mm * 1e-3, c.height_mm * 1e-3];
+    let (size, box_m) = shape_of(&cfg);
     let bar = progress::bar(range.len() as u64, "frames", quiet);
     bar.set_prefix("export");
     for k in range.clone() {
@@ -54,4 +54,31 @@ pub fn export_frames(
     }
     bar.finish_and_clear();
     Ok(range.len())
+}
+
+/// The rods' size and the container's extents (gap, width, height) of `cfg`, m.
+fn shape_of(cfg: &Config) -> (RodSize, [f64; 3]) {
+    let size = RodSize { length_m: cfg.particles.length_mm * 1e-3, diameter_m: cfg.particles.diameter_mm * 1e-3 };
+    let c = &cfg.container;
+    (size, [c.gap_mm * 1e-3, c.width_mm * 1e-3, c.height_mm * 1e-3])
+}
+
+/// Every snapshot of `frames` in one extended XYZ file, frame after frame (OVITO opens it as
+/// an animation), written under a temporary name and renamed into place; returns how many.
+pub fn write_xyz_animation(cfg: &Config, frames: impl Iterator<Item = Snapshot>, path: &Path) -> Result<usize> {
+    let (size, box_m) = shape_of(cfg);
+    let tmp = formats::partial_path(path);
+    let file = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    let mut out = std::io::BufWriter::new(file);
+    let mut n = 0;
+    for snap in frames {
+        out.write_all(xyz_frame(&snap, size, box_m).as_bytes())
+            .with_context(|| format!("cannot write {}", tmp.display()))?;
+        n += 1;
+    }
+    let file =
+        out.into_inner().map_err(|e| e.into_error()).with_context(|| format!("cannot write {}", tmp.display()))?;
+    file.sync_all().with_context(|| format!("cannot write {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename {} into place", path.display()))?;
+    Ok(n)
 }

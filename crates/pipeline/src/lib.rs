@@ -23,7 +23,7 @@ pub use density_run::{
     density_of_source, l1_per_phase, slice_grid, write_density, write_density_csv, DensityResult, DensityStreams,
     ViewDensity,
 };
-pub use export::{export_frames, export_path, ExportFormat};
+pub use export::{export_frames, export_path, write_xyz_animation, ExportFormat};
 pub use figures::{density_figures, et_figures, pistons_mm, relative_l2, DensityFigureData, Matrix};
 pub use render_frames::{parse_range, parse_views, png_name, render_to_file, renderers, RenderOptions};
 pub use rods_run::{rod_params, RodStreams};

@@ -68,6 +68,13 @@ class Trajectory:
         """Frames per excitation period (60 at 900 fps and 15 Hz)."""
         return int(round(self.fps / self.frequency_hz))
 
+    def to_xyz(self, path: PathLike) -> int:
+        """Writes every frame into one extended XYZ file, frame after frame, which OVITO opens
+        as an animation of spherocylinders (orientation quaternion, aspherical shape, velocity,
+        angular velocity; SI units). Returns the number of frames written."""
+        return _vipgran.write_xyz(os.fspath(path), self.config, self.time, self.piston_x, self.position,
+                                  self.axis, self.velocity, self.angular_velocity)
+
     def __repr__(self) -> str:
         return f"Trajectory({self.frames} frames, {self.particles} rods, dt={self.dt:.3g} s, fps={self.fps:g})"
 
