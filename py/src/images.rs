@@ -47,12 +47,13 @@ fn render_snapshot<'py>(
     Ok(Array2::from_shape_vec((f.height, f.width), f.data).map_err(value_error)?.into_pyarray(py))
 }
 
-/// shadow_density(frames [F, H, W] uint8, camera_toml, view, overrides, length_mm,
-/// diameter_mm) -> dict of [P, S] arrays: the shadow-density profiles of one view.
+/// shadow_density(frames [F, H, W] uint8 or uint16, camera_toml, view, overrides, length_mm,
+/// diameter_mm) -> dict of [P, S] arrays: the shadow-density profiles of one view (16-bit
+/// frames thresholded at 16 bit).
 #[pyfunction]
 fn shadow_density<'py>(
     py: Python<'py>,
-    frames: PyReadonlyArray3<'py, u8>,
+    frames: &Bound<'py, PyAny>,
     camera_toml: &str,
     view: &str,
     overrides: Vec<String>,
@@ -61,22 +62,17 @@ fn shadow_density<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let camera: formats::CameraFile = toml::from_str(camera_toml).map_err(|e| value_error(format!("camera: {e}")))?;
     let cfg = Config::default().with_overrides(&overrides).map_err(value_error)?;
-    let a = frames.as_array();
-    let (f, h, w) = a.dim();
-    let data: std::borrow::Cow<[u8]> = match frames.as_slice() {
-        Ok(s) => s.into(),
-        Err(_) => a.iter().copied().collect::<Vec<u8>>().into(),
-    };
     let views = vec![view.to_string()];
-    let r = py
-        .detach(|| -> anyhow::Result<pipeline::DensityResult> {
-            let mut s = pipeline::DensityStreams::new(&camera, &views, &cfg.density, length_mm, diameter_mm)?;
-            for k in 0..f {
-                s.add(0, k, &data[k * h * w..(k + 1) * h * w], w, h)?;
-            }
-            s.finish(Vec::new())
-        })
+    let mut s = pipeline::DensityStreams::new(&camera, &views, &cfg.density, length_mm, diameter_mm)
         .map_err(|e| value_error(format!("{e:#}")))?;
+    if let Ok(a) = frames.extract::<PyReadonlyArray3<'py, u8>>() {
+        add_frames(py, &mut s, &a)?;
+    } else if let Ok(a) = frames.extract::<PyReadonlyArray3<'py, u16>>() {
+        add_frames(py, &mut s, &a)?;
+    } else {
+        return Err(value_error("frames must be a [F, H, W] uint8 or uint16 array"));
+    }
+    let r = s.finish(Vec::new()).map_err(|e| value_error(format!("{e:#}")))?;
     let v = &r.views[0];
     let d = PyDict::new(py);
     let mat = |m: &Vec<Vec<f64>>| -> PyResult<Bound<'py, PyArray2<f64>>> {
@@ -92,6 +88,27 @@ fn shadow_density<'py>(
     d.set_item("density_overlap", mat(&v.overlap.density)?)?;
     d.set_item("single_area_px", v.density.single_area_px)?;
     Ok(d)
+}
+
+/// Adds every frame of `frames` to view 0 of `s`, outside the GIL.
+fn add_frames<T: density::Pixel + numpy::Element>(
+    py: Python<'_>,
+    s: &mut pipeline::DensityStreams,
+    frames: &PyReadonlyArray3<'_, T>,
+) -> PyResult<()> {
+    let a = frames.as_array();
+    let (f, h, w) = a.dim();
+    let data: std::borrow::Cow<[T]> = match frames.as_slice() {
+        Ok(s) => s.into(),
+        Err(_) => a.iter().copied().collect::<Vec<T>>().into(),
+    };
+    py.detach(|| -> anyhow::Result<()> {
+        for k in 0..f {
+            s.add_pixels(0, k, &data[k * h * w..(k + 1) * h * w], w, h)?;
+        }
+        Ok(())
+    })
+    .map_err(|e| value_error(format!("{e:#}")))
 }
 
 /// camera_toml(config, views) -> str: the camera.toml of a simulation config's cameras.

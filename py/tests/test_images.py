@@ -65,3 +65,10 @@ def test_shadow_density_counts_and_normalises(rod):
     assert d["count"][0].sum() == pytest.approx(1.0, abs=0.05)
     with pytest.raises(ValueError):
         vipgran.shadow_density(frames[0], cam)
+    # 16-bit frames are thresholded at 16 bit: levels in the low byte give the same profiles
+    low = vipgran.shadow_density(frames.astype(np.uint16), cam, "bottom", single_area_px=(np.pi * 0.25 + 2.0) * 400)
+    np.testing.assert_array_equal(low["density"], d["density"])
+    wide = vipgran.shadow_density(frames.astype(np.uint16) * 257, cam, "bottom", single_area_px=(np.pi * 0.25 + 2.0) * 400)
+    np.testing.assert_array_equal(wide["density"], d["density"])
+    with pytest.raises(ValueError, match="uint8 or uint16"):
+        vipgran.shadow_density(frames.astype(np.float32), cam)

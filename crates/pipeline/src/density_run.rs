@@ -108,7 +108,8 @@ impl DensityStreams {
         }
     }
 
-    fn add_pixels<T: density::Pixel>(&mut self, view: usize, k: usize, px: &[T], w: usize, h: usize) -> Result<()> {
+    /// Adds frame `k` of view number `view`, 8- or 16-bit pixels `px` of `w` x `h`.
+    pub fn add_pixels<T: density::Pixel>(&mut self, view: usize, k: usize, px: &[T], w: usize, h: usize) -> Result<()> {
         let t = k as f64 / self.camera.fps;
         let pistons = self.camera.geometry().pistons(t).0;
         let v = &mut self.views[view];

@@ -164,7 +164,8 @@ def shadow_density(frames: np.ndarray, camera: Union[str, PathLike], view: str =
     """Phase-averaged shadow-density profiles of one view (paper, Fig. 3).
 
     Args:
-        frames: [F, H, W] uint8, frame 0 at the camera's ``phase_deg``.
+        frames: [F, H, W] uint8 or uint16 (thresholded at 16 bit), frame 0 at the camera's
+            ``phase_deg``.
         camera: camera.toml path or text (see ``camera_toml``).
         threshold: "otsu" or a grey level (shadow is darker).
         slice_px: slice width d' along x, px.
@@ -174,7 +175,9 @@ def shadow_density(frames: np.ndarray, camera: Union[str, PathLike], view: str =
     Returns a dict: ``x_mm`` [S], ``edges_mm`` [S+1], ``density``, ``density_std``, ``count``,
     ``density_linear``, ``density_overlap`` [P, S] (P = frames per period), ``single_area_px``.
     """
-    frames = np.ascontiguousarray(frames, dtype=np.uint8)
+    frames = np.ascontiguousarray(frames)
+    if frames.dtype not in (np.uint8, np.uint16):
+        raise ValueError(f"frames must be uint8 or uint16 grey levels, got {frames.dtype}")
     if frames.ndim != 3:
         raise ValueError(f"frames must be [F, H, W], got shape {frames.shape}")
     camera = os.fspath(camera)
@@ -310,7 +313,9 @@ def velocity_profiles(frames: np.ndarray, camera: Union[str, PathLike], view: st
     and ``omega2`` [P, S] is the mean squared in-plane angular velocity ((rad/s)², rods seen
     end-on left out), ``omega_count`` the links it averages.
     """
-    frames = np.ascontiguousarray(frames, dtype=np.uint8)
+    frames = np.ascontiguousarray(frames)
+    if frames.dtype not in (np.uint8, np.uint16):
+        raise ValueError(f"frames must be uint8 or uint16 grey levels, got {frames.dtype}")
     if frames.ndim != 3:
         raise ValueError(f"frames must be [F, H, W], got shape {frames.shape}")
     camera = os.fspath(camera)
@@ -355,7 +360,9 @@ def track_rods_sequence(frames: np.ndarray, length_mm: float = 3.0, diameter_mm:
     and "frames". A track is the rows of one id; two consecutive measured rows of an id are a
     link (its velocity is their centre difference times the frame rate).
     """
-    frames = np.ascontiguousarray(frames, dtype=np.uint8)
+    frames = np.ascontiguousarray(frames)
+    if frames.dtype not in (np.uint8, np.uint16):
+        raise ValueError(f"frames must be uint8 or uint16 grey levels, got {frames.dtype}")
     if frames.ndim != 3:
         raise ValueError(f"frames must be [F, H, W], got shape {frames.shape}")
     m = None if mask is None else np.ascontiguousarray(mask, dtype=np.uint8)
