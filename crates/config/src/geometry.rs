@@ -56,3 +56,10 @@ pub fn frames_per_period(fps: f64, frequency_hz: f64) -> Option<usize> {
     let r = p.round();
     (r >= 1.0 && (p - r).abs() < 1e-6 * p).then_some(r as usize)
 }
+
+/// The frame (phase bin) of the paper's frame `n` of 60, i.e. phase n/60 of a period, at
+/// `fpp` frames per period: the one rule by which every figure, metric and sample frame
+/// names its phase (docs/model.md, "Coordinates and phase").
+pub fn paper_phase(n: usize, fpp: usize) -> usize {
+    ((n as f64 / 60.0) * fpp as f64).round() as usize % fpp
+}

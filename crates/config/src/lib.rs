@@ -9,7 +9,7 @@ mod schema;
 mod snapshot;
 mod validate;
 
-pub use geometry::{frames_per_period, Geometry};
+pub use geometry::{frames_per_period, paper_phase, Geometry};
 pub use schema::*;
 pub use snapshot::{Checkpoint, Snapshot};
 pub use validate::{MAX_IMAGE_PX, MAX_WINDOW_PX, MIN_SLICES};

@@ -92,6 +92,9 @@ fn pistons_follow_the_contract() {
     assert!((x[1] - x[0] - 0.040).abs() < 1e-15 && v[0] == v[1]);
     assert_eq!(frames_per_period(900.0, 15.0), Some(60));
     assert_eq!(frames_per_period(1000.0, 15.0), None);
+    // the paper's frame n of 60 at other frame rates; frame 60 is the next period's 0
+    assert_eq!([45, 15, 60].map(|n| crate::paper_phase(n, 60)), [45, 15, 0]);
+    assert_eq!([45, 15, 35].map(|n| crate::paper_phase(n, 90)), [68, 23, 53]);
     assert_eq!(c.geometry().inner_region_m(), (-0.016, 0.016));
 }
 

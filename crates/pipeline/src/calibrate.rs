@@ -4,9 +4,9 @@
 //! the same tracks (a point kept at threshold t is one whose backtrack error is below t).
 
 use crate::figures::{et_figures, pistons_mm, relative_l2};
-use crate::run::paper_phase;
 use crate::{kinetic_energy, tracks_of_source, truth_of_trajectory, Tracker, Tracks, VelocityBins};
 use anyhow::{bail, Result};
+use config::paper_phase;
 use config::{Config, TrackMode, VelocityAnalysis};
 use formats::{FrameSource, TrajectoryReader};
 use std::path::{Path, PathBuf};

@@ -1,8 +1,9 @@
 //! The last stage of `vipgran run`: figures (the paper's Figs. 3–6 and 8) from profiles.h5,
 //! metrics.json (errors against truth, stage times, parameters, versions) and report.html.
 
-use crate::run::{paper_phase, RunOptions, RunPaths, StageTimes};
+use crate::run_folder::{RunOptions, RunPaths, StageTimes};
 use anyhow::{anyhow, bail, Context, Result};
+use config::paper_phase;
 use config::Config;
 use formats::{read_profiles, Profiles};
 use report::{Curve, Figure, Panel, ProfilePlot, Report, Section, SpaceTimePlot, Table};

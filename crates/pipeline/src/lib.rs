@@ -8,10 +8,12 @@ mod calibrate;
 mod density_run;
 mod export;
 mod figures;
+mod footage_velocity;
 pub mod progress;
 mod render_frames;
 mod rods_run;
 mod run;
+mod run_folder;
 mod run_lock;
 mod simulate;
 mod truth;
@@ -19,21 +21,24 @@ mod velocity_run;
 
 pub use batches::{rendered_batches, Rendered};
 pub use calibrate::{calibrate, Calibration, CalibrationGrid, CalibrationRow};
+pub use config::paper_phase;
 pub use density_run::{
     density_of_source, l1_per_phase, slice_grid, write_density, write_density_csv, DensityResult, DensityStreams,
     ViewDensity,
 };
 pub use export::{export_frames, export_path, write_xyz_animation, ExportFormat};
 pub use figures::{density_figures, et_figures, pistons_mm, relative_l2, DensityFigureData, Matrix};
+pub use footage_velocity::{tracks_of_source, velocity_of_source, VelocityAnalyser};
 pub use render_frames::{parse_range, parse_views, png_name, render_to_file, renderers, RenderOptions};
 pub use rods_run::{rod_params, RodStreams};
-pub use run::{paper_phase, run_pipeline, RunOptions, RunPaths, VIEWS};
+pub use run::run_pipeline;
+pub use run_folder::{RunOptions, RunPaths, StageTimes, VIEWS};
 pub use run_lock::{host, lock_run_folder, RunLock};
 pub use simulate::{config_warnings, simulate_streaming, simulate_to_file, SimulateOptions, SimulateReport};
 pub use truth::{
     et_of, truth_of_trajectory, write_truth, Truth, TruthAccumulators, VelocityTruth, VelocityTruthAccumulator,
 };
 pub use velocity_run::{
-    container_mask, kinetic_energy, sparse_params, tracks_of_source, velocity_of_source, FrameViews, PairTracks,
-    RodExtras, Tracker, Tracks, VelocityAnalyser, VelocityBins, VelocityResult, VelocityStreams, ViewVelocity,
+    container_mask, kinetic_energy, sparse_params, FrameViews, PairTracks, RodExtras, Tracker, Tracks, VelocityBins,
+    VelocityResult, VelocityStreams, ViewVelocity,
 };

@@ -79,7 +79,7 @@ impl RodStreams {
             last_pair: if periods == 0 { last } else { (periods * fpp).min(last) },
             pairs_per_phase: vec![0; fpp],
             frames_per_period: fpp,
-            sample_frame: crate::run::paper_phase(45, fpp),
+            sample_frame: config::paper_phase(45, fpp),
             sample: None,
             links: 0,
             pairs: 0,

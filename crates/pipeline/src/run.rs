@@ -8,6 +8,7 @@
 
 use crate::figures::write_figures_and_report;
 use crate::progress;
+use crate::run_folder::{RunOptions, RunPaths, StageTimes, VIEWS};
 use crate::velocity_run::{FrameViews, VelocityStreams};
 use crate::RodStreams;
 use crate::{
@@ -17,51 +18,8 @@ use crate::{
 use anyhow::{bail, Context, Result};
 use config::{Config, TrackMode};
 use formats::{Attr, CameraFile, FramesWriter, ProfilesWriter, RenderedFrom, Staging, TrajectoryReader};
-use render::View;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
-
-/// What `vipgran run` was asked for.
-#[derive(Debug, Clone, Default)]
-pub struct RunOptions {
-    /// Also store the rendered frames in DIR/frames.h5.
-    pub keep_frames: bool,
-    /// Also run the calibration grid search over the tracking parameters (keeps the frames).
-    pub calibrate: bool,
-    pub quiet: bool,
-}
-
-/// Where a run puts its outputs.
-#[derive(Debug, Clone)]
-pub struct RunPaths {
-    /// The folder the analysis' files are written in.
-    pub dir: PathBuf,
-    pub trajectory: PathBuf,
-    pub profiles: PathBuf,
-    pub frames: PathBuf,
-    pub figures: PathBuf,
-    pub metrics: PathBuf,
-    pub report: PathBuf,
-}
-
-impl RunPaths {
-    pub fn new(dir: &Path) -> RunPaths {
-        RunPaths {
-            dir: dir.to_path_buf(),
-            trajectory: dir.join("trajectory.h5"),
-            profiles: dir.join("profiles.h5"),
-            frames: dir.join("frames.h5"),
-            figures: dir.join("figures"),
-            metrics: dir.join("metrics.json"),
-            report: dir.join("report.html"),
-        }
-    }
-
-    /// The analysis' files in the staging folder `stage` of the run folder `dir`.
-    pub fn staged(dir: &Path, stage: &Path) -> RunPaths {
-        RunPaths { trajectory: dir.join("trajectory.h5"), ..RunPaths::new(stage) }
-    }
-}
 
 /// The files and folders of one analysis, committed together.
 const ANALYSIS: [&str; 9] = [
@@ -80,21 +38,6 @@ const ANALYSIS: [&str; 9] = [
 /// are made again).
 const REUSED: [&str; 5] =
     ["profiles.h5", "frames.h5", "sample-bottom.png", "sample-bottom-tracks.csv", "sample-bottom-rods.csv"];
-
-/// Seconds spent per stage (0 when a stage was reused).
-#[derive(Debug, Clone, Default)]
-pub struct StageTimes {
-    pub stages: Vec<(String, f64, bool)>,
-}
-
-impl StageTimes {
-    fn record(&mut self, name: &str, started: Instant, reused: bool) {
-        self.stages.push((name.to_string(), started.elapsed().as_secs_f64(), reused));
-    }
-}
-
-/// The two cameras' views, in the order the profiles store them.
-pub const VIEWS: [View; 2] = [View::Bottom, View::Front];
 
 /// Runs the whole pipeline for `cfg` into `dir`; returns the metrics written to metrics.json.
 pub fn run_pipeline(cfg: &Config, dir: &Path, opt: &RunOptions) -> Result<serde_json::Value> {
@@ -180,12 +123,6 @@ fn analysis_is_current(profiles: &Path, cfg: &Config) -> bool {
         .unwrap_or(false)
 }
 
-/// The frame index of the paper's frame `n` of 60 (phase n/60 of a period) at `fpp` frames
-/// per period.
-pub fn paper_phase(n: usize, fpp: usize) -> usize {
-    ((n as f64 / 60.0) * fpp as f64).round() as usize % fpp
-}
-
 /// Frames the simulation may run ahead of the analysis (snapshots of a few hundred rods:
 /// kilobytes each).
 const QUEUE_FRAMES: usize = 64;
@@ -255,7 +192,7 @@ where
         false => None,
     };
     let renderers = renderers(cfg, &VIEWS);
-    let sample = paper_phase(45, fpp);
+    let sample = config::paper_phase(45, fpp);
 
     let pb = progress::bar(n_frames as u64, "frames", opt.quiet);
     let pb = progress::among(&bars.cloned(), pb);
