@@ -19,14 +19,24 @@ pub struct Geometry {
 
 impl Geometry {
     pub fn from_config(c: &Config) -> Geometry {
+        let (box_, p) = (&c.container, &c.pistons);
+        let mm = [box_.gap_mm, box_.width_mm, box_.height_mm, p.amplitude_mm];
+        Geometry::from_mm(mm, p.frequency_hz, p.phase_deg, p.mode)
+    }
+
+    /// From the gap, the container's width and height and the amplitude in mm
+    /// (`[gap, width, height, amplitude]`), the frequency, the phase at t = 0 in degrees and
+    /// the drive: what config files and camera.toml give.
+    pub fn from_mm(mm: [f64; 4], frequency_hz: f64, phase_deg: f64, mode: PistonMode) -> Geometry {
+        let [gap, width, height, amplitude] = mm;
         Geometry {
-            gap_m: c.container.gap_mm * 1e-3,
-            half_y_m: c.container.width_mm * 0.5e-3,
-            half_z_m: c.container.height_mm * 0.5e-3,
-            amplitude_m: c.pistons.amplitude_mm * 1e-3,
-            frequency_hz: c.pistons.frequency_hz,
-            phase_rad: c.pistons.phase_deg.to_radians(),
-            mode: c.pistons.mode,
+            gap_m: gap * 1e-3,
+            half_y_m: width * 0.5e-3,
+            half_z_m: height * 0.5e-3,
+            amplitude_m: amplitude * 1e-3,
+            frequency_hz,
+            phase_rad: phase_deg.to_radians(),
+            mode,
         }
     }
 

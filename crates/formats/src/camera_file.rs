@@ -170,15 +170,8 @@ impl CameraFile {
     /// The drive and box, in SI units (phase 0 and standing pistons where they are not known:
     /// `density` and `track` fill both in from the footage before they use it).
     pub fn geometry(&self) -> Geometry {
-        Geometry {
-            gap_m: self.gap_mm * 1e-3,
-            half_y_m: self.width_mm * 0.5e-3,
-            half_z_m: self.height_mm * 0.5e-3,
-            amplitude_m: self.amplitude_mm * 1e-3,
-            frequency_hz: self.frequency_hz.unwrap_or(0.0),
-            phase_rad: self.phase_deg.unwrap_or(0.0).to_radians(),
-            mode: self.mode,
-        }
+        let mm = [self.gap_mm, self.width_mm, self.height_mm, self.amplitude_mm];
+        Geometry::from_mm(mm, self.frequency_hz.unwrap_or(0.0), self.phase_deg.unwrap_or(0.0), self.mode)
     }
 
     /// Frames per excitation period, or an error when fps / f is not whole.
