@@ -14,8 +14,11 @@ use std::path::{Path, PathBuf};
 /// The parameter grid.
 #[derive(Debug, Clone)]
 pub struct CalibrationGrid {
+    /// LK window sides to try, px.
     pub windows_px: Vec<usize>,
+    /// Forward-backward thresholds to try, px.
     pub backtracks_px: Vec<f64>,
+    /// Histogram equalisation off and/or on.
     pub equalize: Vec<bool>,
     /// Also score the dense mode (with the `[velocity]` dense parameters).
     pub dense: bool,
@@ -39,22 +42,30 @@ impl Default for CalibrationGrid {
 /// One grid point's error against truth.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CalibrationRow {
+    /// The tracking mode scored.
     pub mode: TrackMode,
     /// Sparse: the LK window; dense: the template side; rods: 0.
     pub window_px: usize,
+    /// Sparse: the forward-backward threshold, px; otherwise 0.
     pub backtrack_px: f64,
+    /// Whether the frames were equalised.
     pub equalize: bool,
     /// Relative L2 error of E_T at the paper's frames 15, 35, 55 of 60, and their mean.
     pub errors: [f64; 3],
+    /// Mean of `errors`.
     pub mean_error: f64,
+    /// Features (rods mode: links) binned over the recording.
     pub features: usize,
 }
 
 /// What the calibration found and wrote.
 #[derive(Debug, Clone)]
 pub struct Calibration {
+    /// Every grid point scored, in grid order.
     pub rows: Vec<CalibrationRow>,
+    /// The point with the smallest mean error.
     pub best: CalibrationRow,
+    /// The files written (CSV, heatmap, best.toml, E_T figures).
     pub files: Vec<PathBuf>,
 }
 

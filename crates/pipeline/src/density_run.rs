@@ -20,26 +20,33 @@ struct ViewAccumulators {
 /// The density of one view.
 #[derive(Debug, Clone)]
 pub struct ViewDensity {
+    /// The view's name, "bottom" or "front".
     pub view: String,
     /// With the configured estimator.
     pub density: DensityProfiles,
+    /// With the paper's linear estimator.
     pub linear: DensityProfiles,
+    /// With the overlap-aware estimator n = -(A/a1) ln(1 - s).
     pub overlap: DensityProfiles,
+    /// The KS gas/cluster test per phase bin (`None` where too few slices hold rods).
     pub ks: Vec<Option<KsTest>>,
 }
 
 /// The density analysis of all views.
 #[derive(Debug, Clone)]
 pub struct DensityResult {
+    /// One per view, in the footage's order.
     pub views: Vec<ViewDensity>,
     /// The average of the two views, when both are present.
     pub both: Option<DensityProfiles>,
     /// Frames that could not be read and were skipped.
     pub skipped: Vec<String>,
+    /// The `[density]` parameters used.
     pub params: DensityAnalysis,
 }
 
 impl DensityResult {
+    /// The slice edges along x, mm.
     pub fn edges_mm(&self) -> &[f64] {
         &self.views[0].density.edges_mm
     }
@@ -120,6 +127,7 @@ impl DensityStreams {
         Ok(())
     }
 
+    /// The profiles of every view (and their average), with the frames skipped as `skipped`.
     pub fn finish(self, skipped: Vec<String>) -> Result<DensityResult> {
         let mut views = Vec::new();
         for v in self.views {

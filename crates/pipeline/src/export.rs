@@ -12,11 +12,14 @@ use std::path::{Path, PathBuf};
 /// The viewer file format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ExportFormat {
+    /// OVITO's extended XYZ.
     Xyz,
+    /// ParaView's legacy VTK polydata.
     Vtk,
 }
 
 impl ExportFormat {
+    /// The file name extension, without the dot.
     pub fn extension(self) -> &'static str {
         match self {
             ExportFormat::Xyz => "xyz",

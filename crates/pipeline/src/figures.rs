@@ -232,9 +232,13 @@ pub type Matrix = Vec<Vec<f64>>;
 /// Density profiles for the figures: per view (name, density, std) [P][S], the views'
 /// average, and the truth (centres, spread) when known.
 pub struct DensityFigureData {
+    /// Slice centres, mm.
     pub x: Vec<f64>,
+    /// Per view: name, density and its standard deviation [P][S].
     pub views: Vec<(String, Matrix, Matrix)>,
+    /// The views' average [P][S], when both views are present.
     pub both: Option<Vec<Vec<f64>>>,
+    /// The truth from rod centres and with rods spread over their shadow [P][S].
     pub truth: Option<(Matrix, Matrix)>,
 }
 

@@ -24,11 +24,14 @@ pub fn velocity_of_source(
 
 /// The velocity analysis that `[velocity] mode` asks for: pairwise trackers or rod tracks.
 pub enum VelocityAnalyser {
+    /// Feature tracking (sparse or dense), pair by pair.
     Pairs(Box<VelocityStreams>),
+    /// Rod-level tracking, frame by frame in order.
     Rods(Box<RodStreams>),
 }
 
 impl VelocityAnalyser {
+    /// The analysis of `cfg`'s `[velocity] mode` for `views` of `camera`, slices `edges_mm`, a recording of `frames` frames.
     pub fn new(camera: &CameraFile, views: &[String], cfg: &Config, edges_mm: Vec<f64>, frames: usize) -> Result<Self> {
         Ok(match cfg.velocity.mode {
             TrackMode::Rods => VelocityAnalyser::Rods(Box::new(RodStreams::new(camera, views, cfg, edges_mm, frames)?)),
@@ -38,6 +41,7 @@ impl VelocityAnalyser {
         })
     }
 
+    /// Pairs k → k+1 are analysed for k below this.
     pub fn last_frame(&self) -> usize {
         match self {
             VelocityAnalyser::Pairs(s) => s.last_frame(),
@@ -45,6 +49,7 @@ impl VelocityAnalyser {
         }
     }
 
+    /// Feeds consecutive frames (every view of each).
     pub fn add_batch(&mut self, batch: &[FrameViews]) -> Result<()> {
         match self {
             VelocityAnalyser::Pairs(s) => s.add_batch(batch),
@@ -52,6 +57,7 @@ impl VelocityAnalyser {
         }
     }
 
+    /// The profiles of every view.
     pub fn finish(self) -> Result<VelocityResult> {
         match self {
             VelocityAnalyser::Pairs(s) => s.finish(),

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! vipgran's stages as library calls, shared by the `vipgran` binary and the Python module:
 //! simulate a configuration into trajectory.h5 (resumable), render it, the density and
 //! velocity analyses, the ground truth, and the end-to-end run with figures and a report.

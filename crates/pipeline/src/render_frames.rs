@@ -60,11 +60,15 @@ pub fn png_name(view: &str, k: usize) -> String {
 /// What `vipgran render` was asked for.
 #[derive(Debug, Clone)]
 pub struct RenderOptions {
+    /// The views to render.
     pub views: Vec<View>,
+    /// Also write PNG footage here (`<view>/frame-NNNNNN.png` and camera.toml).
     pub png_dir: Option<PathBuf>,
+    /// Frames "A:B" of the trajectory (default all).
     pub frames: Option<String>,
     /// `key=value` overrides of the config stored in the trajectory (e.g. camera keys).
     pub set: Vec<String>,
+    /// No progress bar.
     pub quiet: bool,
 }
 

@@ -139,6 +139,7 @@ impl RodStreams {
         Ok(())
     }
 
+    /// The profiles of every view, with the rotation profiles and the sample pair's links.
     pub fn finish(self) -> VelocityResult {
         let mut views = Vec::new();
         let mut rotation = Vec::new();

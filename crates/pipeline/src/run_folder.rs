@@ -12,6 +12,7 @@ pub struct RunOptions {
     pub keep_frames: bool,
     /// Also run the calibration grid search over the tracking parameters (keeps the frames).
     pub calibrate: bool,
+    /// No progress bars.
     pub quiet: bool,
 }
 
@@ -20,15 +21,22 @@ pub struct RunOptions {
 pub struct RunPaths {
     /// The folder the analysis' files are written in.
     pub dir: PathBuf,
+    /// DIR/trajectory.h5, the simulation.
     pub trajectory: PathBuf,
+    /// profiles.h5: every profile and its truth.
     pub profiles: PathBuf,
+    /// frames.h5, with `--keep-frames`.
     pub frames: PathBuf,
+    /// The figures folder.
     pub figures: PathBuf,
+    /// metrics.json: accuracy against truth, energies, stage times.
     pub metrics: PathBuf,
+    /// report.html.
     pub report: PathBuf,
 }
 
 impl RunPaths {
+    /// The outputs of a run in folder `dir`.
     pub fn new(dir: &Path) -> RunPaths {
         RunPaths {
             dir: dir.to_path_buf(),
@@ -50,6 +58,7 @@ impl RunPaths {
 /// Seconds spent per stage (0 when a stage was reused).
 #[derive(Debug, Clone, Default)]
 pub struct StageTimes {
+    /// (stage, seconds, reused) in the order run.
     pub stages: Vec<(String, f64, bool)>,
 }
 

@@ -30,11 +30,15 @@ pub struct SimulateOptions {
 /// What a finished simulation did.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulateReport {
+    /// Frames in the file.
     pub frames: usize,
+    /// Integration time step, s.
     pub dt_s: f64,
+    /// Hertz contact time at the reference speed, s.
     pub contact_time_s: f64,
     /// Frames that were already in the file when resuming.
     pub resumed_at: usize,
+    /// Wall-clock time of this call, s.
     pub wall_seconds: f64,
 }
 

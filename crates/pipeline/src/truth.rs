@@ -10,6 +10,7 @@ use render::View;
 /// every rod of every period in the bin: ⟨v⟩ in cm/s and ⟨v²⟩ in (cm/s)², per axis.
 #[derive(Debug, Clone, PartialEq)]
 pub struct VelocityTruth {
+    /// Slice edges along x, mm.
     pub edges_mm: Vec<f64>,
     /// Rods counted per bin and slice [P][S] (over all periods).
     pub count: Vec<Vec<f64>>,
@@ -47,6 +48,7 @@ pub struct VelocityTruthAccumulator {
 }
 
 impl VelocityTruthAccumulator {
+    /// For slices `edges_mm` and `frames_per_period` phase bins.
     pub fn new(edges_mm: Vec<f64>, frames_per_period: usize) -> VelocityTruthAccumulator {
         let zeros = vec![vec![0.0; edges_mm.len() - 1]; frames_per_period];
         VelocityTruthAccumulator {
@@ -58,6 +60,7 @@ impl VelocityTruthAccumulator {
         }
     }
 
+    /// Bins every rod of frame `frame_index` (snapshot `s`) by its centre's x.
     pub fn add(&mut self, frame_index: usize, s: &Snapshot) {
         let p = frame_index % self.frames_per_period;
         let (lo, hi) = (self.edges_mm[0], *self.edges_mm.last().expect("edges"));
@@ -76,6 +79,7 @@ impl VelocityTruthAccumulator {
         }
     }
 
+    /// The per-bin means.
     pub fn finish(self) -> VelocityTruth {
         let mean = |s: &Vec<Vec<f64>>| -> Vec<Vec<f64>> {
             s.iter()
@@ -131,8 +135,11 @@ pub struct Truth {
     pub density: DensityProfiles,
     /// Density with each rod spread over its shadow's x-extent.
     pub density_spread: DensityProfiles,
+    /// Velocity moments per bin.
     pub velocity: VelocityTruth,
+    /// In-plane rotation per view (bottom, front).
     pub rotation: Vec<RotationTruth>,
+    /// Mean translational and rotational kinetic energy per rod.
     pub energy: EnergySplit,
 }
 
@@ -173,6 +180,7 @@ impl TruthAccumulators {
         })
     }
 
+    /// Adds frame `k` (snapshot `s`).
     pub fn add(&mut self, k: usize, s: &Snapshot) -> Result<()> {
         self.centres.add(k, s)?;
         self.spread.add(k, s)?;
@@ -218,6 +226,7 @@ impl TruthAccumulators {
         self.previous = Some((k, s.position.iter().map(|p| p[0] * 1e3).collect(), s.axis.clone()));
     }
 
+    /// The truth of every frame added.
     pub fn finish(self) -> Result<Truth> {
         let s = self.edges_mm.len() - 1;
         let mean = |sums: &[[f64; 4]], n: usize, t: usize| -> Vec<Vec<f64>> {

@@ -16,7 +16,9 @@ use tracking::{
 /// One frame pair's features, from either tracker.
 #[derive(Debug, Clone)]
 pub enum Tracks {
+    /// Shi-Tomasi corners tracked by pyramidal Lucas-Kanade, forward-backward checked.
     Sparse(SparseTracks),
+    /// Window correlation on a grid.
     Dense(DenseTracks),
     /// Rod centres of the pair's links.
     Rods(rods::RodLinks),
@@ -42,7 +44,9 @@ impl Displacements for Tracks {
 /// A tracker with its parameters, from `[velocity]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Tracker {
+    /// Sparse feature tracking (the paper's method).
     Sparse(SparseParams),
+    /// Dense window correlation.
     Dense(DenseParams),
     /// Rod-level tracking ([`crate::RodStreams`]), which follows frames in order rather
     /// than pair by pair.
@@ -133,6 +137,7 @@ pub struct VelocityBins {
 }
 
 impl VelocityBins {
+    /// Bins for `views` of `camera` with slice edges `edges_mm`.
     pub fn new(camera: &CameraFile, views: &[String], edges_mm: Vec<f64>) -> Result<Self> {
         let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
         let views: Vec<(String, formats::ViewCamera)> = views
@@ -172,6 +177,7 @@ impl VelocityBins {
         self.add(k, v, &kept)
     }
 
+    /// The profiles, with the `tracker` used and the `sample` pair's tracks.
     pub fn finish(self, tracker: Tracker, sample: Option<Tracks>) -> VelocityResult {
         let views =
             self.views.into_iter().zip(&self.accs).map(|((view, _), a)| ViewVelocity { view, p: a.finish() }).collect();
@@ -182,7 +188,9 @@ impl VelocityBins {
 /// One view's velocity profiles.
 #[derive(Debug, Clone)]
 pub struct ViewVelocity {
+    /// The view's name.
     pub view: String,
+    /// Its velocity profiles.
     pub p: VelocityProfiles,
 }
 
@@ -287,6 +295,7 @@ impl VelocityStreams {
         Ok(())
     }
 
+    /// The profiles of every view.
     pub fn finish(self) -> Result<VelocityResult> {
         Ok(self.bins.finish(self.tracker, self.sample))
     }
@@ -301,11 +310,15 @@ impl VelocityStreams {
 /// The velocity analysis of all views.
 #[derive(Debug, Clone)]
 pub struct VelocityResult {
+    /// One per view.
     pub views: Vec<ViewVelocity>,
+    /// The tracks of the sample pair (the paper's frame 45 of 60), for the displacement figure.
     pub sample: Option<Tracks>,
-    /// Frame pairs tracked (summed over views) and features (rods mode: links) binned.
+    /// Frame pairs tracked, summed over views.
     pub pairs: usize,
+    /// Features (rods mode: links) binned.
     pub features: usize,
+    /// The tracker and its parameters.
     pub tracker: Tracker,
     /// What only the rods mode measures.
     pub rods: Option<RodExtras>,
@@ -315,8 +328,11 @@ pub struct VelocityResult {
 /// coverage) and the links of the sample pair (for the figure).
 #[derive(Debug, Clone)]
 pub struct RodExtras {
+    /// In-plane rotation ⟨ω²⟩ per view.
     pub rotation: Vec<rods::RotationProfiles>,
+    /// Frame pairs binned per phase bin.
     pub pairs_per_phase: Vec<u64>,
+    /// The sample pair's links.
     pub sample_links: Vec<rods::RodLink>,
 }
 
