@@ -64,7 +64,7 @@ fn rounded(v: f64, digits: i32) -> Value {
 /// Truth E_T = ⟨vx²⟩ + ⟨vy²⟩ + ⟨vz²⟩ per bin.
 fn truth_et(p: &Profiles) -> Result<Vec<Vec<f64>>> {
     let (x, y, z) = (matrix(p, "truth/v2_x")?, matrix(p, "truth/v2_y")?, matrix(p, "truth/v2_z")?);
-    Ok(crate::truth::et_of([&x, &y, &z]))
+    Ok(crate::truth::et_of(&[&x, &y, &z]))
 }
 
 /// Density and velocity errors against truth.

@@ -20,20 +20,21 @@ pub struct VelocityTruth {
     pub v2: [Vec<Vec<f64>>; 3],
 }
 
-/// E_T = ⟨vx²⟩ + ⟨vy²⟩ + ⟨vz²⟩ per bin, from the three [P][S] matrices.
-pub fn et_of(v2: [&[Vec<f64>]; 3]) -> Vec<Vec<f64>> {
-    v2[0]
+/// E_T = ⟨Vx²⟩ + ⟨Vy²⟩ + ⟨Vz²⟩ per bin (paper, Eq. 3), the one place it is summed: from the
+/// components' [P][S] matrices, added in the order given (NaN where a component is).
+pub fn et_of(components: &[&[Vec<f64>]]) -> Vec<Vec<f64>> {
+    let (first, rest) = components.split_first().expect("E_T of at least one component");
+    first
         .iter()
-        .zip(v2[1])
-        .zip(v2[2])
-        .map(|((a, b), c)| a.iter().zip(b).zip(c).map(|((a, b), c)| a + b + c).collect())
+        .enumerate()
+        .map(|(i, row)| (0..row.len()).map(|j| rest.iter().fold(row[j], |acc, c| acc + c[i][j])).collect())
         .collect()
 }
 
 impl VelocityTruth {
     /// The true E_T per bin, (cm/s)².
     pub fn et(&self) -> Vec<Vec<f64>> {
-        et_of([&self.v2[0], &self.v2[1], &self.v2[2]])
+        et_of(&[&self.v2[0], &self.v2[1], &self.v2[2]])
     }
 }
 

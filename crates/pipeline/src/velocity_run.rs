@@ -354,20 +354,26 @@ impl RodExtras {
     }
 }
 
-/// E_T = ⟨Vx²⟩ (mean of the views) + ⟨Vy²⟩ (bottom) + ⟨Vz²⟩ (front) per bin, (cm/s)².
+/// E_T = ⟨Vx²⟩ (mean of the views) + ⟨Vy²⟩ (bottom) + ⟨Vz²⟩ (front) per bin, (cm/s)²
+/// ([`crate::et_of`] of the measured components).
 pub fn kinetic_energy(views: &[ViewVelocity]) -> Vec<Vec<f64>> {
-    let (p, s) = (views[0].p.v2_x.len(), views[0].p.v2_x[0].len());
-    (0..p)
+    let x_mean: Vec<Vec<f64>> = (0..views[0].p.v2_x.len())
         .map(|i| {
-            (0..s)
+            (0..views[0].p.v2_x[i].len())
                 .map(|j| {
                     let xs: Vec<f64> = views.iter().map(|v| v.p.v2_x[i][j]).filter(|v| v.is_finite()).collect();
-                    let ex = if xs.is_empty() { f64::NAN } else { xs.iter().sum::<f64>() / xs.len() as f64 };
-                    views.iter().fold(ex, |acc, v| acc + v.p.v2_perp[i][j])
+                    if xs.is_empty() {
+                        f64::NAN
+                    } else {
+                        xs.iter().sum::<f64>() / xs.len() as f64
+                    }
                 })
                 .collect()
         })
-        .collect()
+        .collect();
+    let mut parts: Vec<&[Vec<f64>]> = vec![&x_mean];
+    parts.extend(views.iter().map(|v| v.p.v2_perp.as_slice()));
+    crate::et_of(&parts)
 }
 
 fn counts(c: &[Vec<u64>]) -> Vec<Vec<f64>> {

@@ -224,7 +224,7 @@ fn overlay(
             let v2: Option<Vec<(Vec<f64>, Vec<f64>)>> =
                 ["truth/v2_x", "truth/v2_y", "truth/v2_z"].iter().map(|n| profile_at(p, n, phase)).collect();
             v2.map(|v| {
-                let et = pipeline::et_of([&[v[0].1.clone()], &[v[1].1.clone()], &[v[2].1.clone()]]);
+                let et = pipeline::et_of(&[&[v[0].1.clone()], &[v[1].1.clone()], &[v[2].1.clone()]]);
                 (v[0].0.clone(), et.into_iter().next().unwrap_or_default())
             })
         } else {
