@@ -8,11 +8,13 @@ mod overrides;
 mod schema;
 mod snapshot;
 mod validate;
+mod view;
 
 pub use geometry::{frames_per_period, paper_phase, Geometry};
 pub use schema::*;
 pub use snapshot::{Checkpoint, Snapshot};
 pub use validate::{MAX_IMAGE_PX, MAX_WINDOW_PX, MIN_SLICES};
+pub use view::{ParseViewError, View};
 
 use std::fmt;
 use std::path::Path;

@@ -57,7 +57,7 @@ pub fn slice_grid(camera: &CameraFile, name: &str, d: &DensityAnalysis) -> Resul
     let g = camera.geometry();
     let (x0, x1) = g.inner_region_m();
     let v = camera.view(name).with_context(|| format!("the camera has no {name} view"))?;
-    let half = if name == "bottom" { g.half_y_m } else { g.half_z_m } * 1e3;
+    let half = crate::velocity_run::view_of(name).wall_half_extent(&g) * 1e3;
     Ok(SliceGrid::new(&v.to_camera(), (x0 * 1e3, x1 * 1e3), half, d.slice_px)?)
 }
 

@@ -40,6 +40,6 @@ pub use truth::{
     et_of, truth_of_trajectory, write_truth, Truth, TruthAccumulators, VelocityTruth, VelocityTruthAccumulator,
 };
 pub use velocity_run::{
-    container_mask, kinetic_energy, sparse_params, FrameViews, PairTracks, RodExtras, Tracker, Tracks, VelocityBins,
-    VelocityResult, VelocityStreams, ViewVelocity,
+    container_mask, kinetic_energy, sparse_params, velocity_scale, view_of, FrameViews, PairTracks, RodExtras, Tracker,
+    Tracks, VelocityBins, VelocityResult, VelocityStreams, ViewVelocity,
 };

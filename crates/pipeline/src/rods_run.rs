@@ -2,7 +2,7 @@
 //! view follows the rods through the frames in order (views in parallel), and the links of
 //! each pair k → k+1 are binned by the rods' centres at frame k, with their in-plane rotation.
 
-use crate::velocity_run::{container_mask, FrameViews, Tracker, Tracks, VelocityResult, ViewVelocity};
+use crate::velocity_run::{container_mask, velocity_scale, FrameViews, Tracker, Tracks, VelocityResult, ViewVelocity};
 use anyhow::Result;
 use config::{Auto, Config};
 use formats::CameraFile;
@@ -110,12 +110,7 @@ impl RodStreams {
                     let frame = view.tracker.push(imgs[v], Some(&mask))?;
                     if view.last.is_some_and(|l| l + 1 == *k) {
                         let faces = camera.geometry().pistons((k - 1) as f64 / camera.fps).0;
-                        let cam = tracking::ViewCamera {
-                            view: if view.name == "bottom" { tracking::View::Bottom } else { tracking::View::Front },
-                            px_per_mm: view.camera.px_per_mm,
-                            center_col: view.camera.center_px[0],
-                            fps: camera.fps,
-                        };
+                        let cam = velocity_scale(camera, &view.name, &view.camera);
                         view.profiles.add(k - 1, &frame.links, &cam, (faces[0] * 1e3, faces[1] * 1e3))?;
                         out.push((k - 1, frame));
                     }

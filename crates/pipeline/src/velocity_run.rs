@@ -4,7 +4,7 @@
 //! [`tracking::VelocityAccumulator`], those outside the momentary container dropped.
 
 use anyhow::Result;
-use config::{TrackMode, VelocityAnalysis};
+use config::{TrackMode, VelocityAnalysis, View};
 use formats::{CameraFile, ProfilesWriter};
 use rayon::prelude::*;
 use std::path::Path;
@@ -104,11 +104,22 @@ pub fn sparse_params(v: &VelocityAnalysis) -> SparseParams {
     }
 }
 
+/// The [`View`] a view name of a camera file names (the camera file's names are checked when
+/// it is read, so any other name is a bug).
+pub fn view_of(name: &str) -> View {
+    name.parse().unwrap_or_else(|e| panic!("{e}: camera files hold only bottom and front views"))
+}
+
+/// How the pixel displacements of view `name` (`v` of `camera`) become velocities.
+pub fn velocity_scale(camera: &CameraFile, name: &str, v: &formats::ViewCamera) -> tracking::VelocityScale {
+    tracking::VelocityScale { view: view_of(name), px_per_mm: v.px_per_mm, center_col: v.center_px[0], fps: camera.fps }
+}
+
 /// The container interior at time `t` minus the pistons, as a tracking mask (255 inside).
 pub fn container_mask(camera: &CameraFile, v: &formats::ViewCamera, view: &str, t: f64) -> Vec<u8> {
     let g = camera.geometry();
     let faces = g.pistons(t).0;
-    let half = if view == "bottom" { g.half_y_m } else { g.half_z_m } * 1e3 * v.px_per_mm;
+    let half = view_of(view).wall_half_extent(&g) * 1e3 * v.px_per_mm;
     let col = |x_m: f64| v.center_px[0] + x_m * 1e3 * v.px_per_mm;
     let (c0, c1) = (col(faces[0]), col(faces[1]));
     let (r0, r1) = (v.center_px[1] - half, v.center_px[1] + half);
@@ -155,12 +166,7 @@ impl VelocityBins {
     pub fn add(&mut self, k: usize, v: usize, t: &impl Displacements) -> Result<()> {
         let faces = self.camera.geometry().pistons(k as f64 / self.camera.fps).0;
         let (name, cam) = &self.views[v];
-        let camera = tracking::ViewCamera {
-            view: if name == "bottom" { tracking::View::Bottom } else { tracking::View::Front },
-            px_per_mm: cam.px_per_mm,
-            center_col: cam.center_px[0],
-            fps: self.camera.fps,
-        };
+        let camera = velocity_scale(&self.camera, name, cam);
         self.features += self.accs[v].add(k, t, &camera, (faces[0] * 1e3, faces[1] * 1e3))?;
         self.pairs += 1;
         Ok(())

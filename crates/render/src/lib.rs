@@ -32,8 +32,7 @@ pub mod noise;
 pub mod optics;
 pub mod pistons;
 mod renderer;
-mod view;
 
+pub use config::{ParseViewError, View};
 pub use frame::{Frame, Pixel};
 pub use renderer::Renderer;
-pub use view::{ParseViewError, View};

@@ -9,7 +9,7 @@ use crate::motion;
 use crate::noise::{self, Noise};
 use crate::optics::{Gaussian, Illumination, Response};
 use crate::pistons;
-use crate::view::View;
+use config::View;
 use config::{Camera, Geometry, Snapshot};
 use std::cell::RefCell;
 

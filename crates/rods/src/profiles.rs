@@ -4,7 +4,7 @@
 //! in-plane angular velocity ⟨ω²⟩ of the links whose rod is not end-on.
 
 use crate::tracker::RodLink;
-use tracking::{Displacements, TrackingError, VelocityAccumulator, VelocityProfiles, ViewCamera};
+use tracking::{Displacements, TrackingError, VelocityAccumulator, VelocityProfiles, VelocityScale};
 
 /// The centres of a frame pair's links as feature-like displacements (f32 pixels).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -60,7 +60,7 @@ impl RodProfiles {
         &mut self,
         frame_index: usize,
         links: &[RodLink],
-        camera: &ViewCamera,
+        camera: &VelocityScale,
         piston_x_mm: (f64, f64),
     ) -> Result<usize, TrackingError> {
         let binned = self.velocity.add(frame_index, &RodLinks::of(links), camera, piston_x_mm)?;

@@ -27,13 +27,14 @@ mod pyramid;
 mod scharr;
 mod sparse;
 
+pub use config::View;
 pub use dense::{track_dense, DenseParams, DenseTracks};
 pub use equalize::{equalization_lut, equalize, Equalization};
 pub use good_features::{good_features, CornerParams};
 pub use image::GrayImage;
 pub use lk::{lk, lk_pyramids, LkParams, LkResult};
 pub use min_eigen_val::min_eigen_val;
-pub use profiles::{Displacements, VelocityAccumulator, VelocityProfiles, View, ViewCamera};
+pub use profiles::{Displacements, VelocityAccumulator, VelocityProfiles, VelocityScale};
 pub use pyr_down::pyr_down;
 pub use pyramid::Pyramid;
 pub use scharr::scharr_deriv;

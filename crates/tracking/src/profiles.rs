@@ -5,6 +5,7 @@
 use crate::dense::DenseTracks;
 use crate::sparse::SparseTracks;
 use crate::TrackingError;
+use config::View;
 
 /// Tracked features of one frame pair: positions in the first frame and in the second,
 /// pixels `(col, row)`.
@@ -31,18 +32,13 @@ impl Displacements for DenseTracks {
     }
 }
 
-/// Which camera: the image columns are x in both; the image rows are y for the bottom
-/// view and -z for the front view, so `v_perp` is the row velocity (bottom) or minus it
-/// (front).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum View {
-    Bottom,
-    Front,
-}
-
-/// How one view's pixels map to the container (docs/model.md, "Coordinates, units, phase").
+/// How one view's pixel displacements become positions and velocities in the container
+/// (docs/model.md, "Coordinates, units, phase"): image columns are x in both views; image
+/// rows are y for the bottom view and −z for the front view, so `v_perp` is the row
+/// velocity times [`View::row_sign`].
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ViewCamera {
+pub struct VelocityScale {
+    /// Which camera.
     pub view: View,
     pub px_per_mm: f64,
     /// Image column of the container centre (x = 0).
@@ -118,7 +114,7 @@ impl VelocityAccumulator {
     /// The slice of image column `col`, `x = (col - center_col) / px_per_mm`, or `None` when
     /// `x` lies outside the container at that frame, `piston_x_mm` = (left face, right face)
     /// (strictly), or outside the slices.
-    pub fn slice_of(&self, col: f64, camera: &ViewCamera, piston_x_mm: (f64, f64)) -> Option<usize> {
+    pub fn slice_of(&self, col: f64, camera: &VelocityScale, piston_x_mm: (f64, f64)) -> Option<usize> {
         let x = (col - camera.center_col) / camera.px_per_mm;
         let inside =
             x > piston_x_mm.0 && x < piston_x_mm.1 && x >= self.edges_mm[0] && x < self.edges_mm[self.slices()];
@@ -134,7 +130,7 @@ impl VelocityAccumulator {
         &mut self,
         frame_index: usize,
         tracks: &impl Displacements,
-        camera: &ViewCamera,
+        camera: &VelocityScale,
         piston_x_mm: (f64, f64),
     ) -> Result<usize, TrackingError> {
         let (p0, p1) = (tracks.p0(), tracks.p1());
@@ -156,10 +152,7 @@ impl VelocityAccumulator {
             self.periods.resize(period + 1, vec![[0.0; 5]; fpp * s]);
         }
         let scale = camera.fps / camera.px_per_mm / 10.0;
-        let sign = match camera.view {
-            View::Bottom => 1.0,
-            View::Front => -1.0,
-        };
+        let sign = camera.view.row_sign();
         let mut binned = 0;
         for (a, b) in p0.iter().zip(p1) {
             let Some(slice) = self.slice_of(a[0] as f64, camera, piston_x_mm) else { continue };

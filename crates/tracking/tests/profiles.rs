@@ -1,10 +1,10 @@
 //! VelocityAccumulator on synthetic displacements of known velocity.
 
-use tracking::{SparseTracks, VelocityAccumulator, View, ViewCamera};
+use tracking::{SparseTracks, VelocityAccumulator, VelocityScale, View};
 
 /// 20 px/mm, 900 fps, container centre at column 512: 1 px/frame is 4.5 cm/s.
-fn camera(view: View) -> ViewCamera {
-    ViewCamera { view, px_per_mm: 20.0, center_col: 512.0, fps: 900.0 }
+fn camera(view: View) -> VelocityScale {
+    VelocityScale { view, px_per_mm: 20.0, center_col: 512.0, fps: 900.0 }
 }
 
 /// Features at columns `cols` (row 300), each displaced by `d` px.
@@ -97,6 +97,6 @@ fn bad_input_is_rejected() {
     let mut t = tracks(&[512.0], [1.0, 0.0]);
     t.p1.push([0.0, 0.0]);
     assert!(acc.add(0, &t, &camera(View::Bottom), OPEN).is_err());
-    let bad = ViewCamera { fps: 0.0, ..camera(View::Bottom) };
+    let bad = VelocityScale { fps: 0.0, ..camera(View::Bottom) };
     assert!(acc.add(0, &tracks(&[512.0], [1.0, 0.0]), &bad, OPEN).is_err());
 }

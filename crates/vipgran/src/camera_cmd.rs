@@ -5,6 +5,7 @@
 
 use anyhow::{bail, Context, Result};
 use config::PistonMode;
+use config::View;
 use formats::{open_frames, read_gray, CameraFile, FrameSource, ViewCamera};
 use pistons::{faces, fit_motion, shadow_rows, Drive, MotionFit};
 use rayon::prelude::*;
@@ -45,10 +46,9 @@ pub struct Args {
 
 /// Puts `v` as camera view `name` ("bottom" or "front").
 fn set_view(cam: &mut CameraFile, name: &str, v: ViewCamera) {
-    if name == "bottom" {
-        cam.bottom = Some(v);
-    } else {
-        cam.front = Some(v);
+    match pipeline::view_of(name) {
+        View::Bottom => cam.bottom = Some(v),
+        View::Front => cam.front = Some(v),
     }
 }
 
@@ -258,10 +258,9 @@ pub fn run(a: Args) -> Result<()> {
         let ppm = if a.px_per_mm.is_some() { ppm0 } else { f.gap_px / gap_mm };
         let row = rows.map_or((size[1] as f64 - 1.0) / 2.0, |r| 0.5 * (r[0] + r[1]) as f64);
         let extent = rows.map(|r| (r[1] - r[0] + 1) as f64 / ppm);
-        if vf.name == "bottom" {
-            cam.width_mm = a.width_mm.or(extent).unwrap_or(30.0);
-        } else {
-            cam.height_mm = a.height_mm.or(extent).unwrap_or(30.0);
+        match pipeline::view_of(&vf.name) {
+            View::Bottom => cam.width_mm = a.width_mm.or(extent).unwrap_or(30.0),
+            View::Front => cam.height_mm = a.height_mm.or(extent).unwrap_or(30.0),
         }
         let v = ViewCamera { px_per_mm: ppm, center_px: [f.centre_px, row], width_px: size[0], height_px: size[1] };
         set_view(&mut cam, &vf.name, v);

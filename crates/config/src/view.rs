@@ -1,4 +1,5 @@
-//! The two camera views and their orthographic projections (docs/model.md, "Coordinates, units, phase").
+//! The two camera views and their orthographic projections (docs/model.md, "Coordinates,
+//! units, phase"): the one `View` of every crate (render, tracking, pipeline, the CLI).
 
 use std::fmt;
 use std::str::FromStr;
@@ -22,6 +23,15 @@ impl View {
         }
     }
 
+    /// The sign that turns the image-row velocity into the view's perpendicular axis: +1
+    /// (bottom: rows follow +y), −1 (front: rows follow −z).
+    pub fn row_sign(self) -> f64 {
+        match self {
+            View::Bottom => 1.0,
+            View::Front => -1.0,
+        }
+    }
+
     /// Image-plane direction (right, down) of a 3-D vector, in the units of the vector.
     pub fn project(self, v: [f64; 3]) -> [f64; 2] {
         match self {
@@ -31,14 +41,15 @@ impl View {
     }
 
     /// The half-extent (m) of the fixed walls along the image rows: y (bottom) or z (front).
-    pub fn wall_half_extent(self, geometry: &config::Geometry) -> f64 {
+    pub fn wall_half_extent(self, geometry: &crate::Geometry) -> f64 {
         match self {
             View::Bottom => geometry.half_y_m,
             View::Front => geometry.half_z_m,
         }
     }
 
-    pub(crate) fn id(self) -> u64 {
+    /// 0 (bottom) or 1 (front): the view's part of the render noise key.
+    pub fn id(self) -> u64 {
         match self {
             View::Bottom => 0,
             View::Front => 1,
