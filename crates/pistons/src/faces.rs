@@ -13,11 +13,12 @@ const QUANTILE: f64 = 0.75;
 /// The column profile of one frame and its two levels.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ColumnLevels {
-    /// [`QUANTILE`] of each column over the rows.
+    /// The 75th percentile of each column's grey levels over the rows, 8-bit scale, one per column.
     pub profile: Vec<f64>,
-    /// The levels of the left and right pistons (the outermost three columns).
+    /// The levels of the left and right pistons (mean profile of the outermost three columns),
+    /// grey levels.
     pub piston: [f64; 2],
-    /// The back-light (median of the middle half of the columns).
+    /// The back-light (median profile of the middle half of the columns), grey levels.
     pub background: f64,
 }
 
@@ -25,7 +26,9 @@ pub struct ColumnLevels {
 /// `None` where a piston is not in view.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Faces {
+    /// Left piston's inner face, column in px, found in the left half of the frame.
     pub left: Option<f64>,
+    /// Right piston's inner face, column in px, found in the right half of the frame.
     pub right: Option<f64>,
 }
 

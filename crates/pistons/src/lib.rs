@@ -4,6 +4,8 @@
 //! frequency, the phase at the first frame, the amplitude, the gap and the container's
 //! centre column, for the mirror and the parallel drive, whichever fits better.
 
+#![warn(missing_docs)]
+
 mod faces;
 mod motion_fit;
 
@@ -13,8 +15,11 @@ pub use motion_fit::{fit_motion, Drive, MotionFit};
 /// What the footage does not allow.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum PistonError {
+    /// The pistons could not be fitted: too few frames with both faces, or no motion above
+    /// the faces' scatter; the message says which.
     #[error("{0}")]
     NotFound(String),
+    /// The frame is malformed (narrower than 8 px, no rows, or a buffer of the wrong length).
     #[error("{0}")]
     BadInput(String),
 }

@@ -12,13 +12,16 @@ use std::f64::consts::PI;
 /// The drive that moves the pistons.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Drive {
+    /// The pistons move in opposition, faces at c ∓ (h + g): the gap breathes by 2g.
     Mirror,
+    /// The pistons move together, faces at c ∓ h + g: the gap is constant, the pair shifts.
     Parallel,
 }
 
 /// The motion fitted to one view's faces, in pixels and frames.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MotionFit {
+    /// The drive this fit assumes.
     pub drive: Drive,
     /// Cycles per frame.
     pub cycles_per_frame: f64,
