@@ -22,6 +22,7 @@ pub struct Case {
 /// All cases of a sweep, in a fixed order (array task K runs case K).
 #[derive(Debug, Clone)]
 pub struct Sweep {
+    /// The cases, grid product first, then explicit cases, each repeated for every seed.
     pub cases: Vec<Case>,
 }
 

@@ -15,9 +15,11 @@ use std::path::{Path, PathBuf};
 /// One line of sweep.csv.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CaseRow {
+    /// The case's name, also its folder under `cases/`.
     pub name: String,
     /// `ok`, `failed`, `running` or `missing`.
     pub status: String,
+    /// The error recorded in the case's status.json, empty unless the case failed.
     pub error: String,
     /// Dotted key and value of each parameter.
     pub params: Vec<(String, String)>,
@@ -32,9 +34,13 @@ pub struct CaseRow {
 /// What [`collect`] wrote.
 #[derive(Debug, Clone)]
 pub struct Collected {
+    /// One row per case, in the sweep's case order.
     pub rows: Vec<CaseRow>,
+    /// Path of `sweep.csv`: one line per case.
     pub csv: PathBuf,
+    /// Path of `sweep.h5`: every case's profiles stacked, parameters and metrics.
     pub h5: PathBuf,
+    /// Path of the sweep's `report.html`.
     pub report: PathBuf,
 }
 

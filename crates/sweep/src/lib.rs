@@ -6,6 +6,8 @@
 //! killed one. [`collect`] gathers every case into `sweep.csv`, `sweep.h5`, figures and a
 //! report; missing and failed cases are listed, not fatal.
 
+#![warn(missing_docs)]
+
 mod cases;
 mod collect;
 mod local;

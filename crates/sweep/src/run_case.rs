@@ -16,13 +16,19 @@ pub enum CaseOutcome {
     Skipped,
     /// Another process is running it (its folder is locked): nothing was run.
     Busy {
+        /// The lock's error message, naming the process that holds it.
         holder: String,
     },
+    /// The case ran to completion.
     Finished {
+        /// Wall-clock time of the run, s.
         seconds: f64,
     },
+    /// The run returned an error or panicked; recorded in the case's status.json.
     Failed {
+        /// Wall-clock time until the failure, s.
         seconds: f64,
+        /// The run's error chain, or `panic: <message>`.
         error: String,
     },
 }

@@ -10,6 +10,8 @@ use std::path::Path;
 /// A parsed SWEEP.toml, before expansion into cases.
 #[derive(Debug, Clone)]
 pub struct SweepSpec {
+    /// The configuration every case starts from: `base`'s file or table, else the embedded
+    /// default.
     pub base: Config,
     /// Seeds every case is run with; `None` keeps the base seed (and leaves it out of names).
     pub seeds: Option<Vec<u64>>,
