@@ -55,7 +55,9 @@ pub fn category(i: usize) -> RGBColor {
 /// A linear map of values in `[lo, hi]` onto viridis.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Scale {
+    /// Value drawn in viridis' darkest colour, in the data's unit.
     pub lo: f64,
+    /// Value drawn in viridis' brightest colour, in the data's unit.
     pub hi: f64,
 }
 

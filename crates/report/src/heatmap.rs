@@ -14,12 +14,15 @@ use std::path::Path;
 /// `x_labels`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct HeatmapPlot {
+    /// Drawn above the map.
     pub title: String,
     /// Column parameter, e.g. "window size (px)".
     pub x_name: String,
     /// Row parameter, e.g. "backtracking threshold (px)".
     pub y_name: String,
+    /// Text under each column, one per column of `values`, e.g. the window sizes "10", "30".
     pub x_labels: Vec<String>,
+    /// Text beside each row, one per row of `values`, first row on top.
     pub y_labels: Vec<String>,
     /// `[rows][cols]`; NaN cells are drawn grey and numbered "–".
     pub values: Vec<Vec<f64>>,

@@ -10,26 +10,33 @@ use std::path::{Path, PathBuf};
 /// The whole report.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Report {
+    /// The page's `<title>` and its top heading.
     pub title: String,
     /// The opening paragraph: what was run and what to look at.
     pub intro: String,
+    /// The sections, in page order.
     pub sections: Vec<Section>,
 }
 
 /// A section: a heading, an optional paragraph, its figures, then its tables.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Section {
+    /// The section's `<h2>` heading; also names the section in table errors.
     pub heading: String,
     /// A paragraph under the heading; empty for none.
     pub text: String,
+    /// Figures embedded in order, before the tables.
     pub figures: Vec<Figure>,
+    /// Tables in order, after the figures.
     pub tables: Vec<Table>,
 }
 
 /// A PNG file to embed, with its caption.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Figure {
+    /// The PNG file, read when the report is written and embedded as a data URI.
     pub path: PathBuf,
+    /// Shown under the figure and used as its alt text.
     pub caption: String,
 }
 
@@ -38,7 +45,9 @@ pub struct Figure {
 pub struct Table {
     /// Shown above the table; empty for none.
     pub caption: String,
+    /// The column headings.
     pub header: Vec<String>,
+    /// The body rows, each with one cell per header cell (else writing the report fails).
     pub rows: Vec<Vec<String>>,
     /// Where the first cell of each row links to (a relative URL), or empty for no links.
     pub links: Vec<Option<String>>,

@@ -16,6 +16,8 @@
 //! no fonts installed. Every file is written to a temporary name and renamed into place, so a
 //! reader never sees half a figure. Errors name the output path.
 
+#![warn(missing_docs)]
+
 mod colorbar;
 pub mod colormap;
 mod error;

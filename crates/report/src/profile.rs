@@ -28,6 +28,7 @@ pub struct Curve {
     pub y: Vec<f64>,
     /// One standard deviation per point, drawn as ±std error bars (markers only).
     pub std: Option<Vec<f64>>,
+    /// Markers with error bars (a measurement) or a line (the truth).
     pub kind: CurveKind,
     /// Palette index (`colormap::category`): curves sharing it share a colour, e.g. the truth
     /// line and the measurement of one phase.
@@ -49,11 +50,13 @@ impl Curve {
 /// A profile figure: axes, curves and a legend beside the plot.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ProfilePlot {
+    /// Drawn above the plot.
     pub title: String,
     /// e.g. "x (mm)".
     pub x_label: String,
     /// e.g. "ρ (1/mm)" or "E_T ((cm/s)²)".
     pub y_label: String,
+    /// The curves, drawn and listed in the legend in this order.
     pub curves: Vec<Curve>,
     /// Figure size in pixels (width, height).
     pub size: (u32, u32),

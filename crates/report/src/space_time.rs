@@ -26,9 +26,11 @@ pub struct Panel {
 /// A space-time figure: panels sharing slices, phase bins and one colour bar.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SpaceTimePlot {
+    /// Drawn above the panels.
     pub title: String,
     /// Slice centres along x (mm), increasing, `[S]`.
     pub x_mm: Vec<f64>,
+    /// The maps, left to right, all on the same colour scale.
     pub panels: Vec<Panel>,
     /// Colour-bar label, e.g. "ρ (1/mm)" or "E_T ((cm/s)²)".
     pub value_label: String,

@@ -37,8 +37,11 @@ pub fn vectors_figure(
 /// A rod's shadow outline in the figure: the capsule of axis `a`–`b` widened by `radius`, px.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Outline {
+    /// One end of the rod's projected axis, (col, row) px.
     pub a: [f32; 2],
+    /// The other end of the projected axis, (col, row) px.
     pub b: [f32; 2],
+    /// Half the shadow's width (the rod's projected radius), px.
     pub radius: f32,
 }
 
