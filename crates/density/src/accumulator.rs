@@ -23,7 +23,18 @@ pub enum SingleArea {
     /// `max_coverage`. When fewer than [`MIN_BLOBS`] blobs qualify (a dense ensemble in
     /// every frame), the `fallback_px` area is used; without one, `finish` uses what there
     /// is, or fails when there is nothing.
-    Estimate { min_px: usize, max_px: usize, every: usize, max_coverage: f64, fallback_px: Option<f64> },
+    Estimate {
+        /// Smallest blob area kept, px² (see [`single_area_range_px`]).
+        min_px: usize,
+        /// Largest blob area kept, px²; larger blobs are taken as overlapping rods.
+        max_px: usize,
+        /// Sample every `every`-th analysed frame (at least 1; default [`DEFAULT_AREA_EVERY`]).
+        every: usize,
+        /// Largest shadowed fraction (0 to 1) of a blob's slice for the blob to count.
+        max_coverage: f64,
+        /// Area used when fewer than [`MIN_BLOBS`] blobs qualify, px².
+        fallback_px: Option<f64>,
+    },
 }
 
 /// Analysed frames between two single-area samples by default: labelling a frame costs
@@ -39,8 +50,13 @@ pub const MIN_BLOBS: u64 = 30;
 /// Parameters of the shadow-density analysis of one view.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DensityParams {
+    /// The shadow level: Otsu's (Otsu 1979) per frame, on the analysed pixels' histogram, or
+    /// a fixed grey level on the 8-bit scale (see [`fixed_level`]).
     pub threshold: Threshold,
+    /// Shadowed pixels to particles: the paper's linear n = A_shadow/a1 (Puzyrev et al. 2021)
+    /// or the overlap-aware n = −(A_slice/a1)·ln(1 − s) (docs/model.md, "Shadow density").
     pub estimator: Estimator,
+    /// Where the single-rod shadow area a1 comes from.
     pub single_area: SingleArea,
 }
 

@@ -8,7 +8,9 @@ use crate::{DensityError, DensityProfiles};
 /// Gas (homogeneity not rejected) or cluster (rejected at the chosen level).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Verdict {
+    /// p ≥ α: homogeneity is not rejected.
     Gas,
+    /// p < α: the distribution is significantly inhomogeneous (a cluster).
     Cluster,
 }
 
@@ -21,6 +23,7 @@ pub struct KsTest {
     pub n: f64,
     /// Asymptotic p-value with Stephens' small-sample correction.
     pub p_value: f64,
+    /// Cluster when `p_value` is below the test's α, else gas.
     pub verdict: Verdict,
 }
 

@@ -13,6 +13,7 @@
 //! Free functions work on row-major pixel buffers (`&[u8]` or `&[u16]`); the accumulators
 //! stream frames so that memory does not grow with the number of frames.
 
+#![warn(missing_docs)]
 // Parameter checks are written `!(x > 0.0)` on purpose, so that NaN fails them too.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 

@@ -8,26 +8,26 @@ use crate::{centres_and_widths, normalise, DensityError};
 /// slices. Row k holds the frames whose index modulo the frames per period is `phases[k]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DensityProfiles {
-    /// Slice centres, mm [S].
+    /// Slice centres, mm `[S]`.
     pub x_mm: Vec<f64>,
     /// Slice edges, mm [S + 1].
     pub edges_mm: Vec<f64>,
-    /// Phase bin (frame index modulo the frames per period) of each row [P].
+    /// Phase bin (frame index modulo the frames per period) of each row `[P]`.
     pub phases: Vec<usize>,
     /// Mean over the bin's frames (one per period) of each frame's normalised profile,
-    /// 1/mm [P][S]; NaN in a bin without frames.
+    /// 1/mm `[P][S]`; NaN in a bin without frames.
     pub density: Vec<Vec<f64>>,
-    /// Sample standard deviation (n − 1) of the normalised profile across periods [P][S];
+    /// Sample standard deviation (n − 1) of the normalised profile across periods `[P][S]`;
     /// NaN with fewer than two frames.
     pub density_std: Vec<Vec<f64>>,
-    /// Mean particles per slice [P][S] (shadow density: estimated with the single-rod area).
+    /// Mean particles per slice `[P][S]` (shadow density: estimated with the single-rod area).
     pub count: Vec<Vec<f64>>,
-    /// Mean particles in the region per frame [P] (the n of the KS test).
+    /// Mean particles in the region per frame `[P]` (the n of the KS test).
     pub particles: Vec<f64>,
-    /// Frames with a profile, per bin [P].
+    /// Frames with a profile, per bin `[P]`.
     pub frames: Vec<usize>,
     /// Frames of the bin with nothing in the region (no profile; they count in `count` as
-    /// zeros but not in `density`) [P].
+    /// zeros but not in `density`) `[P]`.
     pub empty_frames: Vec<usize>,
     /// Single-rod shadow area used, px² (shadow density only).
     pub single_area_px: Option<f64>,
@@ -40,7 +40,7 @@ pub struct DensityProfiles {
 }
 
 impl DensityProfiles {
-    /// Slice widths, mm [S].
+    /// Slice widths, mm `[S]`.
     pub fn widths_mm(&self) -> Vec<f64> {
         centres_and_widths(&self.edges_mm).1
     }

@@ -19,9 +19,11 @@ use std::ops::Range;
 /// view, z for the front view) of the centre row, clipped to the image.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SliceGrid {
-    /// Image size the grid was built for.
+    /// Image width the grid was built for, px.
     pub width: usize,
+    /// Image height the grid was built for, px.
     pub height: usize,
+    /// The camera's scale, px per mm.
     pub px_per_mm: f64,
     /// Pixel (col, row) of the container centre.
     pub center: [f64; 2],

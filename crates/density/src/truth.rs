@@ -14,7 +14,12 @@ pub enum TruthMode {
     /// half-length `half_length_m` ((length − diameter)/2) projected on x, widened by
     /// `radius_m` at each end (the x-extent of its shadow; 0 spreads over the segment only).
     /// A rod spanning a region edge contributes only the part inside.
-    Spread { half_length_m: f64, radius_m: f64 },
+    Spread {
+        /// Half-length of the rod's axis segment (between its cap centres), m.
+        half_length_m: f64,
+        /// Rod radius added at each end of the projected segment, m.
+        radius_m: f64,
+    },
 }
 
 impl TruthMode {
