@@ -13,15 +13,20 @@
 /// (rad, from +col towards +row, defined mod π) and half-length of the projected axis segment.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RodShape {
+    /// Centre of the projected axis (the projection of the rod's centre), (col, row) px.
     pub centre: [f64; 2],
+    /// In-plane angle of the axis, rad, from +col towards +row; θ and θ + π are the same rod.
     pub theta: f64,
+    /// Half-length of the projected axis segment (between the cap centres), px.
     pub half_length: f64,
 }
 
 /// The rod-independent part of the model: radius and edge half-width, px.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EdgeModel {
+    /// Shadow radius (half the rod diameter), px.
     pub radius: f64,
+    /// Half-width `w` of the smoothstep edge, px: coverage goes from 1 at sd = −w to 0 at w.
     pub half_width: f64,
 }
 
@@ -52,11 +57,14 @@ pub struct Evaluator {
 /// Signed distance of one pixel and its gradient with respect to (cx, cy, θ, h).
 #[derive(Debug, Clone, Copy)]
 pub struct Distance {
+    /// Signed distance to the capsule's surface, px (negative inside).
     pub sd: f32,
+    /// ∂sd/∂(cx, cy, θ, h): px/px, px/px, px/rad, px/px.
     pub grad: [f32; 4],
 }
 
 impl Evaluator {
+    /// `s` with the radius of `m`, its axis direction precomputed, in f32.
     pub fn new(s: &RodShape, m: &EdgeModel) -> Evaluator {
         Evaluator {
             c: [s.centre[0] as f32, s.centre[1] as f32],
@@ -128,6 +136,7 @@ pub struct RowSpans {
 }
 
 impl RowSpans {
+    /// The segment ends, centre and axis direction of `s`, precomputed.
     pub fn new(s: &RodShape) -> RowSpans {
         RowSpans { ends: s.ends(), centre: s.centre, u: [s.theta.cos(), s.theta.sin()], half_length: s.half_length }
     }

@@ -16,12 +16,15 @@ const CELL_PX: usize = 32;
 /// Per-pixel darkness of one frame and the levels it was computed from.
 #[derive(Debug, Clone)]
 pub struct Darkness {
+    /// Frame width, px.
     pub width: usize,
+    /// Frame height, px.
     pub height: usize,
     /// Row-major darkness, clamped to [−1, 2].
     pub value: Vec<f32>,
-    /// The frame's shadow level S and median back-light level, grey levels.
+    /// The frame's shadow level S (median of the shadows' cores), grey levels (8-bit scale).
     pub shadow_level: f32,
+    /// The median of the cells' back-light levels (B at the cell centres), grey levels.
     pub background_level: f32,
     /// Noise of the darkness on the back-light: 1.4826 × the median absolute darkness of
     /// the pixels below 0.25 (a robust standard deviation).

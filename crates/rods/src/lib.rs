@@ -12,6 +12,8 @@
 //! frames. [`RodProfiles`] bins the links by the rods' centres into velocity and in-plane
 //! rotation profiles.
 
+#![warn(missing_docs)]
+
 pub mod capsule_model;
 pub mod darkness;
 pub mod detect;

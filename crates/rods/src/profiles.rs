@@ -9,11 +9,14 @@ use tracking::{Displacements, TrackingError, VelocityAccumulator, VelocityProfil
 /// The centres of a frame pair's links as feature-like displacements (f32 pixels).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct RodLinks {
+    /// Each link's rod centre in the first frame, (col, row) px.
     pub p0: Vec<[f32; 2]>,
+    /// The same rods' centres in the second frame, (col, row) px.
     pub p1: Vec<[f32; 2]>,
 }
 
 impl RodLinks {
+    /// The centres of `links`, in their order.
     pub fn of(links: &[RodLink]) -> RodLinks {
         let c = |p: [f64; 2]| [p[0] as f32, p[1] as f32];
         RodLinks {
@@ -35,7 +38,9 @@ impl Displacements for RodLinks {
 /// ⟨ω²⟩ per `[phase][slice]`, (rad/s)², NaN where no link was binned, and the links binned.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RotationProfiles {
+    /// Mean squared in-plane angular velocity `[phase][slice]`, (rad/s)²; NaN without links.
     pub omega2: Vec<Vec<f64>>,
+    /// Links binned `[phase][slice]` (end-on rods excluded).
     pub count: Vec<Vec<u64>>,
 }
 
@@ -48,6 +53,8 @@ pub struct RodProfiles {
 }
 
 impl RodProfiles {
+    /// Empty profiles on the slices with edges `edges_mm` (mm, increasing) and
+    /// `frames_per_period` phase bins; errors as [`VelocityAccumulator::new`].
     pub fn new(edges_mm: Vec<f64>, frames_per_period: usize) -> Result<RodProfiles, TrackingError> {
         let velocity = VelocityAccumulator::new(edges_mm, frames_per_period)?;
         let n = frames_per_period * velocity.slices();
@@ -76,6 +83,7 @@ impl RodProfiles {
         Ok(binned)
     }
 
+    /// The velocity profiles (as the feature tracker's) and the rotation profiles.
     pub fn finish(&self) -> (VelocityProfiles, RotationProfiles) {
         let s = self.velocity.slices();
         let rows = |f: &dyn Fn(&[f64; 2]) -> f64| -> Vec<Vec<f64>> {

@@ -58,6 +58,7 @@ fn row_parts(spans: &RowSpans, edge: &EdgeModel, cols: [usize; 2], row: usize) -
 /// `cols` x `rows`.
 #[derive(Debug, Clone)]
 pub struct Placed {
+    /// The shape it was drawn with (updated by [`Scene::fit`]).
     pub shape: RodShape,
     cols: [usize; 2],
     rows: [usize; 2],
@@ -122,6 +123,8 @@ fn solve4(mut a: [[f64; 4]; 4], mut b: [f64; 4]) -> Option<[f64; 4]> {
 }
 
 impl<'a> Scene<'a> {
+    /// An empty scene (no rods placed) over the darkness `dark` (row-major, `width` x
+    /// `height`), fitting only pixels where `mask` is non-zero (all when `None`).
     pub fn new(dark: &'a [f32], width: usize, height: usize, mask: Option<&'a [u8]>, edge: EdgeModel) -> Scene<'a> {
         Scene { width, height, dark, mask, clear: vec![1.0; width * height], edge }
     }
@@ -316,14 +319,17 @@ impl<'a> Scene<'a> {
             .collect()
     }
 
+    /// Frame width, px.
     pub fn width(&self) -> usize {
         self.width
     }
 
+    /// Frame height, px.
     pub fn height(&self) -> usize {
         self.height
     }
 
+    /// The radius and edge half-width every rod of the scene is drawn with.
     pub fn edge(&self) -> EdgeModel {
         self.edge
     }

@@ -30,8 +30,10 @@ pub struct RodParams {
     pub max_half_length_px: f64,
     /// Optical blur of the footage (Gaussian σ), px: sets the width of the modelled edge.
     pub blur_sigma_px: f64,
-    /// Gauss-Seidel sweeps over the predicted rods, and Gauss-Newton steps per rod and sweep.
+    /// Gauss-Seidel sweeps over the predicted rods per frame (at least one is run).
     pub sweeps: usize,
+    /// Gauss-Newton steps per rod and sweep (at least 1); the frame's last refit takes
+    /// a fixed 8 (`FINAL_ITERATIONS`) instead.
     pub iterations: usize,
     /// Rounds of detection in unexplained shadow per frame.
     pub detect_rounds: usize,
@@ -47,7 +49,10 @@ pub struct RodParams {
     /// moves it by at most this (px; an isolated rod of 3 mm at 20 px/mm: 0.35, one with a
     /// hidden end: 2 or more).
     pub max_leverage_px: f64,
+    /// Smallest share (0 to 1) of a measured rod's shadow that no other rod covers.
     pub min_visible: f64,
+    /// Largest share (0 to 1) of a measured rod's visible core on back-light; a fit above
+    /// twice it has lost its rod and is dropped.
     pub max_false_shadow: f64,
     /// Frames a rod may stay unmeasured (hidden) before its track ends.
     pub max_missed: usize,
@@ -98,7 +103,9 @@ impl RodParams {
 pub struct RodObservation {
     /// The track's identity, stable across frames.
     pub id: u64,
+    /// The fitted shadow, px.
     pub shape: RodShape,
+    /// How well the frame determines the fit.
     pub quality: FitQuality,
     /// Good enough to measure (see [`RodParams::max_position_std_px`]).
     pub measured: bool,
@@ -112,8 +119,11 @@ pub struct RodObservation {
 /// A rod measured in two consecutive frames.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RodLink {
+    /// The track's identity.
     pub id: u64,
+    /// The rod in the earlier frame, px.
     pub from: RodShape,
+    /// The rod in the later frame, px.
     pub to: RodShape,
     /// Resolved in both frames.
     pub resolved: bool,
@@ -136,7 +146,9 @@ impl RodLink {
 /// What one frame gave: its rods and the links from the previous frame.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct RodFrame {
+    /// Every rod kept in this frame (duplicates and lost fits dropped), measured or not.
     pub rods: Vec<RodObservation>,
+    /// Rods measured in both the previous frame and this one.
     pub links: Vec<RodLink>,
 }
 
@@ -176,6 +188,8 @@ pub struct RodTracker {
 }
 
 impl RodTracker {
+    /// A tracker with no rods yet for `width` x `height` frames; errors on parameters out of
+    /// range or an empty frame size.
     pub fn new(params: RodParams, width: usize, height: usize) -> Result<RodTracker, tracking::TrackingError> {
         params.check()?;
         if width == 0 || height == 0 {
@@ -192,6 +206,7 @@ impl RodTracker {
         })
     }
 
+    /// The parameters it was made with.
     pub fn params(&self) -> &RodParams {
         &self.params
     }
