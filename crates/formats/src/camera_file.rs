@@ -12,10 +12,13 @@ use std::path::Path;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ViewCamera {
+    /// Image scale, px per mm (orthographic: the same at every depth).
     pub px_per_mm: f64,
     /// Pixel (col, row) of the container centre.
     pub center_px: [f64; 2],
+    /// Image width, px.
     pub width_px: usize,
+    /// Image height, px.
     pub height_px: usize,
 }
 
@@ -31,6 +34,7 @@ fn thirty() -> f64 {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CameraFile {
+    /// Frame rate of the footage, frames per second.
     pub fps: f64,
     /// Piston frequency; `None` where camera.toml leaves it out: `density` and `track` then
     /// find it (with the phase) from the pistons in the footage.
@@ -40,22 +44,29 @@ pub struct CameraFile {
     /// out: `density` and `track` then find it from the pistons in the footage.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub phase_deg: Option<f64>,
+    /// Distance L between the pistons' inner faces at rest (faces at x = ∓L/2), mm.
     pub gap_mm: f64,
+    /// Piston amplitude A, mm; 0 ≤ A < L/2.
     pub amplitude_mm: f64,
+    /// How the pistons move (docs/model.md); `mirror` when left out.
     #[serde(default = "mirror")]
     pub mode: PistonMode,
     /// Container cross-section (y, z extents), mm.
     #[serde(default = "thirty")]
     pub width_mm: f64,
+    /// Container extent along z (the front view's rows), mm; 30 when left out.
     #[serde(default = "thirty")]
     pub height_mm: f64,
+    /// The bottom view (x along the columns, y along the rows), if filmed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub bottom: Option<ViewCamera>,
+    /// The front view (x along the columns, z up the rows), if filmed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub front: Option<ViewCamera>,
 }
 
 impl ViewCamera {
+    /// The pixel geometry of a config's camera, its "auto" centre resolved to the image centre.
     pub fn from_camera(c: &Camera) -> ViewCamera {
         ViewCamera { px_per_mm: c.px_per_mm, center_px: c.center(), width_px: c.width_px, height_px: c.height_px }
     }
@@ -90,6 +101,7 @@ impl CameraFile {
         }
     }
 
+    /// Reads and checks camera.toml; errors name the file and, for syntax, the line.
     pub fn load(path: &Path) -> Result<CameraFile> {
         let text = std::fs::read_to_string(path).at(path, "cannot read camera file")?;
         let c: CameraFile = toml::from_str(&text).map_err(|e| {
@@ -159,6 +171,7 @@ impl CameraFile {
             .collect()
     }
 
+    /// The view named "bottom" or "front", if present; `None` for any other name.
     pub fn view(&self, name: &str) -> Option<&ViewCamera> {
         match name {
             "bottom" => self.bottom.as_ref(),

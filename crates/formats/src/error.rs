@@ -6,11 +6,14 @@ use std::path::Path;
 /// What went wrong with which file.
 #[derive(Debug)]
 pub struct FormatError {
+    /// The file at fault, as displayed (with `:line` for a TOML syntax error).
     pub path: String,
+    /// What is wrong with it, or what could not be done.
     pub message: String,
 }
 
 impl FormatError {
+    /// An error about `path`.
     pub fn new(path: impl AsRef<Path>, message: impl Into<String>) -> Self {
         FormatError { path: path.as_ref().display().to_string(), message: message.into() }
     }

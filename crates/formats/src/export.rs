@@ -11,7 +11,9 @@ use std::fmt::Write;
 /// The rods' shape, m.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RodSize {
+    /// Tip-to-tip length of the spherocylinder, m.
     pub length_m: f64,
+    /// Diameter (twice the cap radius), m.
     pub diameter_m: f64,
 }
 

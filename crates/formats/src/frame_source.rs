@@ -8,23 +8,30 @@ use std::path::Path;
 /// ([`GrayFrame::to_u8`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct GrayFrame {
+    /// Image width, px.
     pub width: usize,
+    /// Image height, px.
     pub height: usize,
+    /// The `width` x `height` grey values, row-major.
     pub pixels: Pixels,
 }
 
 /// The grey values of a frame.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Pixels {
+    /// 8-bit grey levels, 0..=255.
     U8(Vec<u8>),
+    /// 16-bit grey levels, 0..=65535 (docs/footage-16-bit.md).
     U16(Vec<u16>),
 }
 
 impl GrayFrame {
+    /// An 8-bit frame; `data.len()` is not checked against `width` x `height`.
     pub fn gray8(width: usize, height: usize, data: Vec<u8>) -> GrayFrame {
         GrayFrame { width, height, pixels: Pixels::U8(data) }
     }
 
+    /// A 16-bit frame; `data.len()` is not checked against `width` x `height`.
     pub fn gray16(width: usize, height: usize, data: Vec<u16>) -> GrayFrame {
         GrayFrame { width, height, pixels: Pixels::U16(data) }
     }
@@ -70,9 +77,11 @@ pub struct RenderedFrom {
 pub trait FrameSource: Send + Sync {
     /// Where the frames come from (for messages).
     fn name(&self) -> String;
+    /// The camera of the footage: given with it, or stored with or beside the frames.
     fn camera(&self) -> &CameraFile;
     /// Frames per view.
     fn len(&self) -> usize;
+    /// Whether the footage has no frames.
     fn is_empty(&self) -> bool {
         self.len() == 0
     }

@@ -166,6 +166,8 @@ impl FramesWriter {
         w().at(&self.tmp, &format!("cannot write time of frame {k}"))
     }
 
+    /// Flushes HDF5's buffers to the `.partial` file (it is renamed into place only by
+    /// [`FramesWriter::finish`]).
     pub fn flush(&self) -> Result<()> {
         self.file.flush().at(&self.tmp, "cannot flush")
     }
@@ -191,6 +193,8 @@ pub struct FramesH5 {
 }
 
 impl FramesH5 {
+    /// Opens frames.h5 with `camera`, or the camera stored in its attributes when `None`;
+    /// each view's dataset must be `[frames, height_px, width_px]`.
     pub fn open(path: &Path, camera: Option<CameraFile>) -> Result<FramesH5> {
         let file = File::open(path).map_err(|e| open_error(path, e, "cannot open as HDF5"))?;
         let present: Vec<&str> = ["bottom", "front"].into_iter().filter(|v| file.link_exists(v)).collect();

@@ -3,6 +3,8 @@
 //! images with a camera.toml (synthetic and real footage alike), profiles.h5, and the staging
 //! that commits a run's results together.
 
+#![warn(missing_docs)]
+
 mod camera_file;
 mod disk_space;
 mod error;
@@ -34,6 +36,7 @@ pub use trajectory::{TrajectoryInfo, TrajectoryReader, TrajectoryWriter};
 /// This software's name and version, recorded in every file it writes.
 pub const SOFTWARE: &str = concat!("vipgran ", env!("CARGO_PKG_VERSION"));
 
+/// The result of every fallible function of this crate: the error names the file.
 pub type Result<T> = std::result::Result<T, FormatError>;
 
 /// Writes a whole file under a temporary name, then renames it into place, so that a reader

@@ -12,14 +12,18 @@ use std::path::{Path, PathBuf};
 /// An attribute value.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Attr {
+    /// A number, stored as a float64 attribute.
     Number(f64),
+    /// A text, stored as a UTF-8 string attribute.
     Text(String),
 }
 
 /// A profiles file in memory: arrays by path (`bottom/density`) with their shapes.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Profiles {
+    /// Every numeric dataset by path without the leading `/`: (shape, values row-major).
     pub arrays: BTreeMap<String, (Vec<usize>, Vec<f64>)>,
+    /// Every root attribute (analysis parameters, `format`, `software`) by name.
     pub attrs: BTreeMap<String, Attr>,
 }
 
@@ -31,6 +35,8 @@ pub struct ProfilesWriter {
 }
 
 impl ProfilesWriter {
+    /// Starts `path` as `path.partial`, with the root attributes `format` (e.g.
+    /// "vipgran.sweep") and `software`.
     pub fn create(path: &Path, format: &str) -> Result<ProfilesWriter> {
         crate::create_parent(path)?;
         let tmp = crate::partial_path(path);
@@ -59,6 +65,7 @@ impl ProfilesWriter {
         self.array(name, &[rows.len(), cols], &rows.concat())
     }
 
+    /// A one-dimensional array; `name` may hold groups (`bottom/x_mm`), created as needed.
     pub fn vector(&mut self, name: &str, v: &[f64]) -> Result<()> {
         self.array(name, &[v.len()], v)
     }
@@ -93,6 +100,7 @@ impl ProfilesWriter {
         w().at(&self.tmp, &format!("cannot write {name}"))
     }
 
+    /// A root attribute `name` (an analysis parameter, e.g. `slice_px`).
     pub fn attr(&mut self, name: &str, value: Attr) -> Result<()> {
         match value {
             Attr::Number(v) => set_attr_f64(&self.file, name, v),

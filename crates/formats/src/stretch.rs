@@ -15,7 +15,9 @@ pub const STRETCH_SAMPLES: usize = 16;
 /// The map `v -> round(255 (v - lo) / (hi - lo))`, clamped to 0..=255.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Stretch {
+    /// 16-bit grey level mapped to 0 (and everything below it).
     pub lo: u16,
+    /// 16-bit grey level mapped to 255 (and everything above it); must exceed `lo`.
     pub hi: u16,
 }
 

@@ -19,9 +19,13 @@ pub const FORMAT_VERSION: u64 = 1;
 pub struct TrajectoryInfo {
     /// The resolved configuration, TOML.
     pub config_toml: String,
+    /// The integrator's time step, s.
     pub dt_s: f64,
+    /// Frames stored per simulated second.
     pub fps: f64,
+    /// Piston frequency, Hz.
     pub frequency_hz: f64,
+    /// Rods per frame.
     pub n_particles: usize,
 }
 
@@ -209,7 +213,7 @@ impl TrajectoryWriter {
     /// Writes the pending frames and flushes them to disk, then stores the checkpoint (of the
     /// state after them) in the slot that does not hold the last one, and flushes again: the
     /// checkpoint never claims frames not on disk, and a kill while it is written leaves the
-    /// last one whole (see [`CHECKPOINT_SLOTS`]).
+    /// last one whole (two slots, `/checkpoint/state_a` and `state_b`, alternate).
     pub fn checkpoint(&mut self, c: &Checkpoint) -> Result<()> {
         self.ensure_room(c.state.len() * 8 + 64)?;
         self.write_pending()?;
@@ -339,6 +343,8 @@ pub struct TrajectoryReader {
 }
 
 impl TrajectoryReader {
+    /// Opens trajectory.h5 for reading, complete or not (a killed run's file holds the
+    /// frames up to its last checkpoint; see [`TrajectoryReader::is_complete`]).
     pub fn open(path: &Path) -> Result<TrajectoryReader> {
         let file = File::open(path).map_err(|e| open_error(path, e, "cannot open as HDF5"))?;
         let info = read_info(&file, path)?;
@@ -347,10 +353,12 @@ impl TrajectoryReader {
         Ok(TrajectoryReader { path: path.to_path_buf(), file, ds, info, frames })
     }
 
+    /// The file being read.
     pub fn path(&self) -> &Path {
         &self.path
     }
 
+    /// The file's root attributes.
     pub fn info(&self) -> &TrajectoryInfo {
         &self.info
     }
@@ -366,6 +374,7 @@ impl TrajectoryReader {
         self.frames
     }
 
+    /// Whether no frame is stored.
     pub fn is_empty(&self) -> bool {
         self.frames == 0
     }
