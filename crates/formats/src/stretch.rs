@@ -69,7 +69,7 @@ impl Stretch {
 
     /// `pixels` mapped to 8 bit.
     pub fn apply(&self, pixels: &[u16]) -> Vec<u8> {
-        let span = (self.hi - self.lo) as u32;
+        let span = (self.hi.saturating_sub(self.lo) as u32).max(1);
         pixels.iter().map(|&v| (((v.saturating_sub(self.lo) as u32).min(span) * 255 + span / 2) / span) as u8).collect()
     }
 }

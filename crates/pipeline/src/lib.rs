@@ -34,7 +34,7 @@ pub use render_frames::{parse_range, parse_views, png_name, render_to_file, rend
 pub use rods_run::{rod_params, RodStreams};
 pub use run::run_pipeline;
 pub use run_folder::{RunOptions, RunPaths, StageTimes, VIEWS};
-pub use run_lock::{host, lock_run_folder, RunLock};
+pub use run_lock::{host, lock_run_folder, FolderInUse, RunLock};
 pub use simulate::{config_warnings, simulate_streaming, simulate_to_file, SimulateOptions, SimulateReport};
 pub use truth::{
     et_of, truth_of_trajectory, write_truth, Truth, TruthAccumulators, VelocityTruth, VelocityTruthAccumulator,

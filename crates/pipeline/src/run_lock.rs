@@ -13,7 +13,30 @@ pub struct RunLock {
     file: File,
 }
 
-/// Locks the run folder `dir` (created if missing), or says who holds it.
+/// A run folder locked by another process (the error [`lock_run_folder`] returns then; other
+/// errors are I/O failures).
+#[derive(Debug)]
+pub struct FolderInUse {
+    /// The folder.
+    pub dir: std::path::PathBuf,
+    /// Who holds it: the holder's line in DIR/.lock (pid, host, start, command).
+    pub holder: String,
+}
+
+impl std::fmt::Display for FolderInUse {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(
+            f,
+            "{} is in use by another `vipgran run` ({}): wait for it to finish, or give another folder with -o",
+            self.dir.display(),
+            self.holder
+        )
+    }
+}
+
+impl std::error::Error for FolderInUse {}
+
+/// Locks the run folder `dir` (created if missing), or says who holds it ([`FolderInUse`]).
 pub fn lock_run_folder(dir: &Path) -> Result<RunLock> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let path = dir.join(".lock");
@@ -30,10 +53,7 @@ pub fn lock_run_folder(dir: &Path) -> Result<RunLock> {
         Err(TryLockError::WouldBlock) => {
             file.read_to_string(&mut holder).ok();
             let who = if holder.trim().is_empty() { "one just starting".into() } else { holder.trim().to_string() };
-            bail!(
-                "{} is in use by another `vipgran run` ({who}): wait for it to finish, or give another folder with -o",
-                dir.display()
-            );
+            return Err(FolderInUse { dir: dir.to_path_buf(), holder: who }.into());
         }
         Err(TryLockError::Error(e)) => bail!("cannot lock {}: {e}", path.display()),
     }

@@ -52,12 +52,15 @@ pub fn run_case(dir: &Path, k: usize, quiet: bool) -> Result<CaseOutcome> {
     let sweep = Sweep::read(dir)?;
     let n = sweep.cases.len();
     let Some(case) = sweep.cases.get(k) else {
-        bail!("{}: no case {k} (the sweep has cases 0 to {})", dir.display(), n - 1)
+        bail!("{}: no case {k} (the sweep has {n} cases, numbered from 0)", dir.display())
     };
     let case_dir = Sweep::case_dir(dir, &case.name);
     let _lock = match pipeline::lock_run_folder(&case_dir) {
         Ok(lock) => lock,
-        Err(e) => return Ok(CaseOutcome::Busy { holder: format!("{e:#}") }),
+        Err(e) if e.downcast_ref::<pipeline::FolderInUse>().is_some() => {
+            return Ok(CaseOutcome::Busy { holder: format!("{e:#}") })
+        }
+        Err(e) => return Err(e),
     };
     if is_finished(&case_dir, &case.config) {
         return Ok(CaseOutcome::Skipped);

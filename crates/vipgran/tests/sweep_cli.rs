@@ -130,6 +130,13 @@ fn local_sweep_runs_every_case_skips_finished_ones_and_collects() {
     assert_eq!(std::fs::read_to_string(case3.join("status.json")).unwrap(), status);
     assert!(!case3.join("metrics.json").exists());
     drop(held);
+    // A case folder whose lock file cannot be opened is an error that says so, not "busy".
+    std::fs::remove_file(case3.join(".lock")).unwrap();
+    std::fs::create_dir(case3.join(".lock")).unwrap();
+    let broken = vipgran(d, &["sweep", "out", "--case", "3", "-q"]);
+    assert!(!broken.status.success() && stderr(&broken).contains("cannot open"), "{}", stderr(&broken));
+    assert!(!stderr(&broken).contains("in use by another"), "{}", stderr(&broken));
+    std::fs::remove_dir(case3.join(".lock")).unwrap();
     let rerun = vipgran(d, &["sweep", "out", "--case", "3", "-q"]);
     assert!(rerun.status.success(), "{}", stderr(&rerun));
     assert!(case3.join("metrics.json").exists());
