@@ -10,14 +10,20 @@ pub struct Geometry {
     pub gap_m: f64,
     /// Half-extents of the fixed walls in y and z.
     pub half_y_m: f64,
+    /// Half-extent of the fixed walls in z, m.
     pub half_z_m: f64,
+    /// Piston amplitude A, m.
     pub amplitude_m: f64,
+    /// Piston frequency f, Hz.
     pub frequency_hz: f64,
+    /// Piston phase φ0 at t = 0, rad.
     pub phase_rad: f64,
+    /// How the two pistons move.
     pub mode: PistonMode,
 }
 
 impl Geometry {
+    /// The geometry of a configuration's `[container]` and `[pistons]`.
     pub fn from_config(c: &Config) -> Geometry {
         let (box_, p) = (&c.container, &c.pistons);
         let mm = [box_.gap_mm, box_.width_mm, box_.height_mm, p.amplitude_mm];

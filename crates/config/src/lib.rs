@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! vipgran's configuration: the TOML schema shared by every stage (simulation, camera,
 //! analysis), its validation with errors that name the key and line, the embedded default,
 //! the piston geometry that the simulation, the renderer and the analysis all need, and the
@@ -31,6 +32,7 @@ pub struct ConfigError {
     pub line: Option<usize>,
     /// Dotted key path, e.g. `particles.restitution`.
     pub key: String,
+    /// What is wrong with it.
     pub message: String,
 }
 

@@ -11,15 +11,25 @@ use serde::{Deserialize, Serialize};
 pub struct Config {
     /// Seed of the random placement, velocities and camera noise.
     pub seed: u64,
+    /// `[container]`: the box.
     pub container: Container,
+    /// `[pistons]`: the drive.
     pub pistons: Pistons,
+    /// `[particles]`: the rods.
     pub particles: Particles,
+    /// `[walls]`: the walls' material.
     pub walls: Walls,
+    /// `[gravity]`: a constant body acceleration.
     pub gravity: Gravity,
+    /// `[run]`: time step, warm-up, frames.
     pub run: Run,
+    /// `[initial]`: explicit starting rods.
     pub initial: Initial,
+    /// `[camera]`: the two synthetic cameras.
     pub camera: Cameras,
+    /// `[density]`: the shadow-density analysis.
     pub density: DensityAnalysis,
+    /// `[velocity]`: the velocity analysis.
     pub velocity: VelocityAnalysis,
 }
 
@@ -45,8 +55,11 @@ impl Default for Config {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Container {
+    /// Extent along y, mm.
     pub width_mm: f64,
+    /// Extent along z, mm.
     pub height_mm: f64,
+    /// Mean gap L between the piston faces along x, mm.
     pub gap_mm: f64,
 }
 
@@ -68,11 +81,15 @@ pub enum PistonMode {
     Fixed,
 }
 
+/// `[pistons]`: faces at ∓(L/2 + A cos(2πft + φ0)) (mirror) or both at +A cos(…) (parallel).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Pistons {
+    /// Amplitude A, mm.
     pub amplitude_mm: f64,
+    /// Frequency f, Hz.
     pub frequency_hz: f64,
+    /// How the faces move: mirror, parallel or fixed.
     pub mode: PistonMode,
     /// φ0; 0 means the widest separation at t = 0.
     pub phase_deg: f64,
@@ -88,12 +105,19 @@ impl Default for Pistons {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Particles {
+    /// Number of rods.
     pub count: usize,
+    /// Tip-to-tip length, mm (equal to the diameter: spheres).
     pub length_mm: f64,
+    /// Diameter, mm.
     pub diameter_mm: f64,
+    /// Material density, kg/m³.
     pub density_kg_m3: f64,
+    /// Young's modulus, GPa (Hertz contact).
     pub youngs_modulus_gpa: f64,
+    /// Poisson's ratio.
     pub poisson_ratio: f64,
+    /// Normal coefficient of restitution of rod–rod impacts.
     pub restitution: f64,
     /// Speed of every rod at random placement (random directions).
     pub initial_speed_m_s: f64,
@@ -121,8 +145,11 @@ impl Default for Particles {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Material {
+    /// Young's modulus, GPa.
     pub youngs_modulus_gpa: f64,
+    /// Poisson's ratio.
     pub poisson_ratio: f64,
+    /// Normal coefficient of restitution of rod–wall impacts.
     pub restitution: f64,
 }
 
@@ -130,10 +157,13 @@ pub struct Material {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialOverride {
+    /// Young's modulus, GPa.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub youngs_modulus_gpa: Option<f64>,
+    /// Poisson's ratio.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub poisson_ratio: Option<f64>,
+    /// Normal coefficient of restitution.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub restitution: Option<f64>,
 }
@@ -142,22 +172,32 @@ pub struct MaterialOverride {
 /// `y_max`, `z_min`, `z_max`.
 pub const WALL_NAMES: [&str; 6] = ["left", "right", "y_min", "y_max", "z_min", "z_max"];
 
+/// `[walls]`: the material of all six walls, with per-wall overrides.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Walls {
+    /// Young's modulus, GPa.
     pub youngs_modulus_gpa: f64,
+    /// Poisson's ratio.
     pub poisson_ratio: f64,
+    /// Normal coefficient of restitution of rod–wall impacts.
     pub restitution: f64,
+    /// Overrides for the left piston (at −x).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub left: Option<MaterialOverride>,
+    /// Overrides for the right piston (at +x).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub right: Option<MaterialOverride>,
+    /// Overrides for the wall at −y.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub y_min: Option<MaterialOverride>,
+    /// Overrides for the wall at +y.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub y_max: Option<MaterialOverride>,
+    /// Overrides for the wall at −z.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub z_min: Option<MaterialOverride>,
+    /// Overrides for the wall at +z.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub z_max: Option<MaterialOverride>,
 }
@@ -191,6 +231,7 @@ impl Walls {
     }
 }
 
+/// `[gravity]`: a body acceleration on every rod (none in microgravity).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Gravity {
@@ -207,7 +248,9 @@ impl Default for Gravity {
 /// A value that is either computed ("auto") or given.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Auto<T> {
+    /// Computed ("auto" in TOML).
     Auto,
+    /// Given.
     Value(T),
 }
 
@@ -246,6 +289,7 @@ pub enum DampingMass {
     Effective,
 }
 
+/// `[run]`: the integration and the recording.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Run {
@@ -255,8 +299,11 @@ pub struct Run {
     pub dt_divisor: f64,
     /// Whole periods simulated before frame 0 (not recorded).
     pub warmup_periods: u32,
+    /// Frames recorded after the warm-up.
     pub frames: usize,
+    /// Frames per second of the recording (a whole multiple of the piston frequency).
     pub fps: f64,
+    /// The mass in the dashpot of a contact: the rods' translational or the contact's effective mass.
     pub damping_mass: DampingMass,
     /// Clamp F_n ≥ 0 (no attractive tail); the default lets e restitute exactly.
     pub clamp_attraction: bool,
@@ -283,25 +330,34 @@ impl Default for Run {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Initial {
+    /// The rods, one table each.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub particles: Vec<InitialParticle>,
 }
 
+/// One rod of `[[initial.particles]]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InitialParticle {
+    /// Centre, mm.
     pub position_mm: [f64; 3],
+    /// Axis direction (normalised on reading).
     pub axis: [f64; 3],
+    /// Centre-of-mass velocity, m/s.
     #[serde(default)]
     pub velocity_m_s: [f64; 3],
+    /// Angular velocity, rad/s.
     #[serde(default)]
     pub angular_velocity_rad_s: [f64; 3],
 }
 
+/// `[camera]`: the bottom view (looking along z) and the front view (looking along y).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Cameras {
+    /// `[camera.bottom]`.
     pub bottom: Camera,
+    /// `[camera.front]`.
     pub front: Camera,
 }
 
@@ -310,8 +366,11 @@ pub struct Cameras {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Camera {
+    /// Image width, px.
     pub width_px: usize,
+    /// Image height, px.
     pub height_px: usize,
+    /// Pixels per millimetre.
     pub px_per_mm: f64,
     /// Pixel (col, row) of the container centre; "auto" is the image centre.
     pub center_px: Auto<[f64; 2]>,
@@ -323,11 +382,13 @@ pub struct Camera {
     pub piston: f64,
     /// Relative drop of the back-light from the centre to the image corners.
     pub falloff: f64,
+    /// Gaussian optical blur, px (standard deviation).
     pub blur_sigma_px: f64,
     /// Read noise, grey levels (Gaussian).
     pub noise_sigma: f64,
     /// Shot noise: variance per grey level of signal (0 = none).
     pub shot_noise: f64,
+    /// Response curve exponent applied to the normalised grey level (1 = linear).
     pub gamma: f64,
     /// Exposure time for motion blur; 0 = instantaneous.
     pub exposure_us: f64,
@@ -372,7 +433,9 @@ impl Camera {
 /// Threshold of the shadow mask: Otsu's, or a fixed grey level (dark below it).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Threshold {
+    /// Otsu's threshold of each frame's histogram (Otsu 1979).
     Otsu,
+    /// A fixed grey level on the 8-bit scale.
     Level(f64),
 }
 
@@ -415,11 +478,13 @@ pub enum Estimator {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DensityAnalysis {
+    /// How the shadow mask is thresholded.
     pub threshold: Threshold,
     /// Slice width d' along x, px (paper: 34 px = 1.7 mm).
     pub slice_px: f64,
     /// Shadow area of one rod, px²; "auto" estimates it from isolated blobs.
     pub single_area_px: Auto<f64>,
+    /// How the shadow fraction becomes a rod count: the paper's linear one or the overlap-aware one.
     pub estimator: Estimator,
     /// Significance level of the KS gas/cluster test.
     pub ks_alpha: f64,
@@ -437,6 +502,7 @@ impl Default for DensityAnalysis {
     }
 }
 
+/// `[velocity] mode`: how velocities are measured.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum TrackMode {
@@ -464,37 +530,56 @@ impl TrackMode {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct VelocityAnalysis {
+    /// How velocities are measured.
     pub mode: TrackMode,
     /// `vipgran run` also analyses with the other of the sparse and rods modes and compares
     /// both with the truth (profiles.h5 `/sparse/…` and `/rods/…`, `et_methods.png`).
     pub compare_modes: bool,
+    /// Lucas-Kanade window side, px (paper: 30).
     pub window_px: usize,
+    /// Forward-backward threshold, px (paper: 10).
     pub backtrack_px: f64,
+    /// Pyramid levels above the full image (OpenCV maxLevel).
     pub max_level: usize,
+    /// Lucas-Kanade iterations per level.
     pub iterations: usize,
+    /// Lucas-Kanade stopping step, px.
     pub eps: f64,
+    /// Smallest minimum eigenvalue of a tracked window (OpenCV minEigThreshold).
     pub min_eig: f64,
+    /// Most corners per frame (Shi–Tomasi).
     pub max_corners: usize,
+    /// Corner quality relative to the best corner (Shi–Tomasi qualityLevel).
     pub quality: f64,
+    /// Least distance between corners, px.
     pub min_distance_px: f64,
+    /// Corner detection block size, px.
     pub block_size: usize,
+    /// Equalise the frames' histograms before tracking.
     pub equalize: bool,
     /// Periods of the recording used for velocity profiles (0 = all).
     pub periods: usize,
     /// Dense mode: grid spacing, template and search window sides (px), minimum correlation
     /// (PyTrx calcDenseVelocity: template 10, search 50, correlation 0.8).
     pub dense_grid_px: usize,
+    /// Dense mode: template side, px.
     pub dense_template_px: usize,
+    /// Dense mode: search window side, px.
     pub dense_search_px: usize,
+    /// Dense mode: least normalised cross-correlation kept.
     pub dense_min_correlation: f64,
     /// Rods mode: optical blur of the footage ("auto" = the camera's `blur_sigma_px`), px;
     /// a rod is measured when its centre's standard deviation is at most
     /// `rods_max_position_std_px` and at least `rods_min_visible` of its shadow is uncovered;
     /// Gauss-Seidel sweeps per frame; frames a hidden rod is kept before its track ends.
     pub rods_blur_sigma_px: Auto<f64>,
+    /// Rods mode: the largest standard deviation of a measured centre, px.
     pub rods_max_position_std_px: f64,
+    /// Rods mode: the least share of a rod's shadow not covered by others.
     pub rods_min_visible: f64,
+    /// Rods mode: Gauss-Seidel sweeps over the rods per frame.
     pub rods_sweeps: usize,
+    /// Rods mode: frames a hidden rod is kept before its track ends.
     pub rods_max_missed: usize,
 }
 

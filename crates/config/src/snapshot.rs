@@ -20,10 +20,12 @@ pub struct Snapshot {
 }
 
 impl Snapshot {
+    /// Number of rods.
     pub fn len(&self) -> usize {
         self.position.len()
     }
 
+    /// Whether the snapshot holds no rod.
     pub fn is_empty(&self) -> bool {
         self.position.is_empty()
     }

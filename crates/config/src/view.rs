@@ -7,7 +7,9 @@ use std::str::FromStr;
 /// Which camera: `Bottom` looks along z (rows follow +y), `Front` along y (rows follow −z).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum View {
+    /// The bottom camera, looking along z.
     Bottom,
+    /// The front camera, looking along y.
     Front,
 }
 
