@@ -35,6 +35,14 @@ impl Capsule {
         (dx * dx + dy * dy).sqrt()
     }
 
+    /// The rows (fractional) between which the capsule's coverage can be positive: its
+    /// vertical extent widened by √2/2 px.
+    #[inline(always)]
+    pub fn row_extent(&self) -> (f64, f64) {
+        let reach = self.radius + std::f64::consts::FRAC_1_SQRT_2;
+        (self.a[1].min(self.b[1]) - reach, self.a[1].max(self.b[1]) + reach)
+    }
+
     /// Distance from `p` to the segment a–b.
     pub fn segment_distance(&self, p: [f64; 2]) -> f64 {
         let (dx, dy) = (self.b[0] - self.a[0], self.b[1] - self.a[1]);
@@ -56,7 +64,16 @@ impl Capsule {
         if width == 0 {
             return;
         }
-        let height = coverage.len() / width;
+        self.rasterise_rows(coverage, width, 0..coverage.len() / width);
+    }
+
+    /// The rows `rows` of the capsule's coverage as [`Capsule::rasterise_union`] draws them
+    /// into a `width`-wide image, drawn into `band`, which holds those rows (row
+    /// `rows.start` first). Every row is computed on its own, so drawing an image band by
+    /// band gives the same pixels as drawing it whole.
+    #[inline(always)]
+    pub fn rasterise_rows(&self, band: &mut [f32], width: usize, rows: std::ops::Range<usize>) {
+        let height = rows.end;
         let len = self.length();
         let (ux, uy) =
             if len > 0.0 { ((self.b[0] - self.a[0]) / len, (self.b[1] - self.a[1]) / len) } else { (1.0, 0.0) };
@@ -64,8 +81,9 @@ impl Capsule {
         let (inv_ux, inv_nx) = (1.0 / ux, 1.0 / nx);
         let reach = self.radius + std::f64::consts::FRAC_1_SQRT_2;
         let inner = self.radius - std::f64::consts::FRAC_1_SQRT_2;
-        let r0 = (self.a[1].min(self.b[1]) - reach).ceil().max(0.0);
-        let r1 = (self.a[1].max(self.b[1]) + reach).floor().min(height as f64 - 1.0);
+        let (top, bottom) = self.row_extent();
+        let r0 = top.ceil().max(rows.start as f64);
+        let r1 = bottom.floor().min(height as f64 - 1.0);
         if r0 > r1 {
             return;
         }
@@ -90,7 +108,7 @@ impl Capsule {
                 .flatten()
                 .map(|(a, b)| (a.ceil(), b.floor()))
                 .filter(|(a, b)| a <= b);
-            let line = &mut coverage[row * width..(row + 1) * width];
+            let line = &mut band[(row - rows.start) * width..(row - rows.start + 1) * width];
             let (along0, across0) = ((qy * uy) as f32, (qy * ny) as f32);
             let (c0, c1) = (c0 as usize, c1 as usize);
             match full {

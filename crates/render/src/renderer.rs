@@ -11,6 +11,7 @@ use crate::optics::{Gaussian, Illumination, Response};
 use crate::pistons;
 use crate::view::View;
 use config::{Camera, Geometry, Snapshot};
+use std::ops::Range;
 use std::cell::RefCell;
 
 /// Width of the fixed walls' outline when `container_edges` is on, px.
@@ -36,14 +37,21 @@ pub struct Renderer {
     wall_rows: Option<Vec<f32>>,
 }
 
+/// Rows of rod coverage drawn at a time, so that a band is still in cache when the
+/// irradiance is computed from it.
+const BAND_ROWS: usize = 32;
+
 /// Per-thread buffers reused from frame to frame, so that rendering does not allocate
-/// (and fault in) a fresh image every time. `coverage` is all zero between frames: each row
-/// is cleared as soon as it has been read (`clean` says a frame finished, so a frame
-/// interrupted by a panic cannot leak shadows into the next one).
+/// (and fault in) a fresh image every time. `coverage` (a band of [`BAND_ROWS`] rows) is
+/// all zero between bands: each row is cleared as soon as it has been read (`clean` says a
+/// frame finished, so a frame interrupted by a panic cannot leak shadows into the next one).
 #[derive(Default)]
 struct Scratch {
     clean: bool,
     coverage: Vec<f32>,
+    /// The rods' shadows, `instants` runs of equal length (one per sub-exposure).
+    shadows: Vec<Capsule>,
+    instants: usize,
     sub_exposure: Vec<f32>,
     columns: Vec<f32>,
     /// The last 2R + 1 irradiance rows, R the blur radius (row i in slot i mod 2R + 1).
@@ -130,11 +138,10 @@ impl Renderer {
     /// The rods' shadow coverage in [0, 1] per pixel (row-major), averaged over the exposure,
     /// before illumination, blur and noise; pistons and walls are not included.
     pub fn shadow_coverage(&self, snapshot: &Snapshot) -> Vec<f32> {
+        let mut s = Scratch::default();
+        self.prepare(snapshot, &mut s);
         let mut coverage = vec![0.0; self.width() * self.height()];
-        let mut columns = vec![0.0; self.width()];
-        let mut dirty = Dirty::default();
-        dirty.reset(self.width(), self.height());
-        self.draw_coverage(snapshot, &mut coverage, &mut Vec::new(), &mut columns, &mut dirty);
+        dispatch!(draw_all_avx2, draw_all, self, &mut s, &mut coverage);
         coverage
     }
 
@@ -157,35 +164,29 @@ impl Renderer {
     }
 
     fn render_with<P: Pixel>(&self, snapshot: &Snapshot, frame_index: u64, s: &mut Scratch) -> Frame<P> {
-        let (w, h) = (self.width(), self.height());
         if !s.clean {
             s.coverage.fill(0.0);
         }
         s.clean = false;
-        s.coverage.resize(w * h, 0.0);
-        s.columns.clear();
-        s.columns.resize(w, 0.0);
-        s.dirty.reset(w, h);
-        self.draw_coverage(snapshot, &mut s.coverage, &mut s.sub_exposure, &mut s.columns, &mut s.dirty);
+        s.coverage.resize(BAND_ROWS.min(self.height()) * self.width(), 0.0);
+        self.prepare(snapshot, s);
         let frame = dispatch!(compose_rows_avx2::<P>, compose_rows::<P>, self, s, frame_index);
         s.clean = true;
         frame
     }
 
-    /// Rod coverage (union per instant, averaged over the sub-exposures) into `coverage`,
-    /// and the pistons' column coverage into `columns`; both start at zero. `dirty` gets the
-    /// blocks where the image is not the smooth back-light.
-    fn draw_coverage(
-        &self,
-        snap: &Snapshot,
-        coverage: &mut [f32],
-        sub: &mut Vec<f32>,
-        columns: &mut [f32],
-        dirty: &mut Dirty,
-    ) {
+    /// The frame's shadows before drawing: the capsules of every sub-exposure instant into
+    /// `s.shadows` (one instant after the other), the pistons' column coverage into
+    /// `s.columns`, and the blocks where the image is not the smooth back-light into
+    /// `s.dirty`.
+    fn prepare(&self, snap: &Snapshot, s: &mut Scratch) {
+        s.columns.clear();
+        s.columns.resize(self.width(), 0.0);
+        s.dirty.reset(self.width(), self.height());
+        s.shadows.clear();
         let exposure_s = self.camera.exposure_us * 1e-6;
         let moving = snap.velocity.len() == snap.len() && snap.angular_velocity.len() == snap.len();
-        let n = if exposure_s > 0.0 && moving {
+        s.instants = if exposure_s > 0.0 && moving {
             let reach = self.half_segment_m + self.radius_m;
             let piston_speed = self.geometry.pistons(snap.time).1.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let rods = motion::sub_exposures(&snap.velocity, &snap.angular_velocity, reach, exposure_s, self.px_per_m);
@@ -198,37 +199,72 @@ impl Renderer {
         let cx = self.center[0];
         if let Some(rows) = &self.wall_rows {
             for (row, _) in rows.iter().enumerate().filter(|(_, &e)| e > 0.0) {
-                dirty.mark_rect(0.0, self.width() as f64, row as f64, row as f64);
+                s.dirty.mark_rect(0.0, self.width() as f64, row as f64, row as f64);
             }
         }
-        if n == 1 {
-            dispatch!(rasterise_rods_avx2, rasterise_rods, self, &snap.position, &snap.axis, coverage, dirty);
-            pistons::add_piston_columns(columns, cx, self.px_per_m, snap.piston_x, 1.0);
+        if s.instants == 1 {
+            self.add_shadows(snap.position.iter().copied().zip(snap.axis.iter().copied()), s);
+            pistons::add_piston_columns(&mut s.columns, cx, self.px_per_m, snap.piston_x, 1.0);
             for face in snap.piston_x {
                 let col = cx + face * self.px_per_m;
-                dirty.mark_rect(col - 1.0, col + 1.0, 0.0, self.height() as f64);
+                s.dirty.mark_rect(col - 1.0, col + 1.0, 0.0, self.height() as f64);
             }
             return;
         }
-        dirty.mark_all();
+        s.dirty.mark_all();
         let piston_velocity = self.geometry.pistons(snap.time).1;
-        let weight = 1.0 / n as f32;
-        sub.resize(coverage.len(), 0.0);
-        for dt in motion::offsets(exposure_s, n) {
-            sub.fill(0.0);
-            let (positions, axes): (Vec<_>, Vec<_>) = snap
+        let weight = 1.0 / s.instants as f32;
+        for dt in motion::offsets(exposure_s, s.instants) {
+            let poses = snap
                 .position
                 .iter()
                 .zip(&snap.axis)
                 .zip(snap.velocity.iter().zip(&snap.angular_velocity))
-                .map(|((&p, &a), (&v, &o))| motion::advance(p, a, v, o, dt))
-                .unzip();
-            dispatch!(rasterise_rods_avx2, rasterise_rods, self, &positions, &axes, sub, dirty);
-            for (c, &v) in coverage.iter_mut().zip(sub.iter()) {
+                .map(|((&p, &a), (&v, &o))| motion::advance(p, a, v, o, dt));
+            self.add_shadows(poses, s);
+            let faces = [0, 1].map(|k| snap.piston_x[k] + piston_velocity[k] * dt);
+            pistons::add_piston_columns(&mut s.columns, cx, self.px_per_m, faces, weight);
+        }
+    }
+
+    /// The shadows of rods at the given (position, axis) poses onto `s.shadows`, their
+    /// bounding boxes into `s.dirty`.
+    fn add_shadows(&self, poses: impl Iterator<Item = ([f64; 3], [f64; 3])>, s: &mut Scratch) {
+        for (p, a) in poses {
+            let c = self.capsule(p, a);
+            let reach = c.radius + std::f64::consts::FRAC_1_SQRT_2; // as far as coverage reaches
+            let (top, bottom) = c.row_extent();
+            s.dirty.mark_rect(c.a[0].min(c.b[0]) - reach, c.a[0].max(c.b[0]) + reach, top, bottom);
+            s.shadows.push(c);
+        }
+    }
+
+    /// The rods' coverage of image rows `rows` into `band` (all zero, holding those rows):
+    /// per instant the union of the `shadows` (`instants` equal runs of them), averaged over
+    /// the instants in their order.
+    #[inline(always)]
+    fn draw_band(&self, shadows: &[Capsule], instants: usize, rows: Range<usize>, band: &mut [f32], sub: &mut Vec<f32>) {
+        let w = self.width();
+        let meets = |c: &&Capsule| {
+            let (top, bottom) = c.row_extent();
+            top < rows.end as f64 && bottom >= rows.start as f64
+        };
+        if instants == 1 {
+            for c in shadows.iter().filter(meets) {
+                c.rasterise_rows(band, w, rows.clone());
+            }
+            return;
+        }
+        let weight = 1.0 / instants as f32;
+        sub.resize(band.len(), 0.0);
+        for instant in shadows.chunks((shadows.len() / instants).max(1)) {
+            sub.fill(0.0);
+            for c in instant.iter().filter(meets) {
+                c.rasterise_rows(sub, w, rows.clone());
+            }
+            for (c, &v) in band.iter_mut().zip(sub.iter()) {
                 *c += weight * v;
             }
-            let faces = [0, 1].map(|k| snap.piston_x[k] + piston_velocity[k] * dt);
-            pistons::add_piston_columns(columns, cx, self.px_per_m, faces, weight);
         }
     }
 }
@@ -262,18 +298,19 @@ fn compose_rows<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Fr
     let response = Response { gamma: r.camera.gamma as f32, full: P::FULL };
     let mut data = vec![P::quantise(0.0); w * h];
     let mut next = 0;
+    let mut band = 0..0;
     for row in 0..h {
         while next <= (row + radius).min(h - 1) {
+            if next == band.end {
+                band = next..(next + BAND_ROWS).min(h);
+                let cover = &mut s.coverage[..band.len() * w];
+                r.draw_band(&s.shadows, s.instants, band.clone(), cover, &mut s.sub_exposure);
+            }
             let light = r.illumination.row_term[next];
             let wall = r.wall_rows.as_ref().map_or(0.0, |e| e[next]);
-            let cover = &mut s.coverage[next * w..(next + 1) * w];
-            let slot = &mut s.ring[(next % ring_rows) * w..(next % ring_rows + 1) * w];
-            for (((v, c), &m), &k) in slot.iter_mut().zip(cover.iter_mut()).zip(&open).zip(&piston_part) {
-                let base = light * m + k;
-                let base = base + (piston - base) * wall;
-                *v = base + (shadow - base) * *c;
-                *c = 0.0;
-            }
+            let cover = &mut s.coverage[(next - band.start) * w..][..w];
+            let slot = &mut s.ring[(next % ring_rows) * w..][..w];
+            irradiance_row(slot, cover, &open, &piston_part, [light, wall, piston, shadow]);
             next += 1;
         }
         let line = &mut s.line;
@@ -306,37 +343,36 @@ fn compose_rows<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Fr
     Frame { width: w, height: h, data }
 }
 
+/// One row of irradiance into `slot` from its rod coverage `cover` (cleared on the way),
+/// the columns' open fraction and piston part; `[light, wall, piston, shadow]`: the row's
+/// back-light term, its wall-line coverage, and the piston and shadow levels.
+#[inline(always)]
+fn irradiance_row(slot: &mut [f32], cover: &mut [f32], open: &[f32], piston_part: &[f32], levels: [f32; 4]) {
+    let [light, wall, piston, shadow] = levels;
+    let n = slot.len();
+    let (cover, open, piston_part) = (&mut cover[..n], &open[..n], &piston_part[..n]);
+    for i in 0..n {
+        let base = light * open[i] + piston_part[i];
+        let base = base + (piston - base) * wall;
+        slot[i] = base + (shadow - base) * cover[i];
+        cover[i] = 0.0;
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn compose_rows_avx2<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Frame<P> {
     compose_rows(r, s, frame_index)
 }
 
-/// The union of the rods' shadows at the given poses; their bounding boxes go to `dirty`.
+/// [`Renderer::draw_band`] of the whole image.
 #[inline(always)]
-fn rasterise_rods(r: &Renderer, positions: &[[f64; 3]], axes: &[[f64; 3]], coverage: &mut [f32], dirty: &mut Dirty) {
-    let w = r.width();
-    for (&p, &a) in positions.iter().zip(axes) {
-        let c = r.capsule(p, a);
-        let reach = c.radius + std::f64::consts::FRAC_1_SQRT_2; // as far as coverage reaches
-        dirty.mark_rect(
-            c.a[0].min(c.b[0]) - reach,
-            c.a[0].max(c.b[0]) + reach,
-            c.a[1].min(c.b[1]) - reach,
-            c.a[1].max(c.b[1]) + reach,
-        );
-        c.rasterise_union(coverage, w);
-    }
+fn draw_all(r: &Renderer, s: &mut Scratch, coverage: &mut [f32]) {
+    r.draw_band(&s.shadows, s.instants, 0..r.height(), coverage, &mut s.sub_exposure);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn rasterise_rods_avx2(
-    r: &Renderer,
-    positions: &[[f64; 3]],
-    axes: &[[f64; 3]],
-    coverage: &mut [f32],
-    dirty: &mut Dirty,
-) {
-    rasterise_rods(r, positions, axes, coverage, dirty)
+unsafe fn draw_all_avx2(r: &Renderer, s: &mut Scratch, coverage: &mut [f32]) {
+    draw_all(r, s, coverage)
 }
