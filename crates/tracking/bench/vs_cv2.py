@@ -1,10 +1,18 @@
-"""Times cv2 and vipgran's `tracking` side by side on the frame pair of benches/track.rs
-(the `rods` fixture, 1024 x 900, 367 rods): goodFeaturesToTrack (PyTrx settings) plus
-forward and backward calcOpticalFlowPyrLK (window 30, maxLevel 2, 10 / 0.03), with
-cv2.setNumThreads(1) and (2), against `examples/pair_timing.rs` (one pair on one thread,
-and track_sparse_pairs over many pairs on all threads). The machine is shared, so the two
-are measured in alternating rounds; medians and minima over rounds are compared.
-Test-only reference (pip install opencv-python-headless numpy).
+"""Tracker throughput of vipgran's `tracking` against cv2 on the same frames, each side in
+its best arrangement on this machine's cores, and the ratio.
+
+The work per frame pair is the paper's sparse tracking on the pair of benches/track.rs (the
+`rods` fixture, 1024 x 900, 367 rods): goodFeaturesToTrack (PyTrx settings) plus forward and
+backward calcOpticalFlowPyrLK (window 30, maxLevel 2, 10 / 0.03) and the backtracking test.
+cv2 is timed over `PAIRS` pairs in two arrangements:
+  * one pair at a time with cv2.setNumThreads(2) (OpenCV parallelises inside a pair);
+  * two pairs at a time with cv2.setNumThreads(1), one per Python thread (cv2 releases the
+    GIL), i.e. one pair per core;
+and its best arrangement is the faster of the two. vipgran is timed by
+`examples/pair_timing.rs` (one pair on one thread, and track_sparse_pairs over `PAIRS`
+pairs, parallel over pairs on all threads, its best arrangement). The machine may be
+shared, so the arrangements are measured in alternating rounds and medians over rounds are
+compared. Test-only reference (pip install opencv-python-headless numpy).
 
     cargo build --release -p tracking --example pair_timing
     python3 crates/tracking/bench/vs_cv2.py [rounds]
@@ -14,12 +22,15 @@ import re
 import subprocess
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import cv2
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 FIX = os.path.join(HERE, "..", "tests", "fixtures")
+PAIRS = 16
+THREADS = 2
 
 
 def find_example():
@@ -32,23 +43,32 @@ def find_example():
     sys.exit("build it first: cargo build --release -p tracking --example pair_timing")
 
 
-def pair_ms(a, b, repeats=15):
+def track_pair(pair):
+    a, b = pair
     crit = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 10, 0.03)
     lk = dict(winSize=(30, 30), maxLevel=2, criteria=crit)
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        p0 = cv2.goodFeaturesToTrack(a, 50000, 0.1, 5.0, blockSize=3)
-        p1, _, _ = cv2.calcOpticalFlowPyrLK(a, b, p0, None, **lk)
-        p0r, _, _ = cv2.calcOpticalFlowPyrLK(b, a, p1, None, **lk)
-        d = np.sqrt(((p0 - p0r) ** 2).sum(-1)).ravel()
-        _ = p0[d < 10.0]
-        times.append(time.perf_counter() - t0)
-    return 1000 * float(np.median(times)), len(p0)
+    p0 = cv2.goodFeaturesToTrack(a, 50000, 0.1, 5.0, blockSize=3)
+    p1, _, _ = cv2.calcOpticalFlowPyrLK(a, b, p0, None, **lk)
+    p0r, _, _ = cv2.calcOpticalFlowPyrLK(b, a, p1, None, **lk)
+    d = np.sqrt(((p0 - p0r) ** 2).sum(-1)).ravel()
+    return len(p0[d < 10.0])
+
+
+def cv2_ms(pairs, cv_threads, at_once):
+    """Wall milliseconds per pair over `pairs`, `at_once` pairs concurrently."""
+    cv2.setNumThreads(cv_threads)
+    t0 = time.perf_counter()
+    if at_once == 1:
+        for p in pairs:
+            track_pair(p)
+    else:
+        with ThreadPoolExecutor(at_once) as pool:
+            list(pool.map(track_pair, pairs))
+    return 1000 * (time.perf_counter() - t0) / len(pairs)
 
 
 def rust_ms(exe):
-    out = subprocess.run([exe, "16", "15"], check=True, capture_output=True, text=True).stdout
+    out = subprocess.run([exe, str(PAIRS), "9"], check=True, capture_output=True, text=True).stdout
     one = float(re.search(r"rust, 1 thread: ([\d.]+) ms", out).group(1))
     many = re.search(r"rust, (\d+) threads over \d+ pairs: ([\d.]+) ms", out)
     return one, float(many.group(2)), int(many.group(1))
@@ -59,22 +79,30 @@ def main():
     exe = find_example()
     a = cv2.imread(os.path.join(FIX, "rods_a.png"), cv2.IMREAD_GRAYSCALE)
     b = cv2.imread(os.path.join(FIX, "rods_b.png"), cv2.IMREAD_GRAYSCALE)
+    pairs = [(a, b)] * PAIRS
+    kept = track_pair(pairs[0])
     rows = []
     for r in range(rounds):
-        cv2.setNumThreads(1)
-        c1, n = pair_ms(a, b)
-        cv2.setNumThreads(2)
-        c2, _ = pair_ms(a, b)
+        c1 = cv2_ms(pairs[: PAIRS // 2], 1, 1)
+        c2 = cv2_ms(pairs, THREADS, 1)
+        cp = cv2_ms(pairs, 1, THREADS)
         r1, rn, threads = rust_ms(exe)
-        rows.append((c1, c2, r1, rn))
-        print(f"round {r}: cv2 {c1:.1f} ms (1 thread) {c2:.1f} ms (2 threads) | rust {r1:.1f} ms (1 thread) {rn:.1f} ms/pair ({threads} threads over pairs)")
-    # Median: the typical figure on the shared machine; minimum: the least disturbed one.
-    for name, stat in (("median", np.median), ("minimum", np.min)):
-        c1, c2, r1, rn = stat(np.array(rows), axis=0)
-        print(f"{name} of {rounds} rounds, {n} corners, cv2 {cv2.__version__}:")
-        print(f"  cv2   1 thread {c1:.2f} ms/pair, 2 threads {c2:.2f} ms/pair")
-        print(f"  rust  1 thread {r1:.2f} ms/pair, {threads} threads over pairs {rn:.2f} ms/pair")
-        print(f"  throughput vs cv2 with 2 threads: {c2 / rn:.2f}x (rust {threads} threads), {c2 / r1:.2f}x (rust 1 thread); 1 thread vs 1 thread: {c1 / r1:.2f}x")
+        rows.append((c1, c2, cp, r1, rn))
+        print(
+            f"round {r}: cv2 {c1:.1f} ms/pair (1 thread), {c2:.1f} ({THREADS} threads on one pair), "
+            f"{cp:.1f} ({THREADS} pairs at once, 1 thread each) | vipgran {r1:.1f} (1 thread), "
+            f"{rn:.1f} ({threads} threads over pairs)",
+            flush=True,
+        )
+    c1, c2, cp, r1, rn = np.median(np.array(rows), axis=0)
+    best = min(c2, cp)
+    how = f"{THREADS} threads on one pair" if c2 <= cp else f"{THREADS} pairs at once, 1 thread each"
+    print(f"median of {rounds} rounds, {PAIRS} pairs, {kept} tracks kept by cv2 {cv2.__version__}:")
+    print(f"  cv2      1 thread {c1:.2f} ms/pair; {THREADS} threads on one pair {c2:.2f}; "
+          f"{THREADS} pairs at once, 1 thread each {cp:.2f}")
+    print(f"  vipgran  1 thread {r1:.2f} ms/pair; {threads} threads over pairs {rn:.2f}")
+    print(f"  throughput vs cv2's best ({how}, {best:.2f} ms/pair): {best / rn:.2f}x; "
+          f"1 thread vs 1 thread: {c1 / r1:.2f}x")
 
 
 if __name__ == "__main__":
