@@ -309,6 +309,37 @@ fn window_error(t: &Template, next: &Level, pt: [f32; 2], win: usize) -> Option<
     Some(err as f32 / (32 * win * win) as f32)
 }
 
+/// Asks the cache for the full-resolution windows a point starting at `pt` (top-left
+/// corner) will read last, after the coarser levels: its template in `prev` (image and
+/// derivatives) and, where small motions keep it, its window in `next`. The levels are
+/// megabytes and the points in the order of their corner response, so these rows are
+/// otherwise fetched from memory while the tracker waits.
+#[inline(always)]
+fn prefetch_window(prev: &Level, next: &Level, pt: [f32; 2], win: usize) {
+    let (ix, iy) = (pt[0].floor() as i32, pt[1].floor() as i32);
+    if out_of_bounds(ix, iy, win as i32, prev) {
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let (base, stride) = (offset(prev, ix, iy), prev.stride());
+        for y in 0..=win {
+            let o = base + y * stride;
+            // SAFETY: prefetching never faults; the addresses are inside the levels anyway.
+            unsafe {
+                for p in [prev.img.as_ptr().add(o), prev.img.as_ptr().add(o + win), next.img.as_ptr().add(o)] {
+                    _mm_prefetch::<_MM_HINT_T0>(p as *const i8);
+                }
+                for plane in [&prev.dx, &prev.dy] {
+                    _mm_prefetch::<_MM_HINT_T0>(plane.as_ptr().add(o) as *const i8);
+                    _mm_prefetch::<_MM_HINT_T0>(plane.as_ptr().add(o + win) as *const i8);
+                }
+            }
+        }
+    }
+}
+
 /// Tracks one point through every level, coarse to fine; OpenCV's LKTrackerInvoker.
 #[inline(always)]
 fn track_point<const AVX2: bool>(
@@ -329,6 +360,7 @@ fn track_point<const AVX2: bool>(
     let mut next_pt = [0f32; 2];
     let mut status = true;
     let mut error = 0f32;
+    prefetch_window(&prev.levels[0], &next.levels[0], [p0[0] - half, p0[1] - half], win);
     for level in (0..=max_level).rev() {
         let (pl, nl) = (&prev.levels[level], &next.levels[level]);
         let scale = (1.0 / (1u32 << level) as f64) as f32;
