@@ -37,7 +37,7 @@ pub use profiles::{Displacements, VelocityAccumulator, VelocityProfiles, View, V
 pub use pyr_down::pyr_down;
 pub use pyramid::Pyramid;
 pub use scharr::scharr_deriv;
-pub use sparse::{track_sparse, track_sparse_pairs, FramePair, SparseParams, SparseTracks};
+pub use sparse::{track_sparse, track_sparse_pairs, FramePair, SparseParams, SparseSequence, SparseTracks};
 
 /// What went wrong, with the sizes or values involved.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

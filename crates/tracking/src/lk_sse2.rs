@@ -241,7 +241,8 @@ unsafe fn template_group_tail(
     store(t[1], xl, xh);
     store(t[2], yl, yh);
     let (pl, ph) = (products256(xl, yl), products256(xh, yh));
-    let low = |p: [__m256; 3]| [_mm256_castps256_ps128(p[0]), _mm256_castps256_ps128(p[1]), _mm256_castps256_ps128(p[2])];
+    let low =
+        |p: [__m256; 3]| [_mm256_castps256_ps128(p[0]), _mm256_castps256_ps128(p[1]), _mm256_castps256_ps128(p[2])];
     ([low(pl), low(ph)], [upper8(pl[0], ph[0], mask), upper8(pl[1], ph[1], mask), upper8(pl[2], ph[2], mask)])
 }
 
@@ -408,7 +409,8 @@ unsafe fn mismatch_group_tail(
 ) -> ([__m128; 2], [[f32; 8]; 2]) {
     let u8s = |p: *const u8| load_u8x8x2(p.add(x), p.add(xt));
     let i16s = |p: *const i16| load_i16x8x2(p.add(x), p.add(xt));
-    let (lo, hi) = interp256([u8s(r[0]), u8s(r[0].add(1)), u8s(r[1]), u8s(r[1].add(1))], weight_pairs256(w), W_BITS - 5);
+    let (lo, hi) =
+        interp256([u8s(r[0]), u8s(r[0].add(1)), u8s(r[1]), u8s(r[1].add(1))], weight_pairs256(w), W_BITS - 5);
     // The group in lane order (low half), the tail in pixel order (high half).
     let (pixel, lane) = pack256(lo, hi);
     let it = _mm256_subs_epi16(_mm256_blend_epi32(lane, pixel, 0xF0), i16s(t[0]));
@@ -416,7 +418,8 @@ unsafe fn mismatch_group_tail(
     let group = |g: __m256i| _mm256_castps256_ps128(_mm256_cvtepi32_ps(_mm256_madd_epi16(it, g)));
     let tail = |g: __m256i| {
         let (l, h) = (_mm256_mullo_epi16(it, g), _mm256_mulhi_epi16(it, g));
-        let (pl, ph) = (_mm256_cvtepi32_ps(_mm256_unpacklo_epi16(l, h)), _mm256_cvtepi32_ps(_mm256_unpackhi_epi16(l, h)));
+        let (pl, ph) =
+            (_mm256_cvtepi32_ps(_mm256_unpacklo_epi16(l, h)), _mm256_cvtepi32_ps(_mm256_unpackhi_epi16(l, h)));
         upper8(pl, ph, mask)
     };
     ([group(gx), group(gy)], [tail(gx), tail(gy)])

@@ -96,12 +96,7 @@ fn track_sparse_in(
     params: &SparseParams,
 ) -> Result<SparseTracks, TrackingError> {
     img0.check_same_size(&img1, "img1")?;
-    if params.lk.window_px <= 2 {
-        return Err(TrackingError::BadParameter(format!(
-            "track_sparse: window_px must be > 2, got {}",
-            params.lk.window_px
-        )));
-    }
+    check_params(params)?;
     let equalized = params.equalization.map(|m| (equalize(img0, m), equalize(img1, m)));
     let (a, b) = match &equalized {
         Some((a, b)) => {
@@ -122,6 +117,23 @@ fn track_sparse_in(
             (&*pa, &*pb)
         }
     };
+    Ok(forward_backward(pa, pb, p0, params))
+}
+
+/// Checks shared by [`track_sparse`] and [`SparseSequence`].
+fn check_params(params: &SparseParams) -> Result<(), TrackingError> {
+    if params.lk.window_px <= 2 {
+        return Err(TrackingError::BadParameter(format!(
+            "track_sparse: window_px must be > 2, got {}",
+            params.lk.window_px
+        )));
+    }
+    Ok(())
+}
+
+/// The corners `p0` of the frame of `pa` tracked to the frame of `pb` and back, kept by the
+/// backtracking test (both pyramids built with derivatives for `params.lk`).
+fn forward_backward(pa: &Pyramid, pb: &Pyramid, p0: Vec<[f32; 2]>, params: &SparseParams) -> SparseTracks {
     // Same levels, window and derivatives as lk_pyramids checks; the error is not needed.
     let levels = pa.max_level().min(params.lk.max_level);
     let fwd = track_all(pa, pb, levels, &p0, &params.lk, false);
@@ -136,7 +148,71 @@ fn track_sparse_in(
             out.backtrack_error.push(dist);
         }
     }
-    Ok(out)
+    out
+}
+
+/// [`track_sparse`] over a sequence of frames fed in order: each frame's pyramid (with its
+/// derivatives) is built once and serves both the pair that ends at it and the pair that
+/// starts at it, and its corners are found when it arrives. The tracks of pair (k, k+1)
+/// equal `track_sparse(frame k, frame k+1, mask k, params)`.
+#[derive(Debug, Clone)]
+pub struct SparseSequence {
+    params: SparseParams,
+    /// The last frame's pyramid and corners.
+    last: Option<(Pyramid, Vec<[f32; 2]>)>,
+    /// The pyramid of the frame before it, rebuilt in place for the next frame.
+    spare: Option<Pyramid>,
+    eig: Vec<f32>,
+}
+
+impl SparseSequence {
+    pub fn new(params: &SparseParams) -> Result<SparseSequence, TrackingError> {
+        check_params(params)?;
+        Ok(SparseSequence { params: *params, last: None, spare: None, eig: Vec::new() })
+    }
+
+    /// Feeds the next frame, with the mask its corners may be seeded in (as `mask` of
+    /// [`track_sparse`] for the pair it starts); returns the tracks from the previous frame
+    /// to this one, or None for the first frame.
+    pub fn push(&mut self, img: GrayImage, mask: Option<GrayImage>) -> Result<Option<SparseTracks>, TrackingError> {
+        if let Some((last, _)) = &self.last {
+            let (w, h) = last.size();
+            if (img.width(), img.height()) != (w, h) {
+                return Err(TrackingError::SizeMismatch {
+                    what: "frame",
+                    expected: (w, h),
+                    found: (img.width(), img.height()),
+                });
+            }
+        }
+        let equalized = self.params.equalization.map(|m| equalize(img, m));
+        let img = match &equalized {
+            Some(e) => GrayImage::new(e, img.width(), img.height())?,
+            None => img,
+        };
+        let (win, levels) = (self.params.lk.window_px, self.params.lk.max_level);
+        let (corners, pyramid) = rayon::join(
+            || good_features_with(img, &self.params.corners, mask, &mut self.eig),
+            || match self.spare.take() {
+                Some(mut p) => {
+                    p.rebuild(img, win, levels, true);
+                    p
+                }
+                None => Pyramid::new(img, win, levels, true),
+            },
+        );
+        let corners = corners?;
+        let tracks = match self.last.take() {
+            Some((prev, p0)) => {
+                let tracks = forward_backward(&prev, &pyramid, p0, &self.params);
+                self.spare = Some(prev);
+                Some(tracks)
+            }
+            None => None,
+        };
+        self.last = Some((pyramid, corners));
+        Ok(tracks)
+    }
 }
 
 /// [`track_sparse`] over many frame pairs in parallel (rayon), results in input order.

@@ -6,7 +6,10 @@ mod common;
 
 use common::{load_png, quantile, read_rows};
 use std::collections::HashMap;
-use tracking::{equalization_lut, track_sparse, track_sparse_pairs, Equalization, FramePair, GrayImage, SparseParams};
+use tracking::{
+    equalization_lut, track_sparse, track_sparse_pairs, Equalization, FramePair, GrayImage, SparseParams,
+    SparseSequence,
+};
 
 fn check(pair: &str, expected: &str, mask: Option<&str>, equalization: Option<Equalization>) {
     let (a, w, h) = load_png(&format!("{pair}_a.png"));
@@ -75,4 +78,34 @@ fn equalisation_luts_match_cv2_and_pil() {
         assert_eq!(cv[v] as f64, r[1], "cv2 lut at {v}");
         assert_eq!(pil[v] as f64, r[2], "PIL lut at {v}");
     }
+}
+
+#[test]
+fn a_sequence_tracks_each_pair_as_track_sparse_does() {
+    let (a, w, h) = load_png("rods_a.png");
+    let (b, _, _) = load_png("rods_b.png");
+    let (m, _, _) = load_png("mask.png");
+    let (a, b, m) =
+        (GrayImage::new(&a, w, h).unwrap(), GrayImage::new(&b, w, h).unwrap(), GrayImage::new(&m, w, h).unwrap());
+    for params in
+        [SparseParams::default(), SparseParams { equalization: Some(Equalization::Pil), ..SparseParams::default() }]
+    {
+        let mut seq = SparseSequence::new(&params).unwrap();
+        let frames = [(a, Some(m)), (b, None), (a, Some(m)), (a, None)];
+        let mut got = Vec::new();
+        for (img, mask) in frames {
+            got.push(seq.push(img, mask).unwrap());
+        }
+        assert_eq!(got[0], None);
+        for (k, tracks) in got[1..].iter().enumerate() {
+            let ((i0, m0), (i1, _)) = (frames[k], frames[k + 1]);
+            let expected = track_sparse(i0, i1, m0, &params).unwrap();
+            assert!(!expected.p0.is_empty());
+            assert_eq!(tracks.as_ref(), Some(&expected), "pair {k}");
+        }
+    }
+    let mut seq = SparseSequence::new(&SparseParams::default()).unwrap();
+    seq.push(a, None).unwrap();
+    let small = vec![0u8; 64 * 64];
+    assert!(seq.push(GrayImage::new(&small, 64, 64).unwrap(), None).is_err());
 }
