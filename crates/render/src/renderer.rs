@@ -11,8 +11,8 @@ use crate::optics::{Gaussian, Illumination, Response};
 use crate::pistons;
 use crate::view::View;
 use config::{Camera, Geometry, Snapshot};
-use std::ops::Range;
 use std::cell::RefCell;
+use std::ops::Range;
 
 /// Width of the fixed walls' outline when `container_edges` is on, px.
 const WALL_LINE_PX: f64 = 2.0;
@@ -243,7 +243,14 @@ impl Renderer {
     /// per instant the union of the `shadows` (`instants` equal runs of them), averaged over
     /// the instants in their order.
     #[inline(always)]
-    fn draw_band(&self, shadows: &[Capsule], instants: usize, rows: Range<usize>, band: &mut [f32], sub: &mut Vec<f32>) {
+    fn draw_band(
+        &self,
+        shadows: &[Capsule],
+        instants: usize,
+        rows: Range<usize>,
+        band: &mut [f32],
+        sub: &mut Vec<f32>,
+    ) {
         let w = self.width();
         let meets = |c: &&Capsule| {
             let (top, bottom) = c.row_extent();
