@@ -1,18 +1,20 @@
 """Tracker throughput of vipgran's `tracking` against cv2 on the same frames, each side in
 its best arrangement on this machine's cores, and the ratio.
 
-The work per frame pair is the paper's sparse tracking on the pair of benches/track.rs (the
-`rods` fixture, 1024 x 900, 367 rods): goodFeaturesToTrack (PyTrx settings) plus forward and
-backward calcOpticalFlowPyrLK (window 30, maxLevel 2, 10 / 0.03) and the backtracking test.
-cv2 is timed over `PAIRS` pairs in two arrangements:
+The work per frame pair is the paper's sparse tracking on the frames of benches/track.rs
+(the `rods` fixture, 1024 x 900, 367 rods), as the sequence a, b, a, b, ... paired in order:
+goodFeaturesToTrack (PyTrx settings) plus forward and backward calcOpticalFlowPyrLK
+(window 30, maxLevel 2, 10 / 0.03) and the backtracking test. cv2 is timed over `PAIRS`
+pairs in two arrangements:
   * one pair at a time with cv2.setNumThreads(2) (OpenCV parallelises inside a pair);
   * two pairs at a time with cv2.setNumThreads(1), one per Python thread (cv2 releases the
     GIL), i.e. one pair per core;
 and its best arrangement is the faster of the two. vipgran is timed by
-`examples/pair_timing.rs` (one pair on one thread, and track_sparse_pairs over `PAIRS`
-pairs, parallel over pairs on all threads, its best arrangement). The machine may be
-shared, so the arrangements are measured in alternating rounds and medians over rounds are
-compared. Test-only reference (pip install opencv-python-headless numpy).
+`examples/pair_timing.rs` on the same pairs: one pair on one thread, track_sparse_pairs
+parallel over the pairs on all threads, and two SparseSequence halves of the sequence at
+once, one thread each (each frame's pyramid serving both of its pairs); its best
+arrangement is the faster of the last two. The machine may be shared, so the arrangements
+are measured in alternating rounds and medians over rounds are compared. Test-only reference (pip install opencv-python-headless numpy).
 
     cargo build --release -p tracking --example pair_timing
     python3 crates/tracking/bench/vs_cv2.py [rounds]
@@ -71,7 +73,8 @@ def rust_ms(exe):
     out = subprocess.run([exe, str(PAIRS), "9"], check=True, capture_output=True, text=True).stdout
     one = float(re.search(r"rust, 1 thread: ([\d.]+) ms", out).group(1))
     many = re.search(r"rust, (\d+) threads over \d+ pairs: ([\d.]+) ms", out)
-    return one, float(many.group(2)), int(many.group(1))
+    seqs = float(re.search(r"rust, 2 sequences at once, 1 thread each: ([\d.]+) ms", out).group(1))
+    return one, float(many.group(2)), int(many.group(1)), seqs
 
 
 def main():
@@ -79,30 +82,34 @@ def main():
     exe = find_example()
     a = cv2.imread(os.path.join(FIX, "rods_a.png"), cv2.IMREAD_GRAYSCALE)
     b = cv2.imread(os.path.join(FIX, "rods_b.png"), cv2.IMREAD_GRAYSCALE)
-    pairs = [(a, b)] * PAIRS
+    frames = [a if k % 2 == 0 else b for k in range(PAIRS + 1)]
+    pairs = list(zip(frames, frames[1:]))
     kept = track_pair(pairs[0])
     rows = []
     for r in range(rounds):
         c1 = cv2_ms(pairs[: PAIRS // 2], 1, 1)
         c2 = cv2_ms(pairs, THREADS, 1)
         cp = cv2_ms(pairs, 1, THREADS)
-        r1, rn, threads = rust_ms(exe)
-        rows.append((c1, c2, cp, r1, rn))
+        r1, rn, threads, rs = rust_ms(exe)
+        rows.append((c1, c2, cp, r1, rn, rs))
         print(
             f"round {r}: cv2 {c1:.1f} ms/pair (1 thread), {c2:.1f} ({THREADS} threads on one pair), "
             f"{cp:.1f} ({THREADS} pairs at once, 1 thread each) | vipgran {r1:.1f} (1 thread), "
-            f"{rn:.1f} ({threads} threads over pairs)",
+            f"{rn:.1f} ({threads} threads over pairs), {rs:.1f} (2 sequences at once)",
             flush=True,
         )
-    c1, c2, cp, r1, rn = np.median(np.array(rows), axis=0)
+    c1, c2, cp, r1, rn, rs = np.median(np.array(rows), axis=0)
     best = min(c2, cp)
     how = f"{THREADS} threads on one pair" if c2 <= cp else f"{THREADS} pairs at once, 1 thread each"
+    ours = min(rn, rs)
+    our_how = f"{threads} threads over pairs" if rn <= rs else "2 sequences at once"
     print(f"median of {rounds} rounds, {PAIRS} pairs, {kept} tracks kept by cv2 {cv2.__version__}:")
     print(f"  cv2      1 thread {c1:.2f} ms/pair; {THREADS} threads on one pair {c2:.2f}; "
           f"{THREADS} pairs at once, 1 thread each {cp:.2f}")
-    print(f"  vipgran  1 thread {r1:.2f} ms/pair; {threads} threads over pairs {rn:.2f}")
-    print(f"  throughput vs cv2's best ({how}, {best:.2f} ms/pair): {best / rn:.2f}x; "
-          f"1 thread vs 1 thread: {c1 / r1:.2f}x")
+    print(f"  vipgran  1 thread {r1:.2f} ms/pair; {threads} threads over pairs {rn:.2f}; "
+          f"2 sequences at once, 1 thread each {rs:.2f}")
+    print(f"  throughput, vipgran's best ({our_how}, {ours:.2f} ms/pair) vs cv2's best ({how}, "
+          f"{best:.2f} ms/pair): {best / ours:.2f}x; 1 thread vs 1 thread: {c1 / r1:.2f}x")
 
 
 if __name__ == "__main__":

@@ -1,14 +1,17 @@
 //! Milliseconds per 1024 x 900 frame pair of rendered rods (the `rods` fixture) with the
 //! paper's settings: corner detection plus forward and backward Lucas-Kanade, as
-//! `bench/vs_cv2.py` times cv2 on the same pair. Prints the stages on one thread, one pair
-//! on one thread, and `track_sparse_pairs` over many pairs on all threads (the throughput
-//! the analysis gets, parallel over frame pairs).
+//! `bench/vs_cv2.py` times cv2 on the same pairs (the frames a, b, a, b, ... paired in
+//! order). Prints the stages on one thread, one pair on one thread, `track_sparse_pairs`
+//! over many pairs on all threads (parallel over frame pairs), and [`SparseSequence`] over
+//! the frames on one thread and as two sequences at once, one thread each (as the
+//! analysis' two views).
 //!
 //!     cargo run --release -p tracking --example pair_timing [-- pairs repeats]
 
 use std::time::Instant;
 use tracking::{
     good_features, lk_pyramids, track_sparse, track_sparse_pairs, FramePair, GrayImage, Pyramid, SparseParams,
+    SparseSequence,
 };
 
 fn load(name: &str) -> (Vec<u8>, usize, usize) {
@@ -56,7 +59,25 @@ fn main() {
         let pair = median_ms(repeats, || drop(track_sparse(a, b, None, &params).unwrap()));
         println!("rust, 1 thread: {pair:.2} ms per pair");
     });
-    let pairs: Vec<FramePair> = (0..n_pairs).map(|_| FramePair { img0: a, img1: b, mask: None }).collect();
+    let frames: Vec<GrayImage> = (0..=n_pairs).map(|k| if k % 2 == 0 { a } else { b }).collect();
+    let pairs: Vec<FramePair> = frames.windows(2).map(|f| FramePair { img0: f[0], img1: f[1], mask: None }).collect();
     let all = median_ms(repeats.div_ceil(3).max(3), || drop(track_sparse_pairs(&pairs, &params))) / n_pairs as f64;
     println!("rust, {} threads over {n_pairs} pairs: {all:.2} ms per pair", rayon::current_num_threads());
+    let sequence = |frames: &[GrayImage]| {
+        let mut s = SparseSequence::new(&params).unwrap();
+        for &f in frames {
+            drop(s.push(f, None).unwrap());
+        }
+    };
+    let one_seq = one.install(|| median_ms(repeats.div_ceil(3).max(3), || sequence(&frames))) / n_pairs as f64;
+    println!("rust, sequence on 1 thread: {one_seq:.2} ms per pair");
+    let half = &frames[..=n_pairs / 2];
+    let other = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let two_seq = median_ms(repeats.div_ceil(3).max(3), || {
+        std::thread::scope(|s| {
+            s.spawn(|| one.install(|| sequence(half)));
+            other.install(|| sequence(half));
+        })
+    }) / (2 * (half.len() - 1)) as f64;
+    println!("rust, 2 sequences at once, 1 thread each: {two_seq:.2} ms per pair");
 }
