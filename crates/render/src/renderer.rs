@@ -303,7 +303,8 @@ fn compose_rows<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Fr
     let noise = Noise { read_sigma: (r.camera.noise_sigma as f32) * scale, shot: (r.camera.shot_noise as f32) * scale };
     let key = noise::frame_key(r.seed, r.view.id(), frame_index);
     let response = Response { gamma: r.camera.gamma as f32, full: P::FULL };
-    let mut data = vec![P::quantise(0.0); w * h];
+    // Written row by row, each sample once (no zero fill first).
+    let mut data = Vec::with_capacity(w * h);
     let mut next = 0;
     let mut band = 0..0;
     for row in 0..h {
@@ -336,15 +337,10 @@ fn compose_rows<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Fr
         if !noise.is_off() {
             noise.add_to_row(key, row, line);
         }
-        let out = &mut data[row * w..(row + 1) * w];
         if response.gamma == 1.0 {
-            for (o, &v) in out.iter_mut().zip(line.iter()) {
-                *o = P::quantise(v);
-            }
+            data.extend(line.iter().map(|&v| P::quantise(v)));
         } else {
-            for (o, &v) in out.iter_mut().zip(line.iter()) {
-                *o = P::quantise(response.apply(v));
-            }
+            data.extend(line.iter().map(|&v| P::quantise(response.apply(v))));
         }
     }
     Frame { width: w, height: h, data }
@@ -358,6 +354,15 @@ fn irradiance_row(slot: &mut [f32], cover: &mut [f32], open: &[f32], piston_part
     let [light, wall, piston, shadow] = levels;
     let n = slot.len();
     let (cover, open, piston_part) = (&mut cover[..n], &open[..n], &piston_part[..n]);
+    // Off the wall lines (wall = 0) the piston blend adds exactly 0 and is skipped.
+    if wall == 0.0 {
+        for i in 0..n {
+            let base = light * open[i] + piston_part[i];
+            slot[i] = base + (shadow - base) * cover[i];
+            cover[i] = 0.0;
+        }
+        return;
+    }
     for i in 0..n {
         let base = light * open[i] + piston_part[i];
         let base = base + (piston - base) * wall;
