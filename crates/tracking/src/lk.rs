@@ -494,16 +494,21 @@ fn track_all_any<const AVX2: bool>(
     with_error: bool,
 ) -> LkResult {
     let mut t = Template::new(params.window_px);
-    let mut out = LkResult {
-        points: Vec::with_capacity(points.len()),
-        status: Vec::with_capacity(points.len()),
-        error: Vec::with_capacity(points.len()),
-    };
-    for &p0 in points {
-        let (p1, st, err) = track_point::<AVX2>(prev, next, levels, p0, params, &mut t, with_error);
-        out.points.push(p1);
-        out.status.push(st);
-        out.error.push(if st { err } else { 0.0 });
+    let n = points.len();
+    let mut out = LkResult { points: vec![[0.0; 2]; n], status: vec![false; n], error: vec![0.0; n] };
+    // Points are independent: visiting them in raster order of bands of rows lets windows
+    // that overlap share the cache (the results go back to the input order).
+    let band = params.window_px.max(1) as f32;
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    order.sort_unstable_by_key(|&i| {
+        let p = points[i as usize];
+        (((p[1] / band).max(0.0) as u32), p[0].max(0.0) as u32)
+    });
+    for i in order.into_iter().map(|i| i as usize) {
+        let (p1, st, err) = track_point::<AVX2>(prev, next, levels, points[i], params, &mut t, with_error);
+        out.points[i] = p1;
+        out.status[i] = st;
+        out.error[i] = if st { err } else { 0.0 };
     }
     out
 }
