@@ -18,6 +18,9 @@ are measured in alternating rounds and medians over rounds are compared. Test-on
 
     cargo build --release -p tracking --example pair_timing
     python3 crates/tracking/bench/vs_cv2.py [rounds]
+
+PAIR_TIMING=path/to/pair_timing times another build of the example instead (e.g. an older
+commit's, for a before/after comparison against cv2 in the same conditions).
 """
 import os
 import re
@@ -73,13 +76,14 @@ def rust_ms(exe):
     out = subprocess.run([exe, str(PAIRS), "9"], check=True, capture_output=True, text=True).stdout
     one = float(re.search(r"rust, 1 thread: ([\d.]+) ms", out).group(1))
     many = re.search(r"rust, (\d+) threads over \d+ pairs: ([\d.]+) ms", out)
-    seqs = float(re.search(r"rust, 2 sequences at once, 1 thread each: ([\d.]+) ms", out).group(1))
-    return one, float(many.group(2)), int(many.group(1)), seqs
+    # Builds from before SparseSequence do not time it.
+    seqs = re.search(r"rust, 2 sequences at once, 1 thread each: ([\d.]+) ms", out)
+    return one, float(many.group(2)), int(many.group(1)), float(seqs.group(1)) if seqs else float("nan")
 
 
 def main():
     rounds = int(sys.argv[1]) if len(sys.argv) > 1 else 5
-    exe = find_example()
+    exe = os.environ.get("PAIR_TIMING") or find_example()
     a = cv2.imread(os.path.join(FIX, "rods_a.png"), cv2.IMREAD_GRAYSCALE)
     b = cv2.imread(os.path.join(FIX, "rods_b.png"), cv2.IMREAD_GRAYSCALE)
     frames = [a if k % 2 == 0 else b for k in range(PAIRS + 1)]
@@ -101,8 +105,8 @@ def main():
     c1, c2, cp, r1, rn, rs = np.median(np.array(rows), axis=0)
     best = min(c2, cp)
     how = f"{THREADS} threads on one pair" if c2 <= cp else f"{THREADS} pairs at once, 1 thread each"
-    ours = min(rn, rs)
-    our_how = f"{threads} threads over pairs" if rn <= rs else "2 sequences at once"
+    ours = rs if rs < rn else rn
+    our_how = "2 sequences at once" if rs < rn else f"{threads} threads over pairs"
     print(f"median of {rounds} rounds, {PAIRS} pairs, {kept} tracks kept by cv2 {cv2.__version__}:")
     print(f"  cv2      1 thread {c1:.2f} ms/pair; {THREADS} threads on one pair {c2:.2f}; "
           f"{THREADS} pairs at once, 1 thread each {cp:.2f}")
