@@ -1,7 +1,7 @@
 //! The renderer's pixels do not change when its code is made faster: frames of a 367-rod
 //! gas under several cameras (blur, read and shot noise, gamma, 16 bits, motion blur, wall
-//! lines, rods over the image border) hash to the values the renderer gave when they were
-//! recorded (commit "render: golden pixel hashes").
+//! lines, rods over the image border) hash to the values the renderer of commit c7ed8c9
+//! (before the speed work of issue 10) gave.
 
 mod common;
 
