@@ -4,7 +4,8 @@
 //! Shi-Tomasi corners ([`good_features`], cv2.goodFeaturesToTrack) are tracked with
 //! pyramidal Lucas-Kanade ([`lk`], cv2.calcOpticalFlowPyrLK) from one frame to the next and
 //! back; only the points that come back close to where they started are kept
-//! ([`track_sparse`]). Both building blocks follow OpenCV's arithmetic (fixed-point
+//! ([`track_sparse`]; [`SparseSequence`] over frames fed in order, each frame's pyramid
+//! built once for both of its pairs). Both building blocks follow OpenCV's arithmetic (fixed-point
 //! interpolation, rounding, stopping rules) so their output matches cv2 to a small fraction
 //! of a pixel. Images are [`GrayImage`] views: row-major `u8`, pixel `(col, row)` centred
 //! at `(col, row)` as in OpenCV.
