@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use std::path::Path;
 use tracking::{
     CornerParams, DenseParams, DenseTracks, Displacements, Equalization, GrayImage, LkParams, SparseParams,
-    SparseTracks, VelocityAccumulator, VelocityProfiles,
+    SparseSequence, SparseTracks, VelocityAccumulator, VelocityProfiles,
 };
 
 /// One frame pair's features, from either tracker.
@@ -202,6 +202,9 @@ pub struct VelocityStreams {
     last_pair: usize,
     /// The previous batch's last frame: index and one image per view.
     prev: Option<(usize, Vec<Vec<u8>>)>,
+    /// Sparse mode: per view, the index of the last frame fed to its sequence, and the
+    /// sequence (each frame's pyramid serves both of its pairs).
+    sequences: Vec<Option<(usize, SparseSequence)>>,
     /// Tracks of the bottom view at the sample frame (the paper's Fig. 5).
     sample_frame: usize,
     sample: Option<Tracks>,
@@ -230,6 +233,7 @@ impl VelocityStreams {
             bins,
             last_pair,
             prev: None,
+            sequences: Vec::new(),
             sample_frame: crate::run::paper_phase(45, fpp),
             sample: None,
             kept: None,
@@ -243,32 +247,14 @@ impl VelocityStreams {
     }
 
     /// Tracks every pair ending in `batch` (consecutive frames; the first pairs with the
-    /// previous batch's last frame), in parallel over pairs and views, and bins the features.
+    /// previous batch's last frame), in parallel over pairs and views (sparse mode: over
+    /// views, each through its [`SparseSequence`]), and bins the features.
     pub fn add_batch(&mut self, batch: &[FrameViews]) -> Result<()> {
         let Some(last) = batch.last() else { return Ok(()) };
-        let mut frames: Vec<FrameViews> = Vec::with_capacity(batch.len() + 1);
-        if let Some((k, imgs)) = &self.prev {
-            frames.push((*k, imgs.iter().map(|v| v.as_slice()).collect()));
-        }
-        frames.extend(batch.iter().cloned());
-        let jobs: Vec<(usize, usize)> = frames
-            .windows(2)
-            .enumerate()
-            .filter(|(_, w)| w[1].0 == w[0].0 + 1 && w[0].0 < self.last_pair)
-            .flat_map(|(i, _)| (0..self.views.len()).map(move |v| (i, v)))
-            .collect();
-        let tracked: Vec<PairTracks> = jobs
-            .par_iter()
-            .map(|&(i, v)| {
-                let k = frames[i].0;
-                let (name, cam) = &self.views[v];
-                let (w, h) = (cam.width_px, cam.height_px);
-                let mask = container_mask(&self.camera, cam, name, k as f64 / self.camera.fps);
-                let a = GrayImage::new(frames[i].1[v], w, h)?;
-                let b = GrayImage::new(frames[i + 1].1[v], w, h)?;
-                Ok((k, v, self.tracker.track(a, b, GrayImage::new(&mask, w, h)?)?))
-            })
-            .collect::<Result<_, tracking::TrackingError>>()?;
+        let tracked = match self.tracker {
+            Tracker::Sparse(p) => self.track_sequences(batch, &p)?,
+            _ => self.track_pairs(batch)?,
+        };
         for (k, v, t) in tracked {
             self.bins.add(k, v, &t)?;
             if k == self.sample_frame && v == 0 {
@@ -280,6 +266,70 @@ impl VelocityStreams {
         }
         self.prev = Some((last.0, last.1.iter().map(|f| f.to_vec()).collect()));
         Ok(())
+    }
+
+    /// The pairs ending in `batch`, tracked one by one in parallel, by pair then view.
+    fn track_pairs(&self, batch: &[FrameViews]) -> Result<Vec<PairTracks>, tracking::TrackingError> {
+        let mut frames: Vec<FrameViews> = Vec::with_capacity(batch.len() + 1);
+        if let Some((k, imgs)) = &self.prev {
+            frames.push((*k, imgs.iter().map(|v| v.as_slice()).collect()));
+        }
+        frames.extend(batch.iter().cloned());
+        let jobs: Vec<(usize, usize)> = frames
+            .windows(2)
+            .enumerate()
+            .filter(|(_, w)| w[1].0 == w[0].0 + 1 && w[0].0 < self.last_pair)
+            .flat_map(|(i, _)| (0..self.views.len()).map(move |v| (i, v)))
+            .collect();
+        jobs.par_iter()
+            .map(|&(i, v)| {
+                let k = frames[i].0;
+                let (name, cam) = &self.views[v];
+                let (w, h) = (cam.width_px, cam.height_px);
+                let mask = container_mask(&self.camera, cam, name, k as f64 / self.camera.fps);
+                let a = GrayImage::new(frames[i].1[v], w, h)?;
+                let b = GrayImage::new(frames[i + 1].1[v], w, h)?;
+                Ok((k, v, self.tracker.track(a, b, GrayImage::new(&mask, w, h)?)?))
+            })
+            .collect()
+    }
+
+    /// The pairs ending in `batch` in sparse mode: each view's frames fed in order to its
+    /// [`SparseSequence`] (a new one after a gap), the views in parallel; the tracks equal
+    /// [`Tracker::track`]'s, in [`VelocityStreams::track_pairs`]' order.
+    fn track_sequences(
+        &mut self,
+        batch: &[FrameViews],
+        params: &SparseParams,
+    ) -> Result<Vec<PairTracks>, tracking::TrackingError> {
+        let (camera, views, last_pair) = (&self.camera, &self.views, self.last_pair);
+        self.sequences.resize_with(views.len(), || None);
+        let per_view: Vec<Vec<PairTracks>> = self
+            .sequences
+            .par_iter_mut()
+            .enumerate()
+            .map(|(v, slot)| {
+                let (name, cam) = &views[v];
+                let (w, h) = (cam.width_px, cam.height_px);
+                let mut out = Vec::new();
+                // Frame k ends pair k - 1 → k, tracked when k - 1 < last_pair.
+                for (k, imgs) in batch.iter().take_while(|(k, _)| *k <= last_pair) {
+                    if !matches!(slot, Some((j, _)) if *j + 1 == *k) {
+                        *slot = Some((*k, SparseSequence::new(params)?));
+                    }
+                    let (j, seq) = slot.as_mut().expect("set just above");
+                    // The mask of pair k → k + 1, where frame k's corners are seeded.
+                    let mask = container_mask(camera, cam, name, *k as f64 / camera.fps);
+                    let tracks = seq.push(GrayImage::new(imgs[v], w, h)?, Some(GrayImage::new(&mask, w, h)?))?;
+                    *j = *k;
+                    out.extend(tracks.map(|t| (*k - 1, v, Tracks::Sparse(t))));
+                }
+                Ok(out)
+            })
+            .collect::<Result<_, tracking::TrackingError>>()?;
+        let mut tracked: Vec<PairTracks> = per_view.into_iter().flatten().collect();
+        tracked.sort_by_key(|&(k, v, _)| (k, v));
+        Ok(tracked)
     }
 
     pub fn finish(self) -> Result<VelocityResult> {
@@ -569,4 +619,73 @@ fn feed_source(
     }
     pb.finish_and_clear();
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use config::Snapshot;
+
+    /// 40 tilted rods on a grid, drifting along x by 0.05 mm per frame; the outer columns
+    /// lie beyond the pistons, outside the tracking mask.
+    fn snapshot(cfg: &Config, k: usize) -> Snapshot {
+        let t = k as f64 / cfg.run.fps;
+        let mut s = Snapshot { time: t, piston_x: cfg.geometry().pistons(t).0, ..Snapshot::default() };
+        for i in 0..40 {
+            let (c, r) = ((i % 8) as f64, (i / 8) as f64);
+            let x = match i % 8 {
+                0 => -22.5,
+                7 => 22.5,
+                _ => c * 3.0 - 10.5,
+            };
+            s.position.push([(x + 0.05 * k as f64) * 1e-3, (r * 4.0 - 8.0) * 1e-3, (r * 3.0 - 6.0) * 1e-3]);
+            let a = [1.0, (c - 3.5) * 0.3, (r - 2.0) * 0.4];
+            let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+            s.axis.push(a.map(|v| v / n));
+            s.velocity.push([0.0; 3]);
+            s.angular_velocity.push([0.0; 3]);
+        }
+        s
+    }
+
+    #[test]
+    fn sparse_sequences_give_each_pairs_tracks() {
+        let cfg = Config::embedded_default();
+        let names = ["bottom", "front"];
+        let views: Vec<String> = names.iter().map(|n| n.to_string()).collect();
+        let camera = CameraFile::from_config(&cfg, &names);
+        let renderers = crate::renderers(&cfg, &crate::VIEWS);
+        // Frame 4 is missing: pairs 3 → 4 and 4 → 5 are not tracked.
+        let frames: Vec<(usize, Vec<Vec<u8>>)> = [0, 1, 2, 3, 5, 6, 7]
+            .into_iter()
+            .map(|k| (k, renderers.iter().map(|r| r.render(&snapshot(&cfg, k), k as u64).data).collect()))
+            .collect();
+        let edges = vec![-20.0, -10.0, 0.0, 10.0, 20.0];
+        let mut streams = VelocityStreams::new(&camera, &views, &cfg.velocity, edges, 8).unwrap().keep_tracks();
+        for batch in frames.chunks(3) {
+            let batch: Vec<FrameViews> =
+                batch.iter().map(|(k, f)| (*k, f.iter().map(|v| v.as_slice()).collect())).collect();
+            streams.add_batch(&batch).unwrap();
+        }
+        let (_, got) = streams.finish_with_tracks().unwrap();
+        let pairs: Vec<(usize, usize)> = got.iter().map(|(k, v, _)| (*k, *v)).collect();
+        let expected: Vec<(usize, usize)> = [0, 1, 2, 5, 6].into_iter().flat_map(|k| [(k, 0), (k, 1)]).collect();
+        assert_eq!(pairs, expected);
+        let tracker = Tracker::from_config(&cfg.velocity);
+        let image = |k: usize, v: usize| &frames.iter().find(|f| f.0 == k).unwrap().1[v];
+        for (k, v, t) in &got {
+            let cam = camera.view(names[*v]).unwrap();
+            let (w, h) = (cam.width_px, cam.height_px);
+            let mask = container_mask(&camera, cam, names[*v], *k as f64 / camera.fps);
+            let (a, b) =
+                (GrayImage::new(image(*k, *v), w, h).unwrap(), GrayImage::new(image(k + 1, *v), w, h).unwrap());
+            let (Tracks::Sparse(t), Tracks::Sparse(e)) =
+                (t, tracker.track(a, b, GrayImage::new(&mask, w, h).unwrap()).unwrap())
+            else {
+                panic!("sparse tracks expected");
+            };
+            assert!(!e.p0.is_empty(), "pair {k} view {v}");
+            assert_eq!(t, &e, "pair {k} view {v}");
+        }
+    }
 }
