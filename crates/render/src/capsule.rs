@@ -18,8 +18,11 @@
 /// A capsule in pixel coordinates: the segment `a`–`b` widened by `radius`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Capsule {
+    /// One end of the segment, px (col, row).
     pub a: [f64; 2],
+    /// The other end, px.
     pub b: [f64; 2],
+    /// Half-width, px.
     pub radius: f64,
 }
 

@@ -37,8 +37,11 @@ impl Pixel for u16 {
 /// One grey image, `data[row * width + col]`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Frame<P = u8> {
+    /// Image width, px.
     pub width: usize,
+    /// Image height, px.
     pub height: usize,
+    /// Grey levels, row-major.
     pub data: Vec<P>,
 }
 

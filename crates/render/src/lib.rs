@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! vipgran's synthetic camera: renders the simulated ensemble as the back-lit high-speed
 //! cameras of Vip-Gran see it (Puzyrev et al. 2021, Fig. 2 and "'Synthetic' images are
 //! created from these ensemble data"), so that real and synthetic footage go through the

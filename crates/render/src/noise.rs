@@ -93,11 +93,14 @@ pub fn inverse_normal_cdf(p: f64) -> f64 {
 /// Read noise σ and shot-noise gain (variance per unit of signal), in output units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Noise {
+    /// Standard deviation of the Gaussian read noise, output grey levels.
     pub read_sigma: f32,
+    /// Shot-noise variance per grey level of signal.
     pub shot: f32,
 }
 
 impl Noise {
+    /// Whether the frame gets no noise at all.
     pub fn is_off(&self) -> bool {
         self.read_sigma == 0.0 && self.shot == 0.0
     }

@@ -8,7 +8,9 @@ use std::ops::Range;
 /// separably, B(col, row) = `row_term[row]` − `col_term[col]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Illumination {
+    /// Back-light per row (the row part of the separable profile).
     pub row_term: Vec<f32>,
+    /// Fall-off per column, subtracted from the row term.
     pub col_term: Vec<f32>,
 }
 
@@ -47,10 +49,12 @@ impl Gaussian {
         Some(Gaussian { weights: raw.iter().map(|w| (w / sum) as f32).collect() })
     }
 
+    /// Half-width of the kernel, px.
     pub fn radius(&self) -> usize {
         self.weights.len() / 2
     }
 
+    /// The normalised kernel weights, 2·radius + 1 of them.
     pub fn weights(&self) -> &[f32] {
         &self.weights
     }
@@ -152,6 +156,7 @@ const LANES: usize = 64;
 /// [`Response::linear`] inverts the response to get the signal that produces them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Response {
+    /// Exponent of the response curve (1 = linear).
     pub gamma: f32,
     /// Full scale of the output: 255 or 65535.
     pub full: f32,

@@ -101,18 +101,22 @@ impl Renderer {
         }
     }
 
+    /// Which camera this renders.
     pub fn view(&self) -> View {
         self.view
     }
 
+    /// The camera's settings.
     pub fn camera(&self) -> &Camera {
         &self.camera
     }
 
+    /// Frame width, px.
     pub fn width(&self) -> usize {
         self.camera.width_px
     }
 
+    /// Frame height, px.
     pub fn height(&self) -> usize {
         self.camera.height_px
     }

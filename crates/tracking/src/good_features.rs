@@ -39,7 +39,7 @@ fn max_f32(v: &[f32]) -> f32 {
 }
 
 /// cv2.goodFeaturesToTrack(img, max_corners, quality, min_distance, mask, block_size,
-/// useHarrisDetector=False): [`min_eigen_val`], threshold at `quality` times its maximum
+/// useHarrisDetector=False): [`min_eigen_val`](fn@crate::min_eigen_val), threshold at `quality` times its maximum
 /// (over the mask), 3x3 dilation non-maximum suppression on the interior pixels, sort by
 /// response descending (ties: later raster position first, OpenCV's deterministic order),
 /// then greedy acceptance on a grid of cell `round(min_distance)`. Returns `(x, y)` pixel

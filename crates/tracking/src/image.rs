@@ -20,14 +20,17 @@ impl<'a> GrayImage<'a> {
         Ok(GrayImage { data, width, height })
     }
 
+    /// The pixels, row-major.
     pub fn data(&self) -> &'a [u8] {
         self.data
     }
 
+    /// Width, px.
     pub fn width(&self) -> usize {
         self.width
     }
 
+    /// Height, px.
     pub fn height(&self) -> usize {
         self.height
     }

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! vipgran's feature tracking: the sparse velocity method of the paper (PyTrx
 //! calcSparseVelocity on OpenCV) re-implemented natively on 8-bit grey buffers.
 //!
@@ -44,10 +45,27 @@ pub use sparse::{track_sparse, track_sparse_pairs, FramePair, SparseParams, Spar
 /// What went wrong, with the sizes or values involved.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TrackingError {
+    /// An image buffer whose length is not width × height (or a zero side).
     #[error("image buffer of {len} bytes does not hold {width} x {height} pixels (width and height must be non-zero)")]
-    BadImage { len: usize, width: usize, height: usize },
+    BadImage {
+        /// Bytes in the buffer.
+        len: usize,
+        /// The width given, px.
+        width: usize,
+        /// The height given, px.
+        height: usize,
+    },
+    /// An image or mask whose size differs from the first image's.
     #[error("{what} is {found:?} (width, height) but the image is {expected:?}")]
-    SizeMismatch { what: &'static str, expected: (usize, usize), found: (usize, usize) },
+    SizeMismatch {
+        /// Which input: "second image", "mask", ….
+        what: &'static str,
+        /// The first image's (width, height), px.
+        expected: (usize, usize),
+        /// The input's (width, height), px.
+        found: (usize, usize),
+    },
+    /// A tracking parameter out of range (the message says which).
     #[error("{0}")]
     BadParameter(String),
 }

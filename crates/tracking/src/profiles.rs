@@ -10,7 +10,9 @@ use config::View;
 /// Tracked features of one frame pair: positions in the first frame and in the second,
 /// pixels `(col, row)`.
 pub trait Displacements {
+    /// Positions in the first frame, px (col, row).
     fn p0(&self) -> &[[f32; 2]];
+    /// Positions in the second frame, px.
     fn p1(&self) -> &[[f32; 2]];
 }
 
@@ -40,6 +42,7 @@ impl Displacements for DenseTracks {
 pub struct VelocityScale {
     /// Which camera.
     pub view: View,
+    /// Pixels per millimetre.
     pub px_per_mm: f64,
     /// Image column of the container centre (x = 0).
     pub center_col: f64,
@@ -85,8 +88,11 @@ pub struct VelocityProfiles {
     /// Standard deviations (n - 1) across those periods of the per-period means of vx,
     /// vx², v_perp and v_perp²: the error bars of the period average.
     pub vx_std: Vec<Vec<f64>>,
+    /// Standard deviation of the per-period ⟨vx²⟩.
     pub v2_x_std: Vec<Vec<f64>>,
+    /// Standard deviation of the per-period ⟨v_perp⟩.
     pub v_perp_std: Vec<Vec<f64>>,
+    /// Standard deviation of the per-period ⟨v_perp²⟩.
     pub v2_perp_std: Vec<Vec<f64>>,
 }
 
@@ -107,6 +113,7 @@ impl VelocityAccumulator {
         self.edges_mm.len() - 1
     }
 
+    /// Phase bins per period.
     pub fn frames_per_period(&self) -> usize {
         self.frames_per_period
     }

@@ -159,10 +159,12 @@ impl Pyramid {
         self.levels.len() - 1
     }
 
+    /// The Lucas-Kanade window side the pyramid's borders were built for, px.
     pub fn window(&self) -> usize {
         self.window
     }
 
+    /// Whether the Scharr derivatives of every level are built.
     pub fn has_derivatives(&self) -> bool {
         !self.levels[0].dx.is_empty()
     }

@@ -15,7 +15,9 @@ use crate::TrackingError;
 /// threshold and no equalisation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SparseParams {
+    /// Shi–Tomasi corner detection.
     pub corners: CornerParams,
+    /// Pyramidal Lucas-Kanade.
     pub lk: LkParams,
     /// Keep a point when the backward-tracked position is strictly closer than this to the
     /// corner it started from, pixels.
@@ -50,8 +52,11 @@ pub struct SparseTracks {
 /// seeded in the first frame (e.g. the container interior minus the pistons at that time).
 #[derive(Debug, Clone, Copy)]
 pub struct FramePair<'a> {
+    /// The first frame.
     pub img0: GrayImage<'a>,
+    /// The second frame.
     pub img1: GrayImage<'a>,
+    /// Where corners may be seeded in the first frame (255 = yes).
     pub mask: Option<GrayImage<'a>>,
 }
 
@@ -166,6 +171,7 @@ pub struct SparseSequence {
 }
 
 impl SparseSequence {
+    /// A sequence with `params`, before its first frame.
     pub fn new(params: &SparseParams) -> Result<SparseSequence, TrackingError> {
         check_params(params)?;
         Ok(SparseSequence { params: *params, last: None, spare: None, eig: Vec::new() })
