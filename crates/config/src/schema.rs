@@ -95,6 +95,9 @@ pub struct Particles {
     pub youngs_modulus_gpa: f64,
     pub poisson_ratio: f64,
     pub restitution: f64,
+    /// Coulomb coefficient μ of rod–rod contacts (0: frictionless, the paper's model); the
+    /// tangential spring and dashpot follow from the material (docs/model.md, "Friction").
+    pub friction: f64,
     /// Speed of every rod at random placement (random directions).
     pub initial_speed_m_s: f64,
     /// Angular speed of every rod at random placement (random axes perpendicular to the rod).
@@ -111,6 +114,7 @@ impl Default for Particles {
             youngs_modulus_gpa: 1.0,
             poisson_ratio: 0.3,
             restitution: 0.8,
+            friction: 0.0,
             initial_speed_m_s: 0.3,
             initial_angular_speed_rad_s: 0.0,
         }
@@ -124,6 +128,8 @@ pub struct Material {
     pub youngs_modulus_gpa: f64,
     pub poisson_ratio: f64,
     pub restitution: f64,
+    /// Coulomb coefficient μ of rod–wall contacts.
+    pub friction: f64,
 }
 
 /// Per-wall overrides of the wall material (any key left out keeps `[walls]`'s value).
@@ -136,6 +142,8 @@ pub struct MaterialOverride {
     pub poisson_ratio: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub restitution: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
 }
 
 /// The six walls, in the order `left` (piston at -x), `right` (piston at +x), `y_min`,
@@ -148,6 +156,8 @@ pub struct Walls {
     pub youngs_modulus_gpa: f64,
     pub poisson_ratio: f64,
     pub restitution: f64,
+    /// Coulomb coefficient μ of rod–wall contacts (0: frictionless walls).
+    pub friction: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub left: Option<MaterialOverride>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -168,6 +178,7 @@ impl Default for Walls {
             youngs_modulus_gpa: 6.0,
             poisson_ratio: 0.3,
             restitution: 0.8,
+            friction: 0.0,
             left: None,
             right: None,
             y_min: None,
@@ -187,6 +198,7 @@ impl Walls {
             youngs_modulus_gpa: o.youngs_modulus_gpa.unwrap_or(self.youngs_modulus_gpa),
             poisson_ratio: o.poisson_ratio.unwrap_or(self.poisson_ratio),
             restitution: o.restitution.unwrap_or(self.restitution),
+            friction: o.friction.unwrap_or(self.friction),
         }
     }
 }

@@ -179,3 +179,27 @@ fn windows_larger_than_the_image_and_a_threshold_above_the_background_warn() {
     assert!(c.warnings().iter().any(|w| w.key == "density.threshold"));
     assert!(Config::embedded_default().warnings().is_empty());
 }
+
+#[test]
+fn friction_defaults_to_zero_and_takes_per_wall_overrides() {
+    let c = Config::from_toml("", "empty").unwrap();
+    assert_eq!((c.particles.friction, c.walls.friction), (0.0, 0.0));
+    let c = Config::from_toml("[particles]\nfriction = 0.3\n[walls]\nfriction = 0.2\n[walls.left]\nfriction = 0.5\n", "f")
+        .unwrap();
+    assert_eq!(c.particles.friction, 0.3);
+    assert_eq!(c.walls.material(0).friction, 0.5);
+    assert_eq!(c.walls.material(1).friction, 0.2);
+}
+
+#[test]
+fn bad_friction_is_named_with_its_line() {
+    let e = err("[particles]\ncount = 10\nfriction = -0.1\n");
+    assert_eq!(e.key, "particles.friction");
+    assert_eq!(e.line, Some(3));
+    assert!(e.message.contains("≥ 0"), "{e}");
+    let e = err("[walls]\nfriction = nan\n");
+    assert_eq!(e.key, "walls.friction");
+    let e = err("[walls.z_min]\nfriction = inf\n");
+    assert_eq!(e.key, "walls.z_min.friction");
+    assert_eq!(e.line, Some(2));
+}

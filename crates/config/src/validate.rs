@@ -38,6 +38,12 @@ fn material(prefix: &str, m: &Material) -> Check {
             let r = m.restitution;
             require(&format!("{prefix}.restitution"), r > 0.0 && r <= 1.0, || format!("must be in (0, 1], got {r}"))
         })
+        .or_else(|| {
+            let mu = m.friction;
+            require(&format!("{prefix}.friction"), mu.is_finite() && mu >= 0.0, || {
+                format!("is a Coulomb coefficient and must be a finite number ≥ 0, got {mu}")
+            })
+        })
 }
 
 fn camera(prefix: &str, c: &Camera) -> Check {
@@ -91,6 +97,7 @@ pub fn first_error(c: &Config) -> Option<(String, String)> {
         youngs_modulus_gpa: p.youngs_modulus_gpa,
         poisson_ratio: p.poisson_ratio,
         restitution: p.restitution,
+        friction: p.friction,
     };
     positive("container.width_mm", c.container.width_mm)
         .or_else(|| positive("container.height_mm", c.container.height_mm))
@@ -128,6 +135,7 @@ pub fn first_error(c: &Config) -> Option<(String, String)> {
                 youngs_modulus_gpa: c.walls.youngs_modulus_gpa,
                 poisson_ratio: c.walls.poisson_ratio,
                 restitution: c.walls.restitution,
+                friction: c.walls.friction,
             };
             material("walls", &base)
                 .or_else(|| (0..6).find_map(|i| material(&format!("walls.{}", WALL_NAMES[i]), &c.walls.material(i))))
