@@ -1,10 +1,13 @@
 //! Contact forces and torques on every rod: rod–rod pairs from the neighbour list and the six
-//! walls, frictionless Hertz with β damping (LIGGGHTS `hertz`; the paper's model).
+//! walls, Hertz with β damping (LIGGGHTS `hertz`; the paper's model), frictionless or with
+//! LIGGGHTS `tangential history` (docs/model.md, "Friction").
 
 use crate::cells::NeighbourList;
 use crate::hertz::{Body, Hertz};
 use crate::inertia::{Rod, Vec3};
 use crate::segment_contact::closest_axis_points;
+use crate::tangential::{Contact, Friction, Frictionless, Tangential, WithHistory};
+use crate::tangential_history::{Mindlin, TangentialHistory};
 use crate::walls::{self, wall_contact, Damping};
 
 /// Everything the force law needs that does not change during a run.
@@ -14,6 +17,8 @@ pub struct Model {
     pub rod_rod: Hertz,
     /// Rod–wall constants per wall, in `config::WALL_NAMES` order (per-wall materials).
     pub rod_wall: [Hertz; 6],
+    /// The tangential laws; `None` when every μ is 0 (the paper's frictionless model).
+    pub friction: Option<Friction>,
     pub damping: Damping,
     pub clamp: bool,
     pub gravity: Vec3,
@@ -28,11 +33,22 @@ impl Model {
         let (r, m) = (rod.radius, rod.mass);
         let body = Body { youngs: y, poisson: nu, radius: r, mass: m };
         let rod_rod = Hertz::new(&body, &body, p.restitution);
-        let rod_wall = std::array::from_fn(|i| {
+        let wall = |i: usize| {
             let w = cfg.walls.material(i);
             let inf = f64::INFINITY;
-            let wall = Body { youngs: w.youngs_modulus_gpa * 1e9, poisson: w.poisson_ratio, radius: inf, mass: inf };
-            Hertz::new(&body, &wall, w.restitution)
+            (Body { youngs: w.youngs_modulus_gpa * 1e9, poisson: w.poisson_ratio, radius: inf, mass: inf }, w)
+        };
+        let rod_wall = std::array::from_fn(|i| {
+            let (b, w) = wall(i);
+            Hertz::new(&body, &b, w.restitution)
+        });
+        let frictional = p.friction > 0.0 || (0..6).any(|i| cfg.walls.material(i).friction > 0.0);
+        let friction = frictional.then(|| Friction {
+            rod_rod: Mindlin::new(&body, &body, p.restitution, p.friction),
+            rod_wall: std::array::from_fn(|i| {
+                let (b, w) = wall(i);
+                Mindlin::new(&body, &b, w.restitution, w.friction)
+            }),
         });
         let damping = match cfg.run.damping_mass {
             config::DampingMass::Translational => Damping::Translational,
@@ -42,6 +58,7 @@ impl Model {
             rod,
             rod_rod,
             rod_wall,
+            friction,
             damping,
             clamp: cfg.run.clamp_attraction,
             gravity: Vec3::from(cfg.gravity.acceleration_m_s2),
@@ -52,11 +69,39 @@ impl Model {
     /// Forces `f` and torques `tau` (about the centres) at time `t` for centres `x`, axes
     /// `u`, velocities `v` and angular momenta `l`. Pairs are summed in the list's fixed
     /// (i, j) order, then the walls in `WALL_NAMES` order: the result is bitwise reproducible.
-    /// Returns the elastic energy stored in all contacts. A frictionless sphere (h = 0) feels
-    /// no torque, so none is accumulated (its rounding would only spin it up by ~1e-16).
+    /// With friction the tangential springs of `history`'s last step are advanced by `dt`
+    /// into the history's pass (kept by [`TangentialHistory::commit`]). Returns the elastic
+    /// energy stored in the normal springs of all contacts.
     #[allow(clippy::too_many_arguments)]
     pub fn forces(
         &self,
+        list: &NeighbourList,
+        t: f64,
+        x: &[Vec3],
+        u: &[Vec3],
+        v: &[Vec3],
+        l: &[Vec3],
+        f: &mut [Vec3],
+        tau: &mut [Vec3],
+        history: &mut TangentialHistory,
+        dt: f64,
+    ) -> f64 {
+        match &self.friction {
+            None => self.forces_with(&mut Frictionless, list, t, x, u, v, l, f, tau),
+            Some(laws) => {
+                history.begin();
+                self.forces_with(&mut WithHistory { laws, history, dt }, list, t, x, u, v, l, f, tau)
+            }
+        }
+    }
+
+    /// [`Model::forces`] with the tangential law `tangential`. A frictionless sphere (h = 0)
+    /// feels no torque, so none is accumulated (its rounding would only spin it up by ~1e-16).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn forces_with<T: Tangential>(
+        &self,
+        tangential: &mut T,
         list: &NeighbourList,
         t: f64,
         x: &[Vec3],
@@ -92,7 +137,8 @@ impl Model {
                 let c = pi + n * (r - delta / 2.0);
                 let (ai, aj) = (c - x[i], c - x[j]);
                 let (wi, wj) = (rod.omega(&u[i], &l[i]), rod.omega(&u[j], &l[j]));
-                let v_n = ((v[i] + wi.cross(&ai)) - (v[j] + wj.cross(&aj))).dot(&n);
+                let v_rel = (v[i] + wi.cross(&ai)) - (v[j] + wj.cross(&aj));
+                let v_n = v_rel.dot(&n);
                 let mass = match self.damping {
                     Damping::Translational => self.rod_rod.m_star,
                     Damping::Effective => {
@@ -102,12 +148,20 @@ impl Model {
                         1.0 / inv
                     }
                 };
-                let fj = n * self.rod_rod.force(delta, v_n, mass, self.clamp);
+                let f_n = self.rod_rod.force(delta, v_n, mass, self.clamp);
+                let fj = n * f_n;
                 f[i] -= fj;
                 f[j] += fj;
                 if h > 0.0 {
                     tau[i] -= ai.cross(&fj);
                     tau[j] += aj.cross(&fj);
+                }
+                let pair = Contact::Pair { i, j };
+                if let Some(ft) = tangential.force(pair, &n, &v_rel, delta, f_n, self.rod_rod.m_star) {
+                    f[i] += ft;
+                    f[j] -= ft;
+                    tau[i] += ai.cross(&ft);
+                    tau[j] -= aj.cross(&ft);
                 }
                 energy += self.rod_rod.energy(delta);
             }
@@ -122,10 +176,21 @@ impl Model {
                 continue;
             }
             let w = rod.omega(&u[i], &l[i]);
-            for (plane, hertz) in planes.iter().zip(&self.rod_wall) {
-                if let Some((fw, tw, ew)) =
-                    wall_contact(plane, hertz, rod, self.damping, self.clamp, &x[i], &u[i], &v[i], &w)
-                {
+            for (wall, (plane, hertz)) in planes.iter().zip(&self.rod_wall).enumerate() {
+                let contact = |cap| Contact::Wall { i, wall, cap };
+                if let Some((fw, tw, ew)) = wall_contact(
+                    plane,
+                    hertz,
+                    rod,
+                    self.damping,
+                    self.clamp,
+                    tangential,
+                    contact,
+                    &x[i],
+                    &u[i],
+                    &v[i],
+                    &w,
+                ) {
                     f[i] += fw;
                     tau[i] += tw;
                     energy += ew;

@@ -1,6 +1,7 @@
 //! dem-core: discrete-element simulation of a dense granular gas of rods in the Vip-Gran box
-//! (Puzyrev et al., Sci. Rep. 2021): frictionless Hertzian spherocylinders with restitution
-//! damping (LIGGGHTS `hertz`), six walls of which the two x walls are vibrating pistons,
+//! (Puzyrev et al., Sci. Rep. 2021): Hertzian spherocylinders with restitution damping
+//! (LIGGGHTS `hertz`), frictionless as in the paper or with Coulomb friction (LIGGGHTS
+//! `tangential history`), six walls of which the two x walls are vibrating pistons,
 //! velocity Verlet with an exact symmetric-top rotation, a Verlet neighbour list, seeded
 //! random placement, and checkpoints that resume bitwise.
 //!
@@ -20,6 +21,8 @@ mod integrator;
 pub mod placement;
 pub mod segment_contact;
 mod simulation;
+pub mod tangential;
+pub mod tangential_history;
 mod throughput;
 pub mod timestep;
 pub mod walls;

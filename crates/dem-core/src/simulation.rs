@@ -5,6 +5,7 @@ use crate::forces::Model;
 use crate::inertia::Vec3;
 use crate::integrator::{drift, kick, normalise};
 use crate::placement::initial_state;
+use crate::tangential_history::TangentialHistory;
 use crate::timestep::{contact_time, reference_speed, MIN_STEPS_PER_CONTACT, WARN_STEPS_PER_CONTACT};
 use crate::DemError;
 
@@ -16,10 +17,11 @@ pub const STATE_PER_ROD: usize = 12;
 
 /// A full-precision image of a run between two frames, from which [`Simulation::restore`]
 /// continues bitwise as if never interrupted; `state` holds per rod x (m), v (m/s), axis u
-/// and angular momentum L (kg m²/s): [`STATE_PER_ROD`] values.
+/// and angular momentum L (kg m²/s): [`STATE_PER_ROD`] values; with friction the tangential
+/// springs follow ([`TangentialHistory::to_state`]).
 pub use config::Checkpoint;
 
-/// A running DEM simulation of frictionless Hertzian spherocylinders (docs/model.md, "Physics").
+/// A running DEM simulation of Hertzian spherocylinders (docs/model.md, "Physics", "Friction").
 #[derive(Debug, Clone)]
 pub struct Simulation {
     model: Model,
@@ -38,6 +40,8 @@ pub struct Simulation {
     l: Vec<Vec3>,
     f: Vec<Vec3>,
     tau: Vec<Vec3>,
+    /// The contacts' tangential springs at the last step (empty without friction).
+    history: TangentialHistory,
     /// Elastic energy of the contacts at the last force evaluation.
     elastic: f64,
 }
@@ -50,24 +54,29 @@ impl Simulation {
         let model = Model::from_config(cfg);
         let s = initial_state(cfg, &model.rod)?;
         let l = s.u.iter().zip(&s.w).map(|(u, w)| model.rod.angular_momentum(u, w)).collect();
-        Ok(Simulation::assemble(cfg, model, 0.0, 0, 0, s.x, s.v, s.u, l))
+        Ok(Simulation::assemble(cfg, model, 0.0, 0, 0, s.x, s.v, s.u, l, TangentialHistory::default()))
     }
 
     /// Continues a run of `cfg` from `checkpoint`.
     pub fn restore(cfg: &config::Config, checkpoint: &Checkpoint) -> Result<Simulation, DemError> {
         check_time_step(cfg)?;
         let n = cfg.particles.count;
+        let model = Model::from_config(cfg);
         let st = &checkpoint.state;
-        if st.len() != n * STATE_PER_ROD {
-            return Err(DemError::Checkpoint { expected: n * STATE_PER_ROD, found: st.len() });
-        }
+        let rods = n * STATE_PER_ROD;
+        let bad = || DemError::Checkpoint { expected: rods, found: st.len() };
+        let history = match model.friction {
+            None if st.len() == rods => TangentialHistory::default(),
+            Some(_) if st.len() > rods => TangentialHistory::from_state(&st[rods..]).ok_or_else(bad)?,
+            _ => return Err(bad()),
+        };
         let get = |i: usize, k: usize| Vec3::new(st[i * 12 + k], st[i * 12 + k + 1], st[i * 12 + k + 2]);
         let x = (0..n).map(|i| get(i, 0)).collect();
         let v = (0..n).map(|i| get(i, 3)).collect();
         let u = (0..n).map(|i| get(i, 6)).collect();
         let l = (0..n).map(|i| get(i, 9)).collect();
         let c = checkpoint;
-        Ok(Simulation::assemble(cfg, Model::from_config(cfg), c.time, c.steps, c.frames_done, x, v, u, l))
+        Ok(Simulation::assemble(cfg, model, c.time, c.steps, c.frames_done, x, v, u, l, history))
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -81,6 +90,7 @@ impl Simulation {
         v: Vec<Vec3>,
         u: Vec<Vec3>,
         l: Vec<Vec3>,
+        history: TangentialHistory,
     ) -> Simulation {
         let (dt, contact_time) = time_step(cfg, &model);
         let d = cfg.particles.diameter_mm * 1e-3;
@@ -101,21 +111,26 @@ impl Simulation {
             l,
             f: vec![Vec3::zeros(); n],
             tau: vec![Vec3::zeros(); n],
+            history,
             elastic: 0.0,
         };
         sim.refresh();
         sim
     }
 
-    /// Rebuilds the neighbour list and recomputes the forces from the state alone; done at the
-    /// end of every [`Simulation::advance_to`], so a checkpoint there resumes bitwise.
+    /// Rebuilds the neighbour list and recomputes the forces from the state alone (the
+    /// tangential springs as they are, not advanced); done at the end of every
+    /// [`Simulation::advance_to`], so a checkpoint there resumes bitwise.
     fn refresh(&mut self) {
         self.list.rebuild(&self.x, &self.u);
-        self.compute_forces(self.time);
+        self.compute_forces(self.time, 0.0);
     }
 
-    fn compute_forces(&mut self, t: f64) {
-        self.elastic = self.model.forces(&self.list, t, &self.x, &self.u, &self.v, &self.l, &mut self.f, &mut self.tau);
+    /// The forces at time `t`, the tangential springs advanced by `dt` (not kept).
+    fn compute_forces(&mut self, t: f64, dt: f64) {
+        let (x, u, v, l) = (&self.x, &self.u, &self.v, &self.l);
+        let (f, tau, history) = (&mut self.f, &mut self.tau, &mut self.history);
+        self.elastic = self.model.forces(&self.list, t, x, u, v, l, f, tau, history, dt);
     }
 
     /// The nominal time step (s): `run.dt_us`, or t_c / `run.dt_divisor` with "auto".
@@ -191,7 +206,8 @@ impl Simulation {
             if self.list.is_stale(&self.x, &self.u, half_len) {
                 self.list.rebuild(&self.x, &self.u);
             }
-            self.compute_forces(start + k as f64 * h);
+            self.compute_forces(start + k as f64 * h, h);
+            self.history.commit();
             kick(&mut self.v, &mut self.l, &self.f, &self.tau, inv_m, &g, h / 2.0);
         }
         self.steps += n;
@@ -233,6 +249,9 @@ impl Simulation {
                 state.extend_from_slice(a.as_slice());
             }
         }
+        if self.model.friction.is_some() {
+            self.history.to_state(&mut state);
+        }
         Checkpoint { time: self.time, steps: self.steps, frames_done: self.frames_done, state }
     }
 
@@ -265,6 +284,12 @@ impl Simulation {
     /// Number of pairs in the neighbour list.
     pub fn listed_pairs(&self) -> usize {
         self.list.len()
+    }
+
+    /// Contacts holding a tangential spring now (rod–rod, rod–wall end caps); (0, 0) without
+    /// friction.
+    pub fn tangential_contacts(&self) -> (usize, usize) {
+        self.history.contacts()
     }
 }
 

@@ -4,6 +4,7 @@
 
 use crate::hertz::Hertz;
 use crate::inertia::{Rod, Vec3};
+use crate::tangential::{Contact, Tangential};
 
 /// One wall at one instant: the plane n·p = `offset` with inward unit normal `n`, moving
 /// with velocity `velocity` (m/s).
@@ -39,7 +40,9 @@ pub enum Damping {
 }
 
 /// Force, torque (about the centre) and elastic energy of one wall on one rod at centre `x`, axis `u`,
-/// velocity `v` and angular velocity `w`; zero when it does not touch.
+/// velocity `v` and angular velocity `w`; zero when it does not touch. The tangential law
+/// `tangential` adds its force at each touching cap k, the contact `contact(k)`, damped with
+/// that cap's share of the rod's mass.
 ///
 /// Each hemispherical end cap touches separately, so a rod lying flat touches with both ends.
 /// With two caps in contact their damping mass M is shared in proportion to their overlaps
@@ -53,6 +56,8 @@ pub fn wall_contact(
     rod: &Rod,
     damping: Damping,
     clamp: bool,
+    tangential: &mut impl Tangential,
+    contact: impl Fn(usize) -> Contact,
     x: &Vec3,
     u: &Vec3,
     v: &Vec3,
@@ -91,10 +96,16 @@ pub fn wall_contact(
         }
         let arm = lever(k);
         let v_n = (plane.velocity - v - w.cross(&arm)).dot(n);
-        let fk = n * hertz.force(d, v_n, mass * d / total, clamp);
+        let f_n = hertz.force(d, v_n, mass * d / total, clamp);
+        let fk = n * f_n;
         f += fk;
         if h > 0.0 {
             tau += arm.cross(&fk);
+        }
+        let v_rel = v + w.cross(&arm) - plane.velocity;
+        if let Some(ft) = tangential.force(contact(k), n, &v_rel, d, f_n, rod.mass * d / total) {
+            f += ft;
+            tau += arm.cross(&ft);
         }
         energy += hertz.energy(d);
     }
