@@ -184,8 +184,9 @@ fn windows_larger_than_the_image_and_a_threshold_above_the_background_warn() {
 fn friction_defaults_to_zero_and_takes_per_wall_overrides() {
     let c = Config::from_toml("", "empty").unwrap();
     assert_eq!((c.particles.friction, c.walls.friction), (0.0, 0.0));
-    let c = Config::from_toml("[particles]\nfriction = 0.3\n[walls]\nfriction = 0.2\n[walls.left]\nfriction = 0.5\n", "f")
-        .unwrap();
+    let c =
+        Config::from_toml("[particles]\nfriction = 0.3\n[walls]\nfriction = 0.2\n[walls.left]\nfriction = 0.5\n", "f")
+            .unwrap();
     assert_eq!(c.particles.friction, 0.3);
     assert_eq!(c.walls.material(0).friction, 0.5);
     assert_eq!(c.walls.material(1).friction, 0.2);

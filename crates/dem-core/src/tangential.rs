@@ -55,7 +55,9 @@ impl Tangential for WithHistory<'_> {
     fn force(&mut self, c: Contact, n: &Vec3, v_rel: &Vec3, delta: f64, f_n: f64, m: f64) -> Option<Vec3> {
         let (law, springs, k) = match c {
             Contact::Pair { i, j } => (&self.laws.rod_rod, &mut self.history.pairs, key(i, j)),
-            Contact::Wall { i, wall, cap } => (&self.laws.rod_wall[wall], &mut self.history.walls, key(i, 2 * wall + cap)),
+            Contact::Wall { i, wall, cap } => {
+                (&self.laws.rod_wall[wall], &mut self.history.walls, key(i, 2 * wall + cap))
+            }
         };
         if law.mu == 0.0 {
             return None;

@@ -161,10 +161,8 @@ impl TangentialHistory {
             return None;
         }
         let records = |r: &[f64]| -> Option<Vec<(u64, Vec3)>> {
-            let out: Vec<(u64, Vec3)> = r
-                .chunks_exact(5)
-                .map(|c| (key(c[0] as usize, c[1] as usize), Vec3::new(c[2], c[3], c[4])))
-                .collect();
+            let out: Vec<(u64, Vec3)> =
+                r.chunks_exact(5).map(|c| (key(c[0] as usize, c[1] as usize), Vec3::new(c[2], c[3], c[4]))).collect();
             out.windows(2).all(|w| w[0].0 < w[1].0).then_some(out)
         };
         let (p, w) = rest.split_at(count as usize * 5);

@@ -20,8 +20,18 @@ fn file_size(path: &Path) -> u64 {
 
 #[test]
 fn killed_run_resumes_to_the_same_frames() {
+    killed_run_resumes(CFG);
+}
+
+/// With friction the contacts' tangential springs are part of the checkpoint.
+#[test]
+fn killed_run_with_friction_resumes_to_the_same_frames() {
+    killed_run_resumes(&CFG.replace("count = 100\n", "count = 100\nfriction = 0.3\n[walls]\nfriction = 0.5\n"));
+}
+
+fn killed_run_resumes(cfg: &str) {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("c.toml"), CFG).unwrap();
+    std::fs::write(dir.path().join("c.toml"), cfg).unwrap();
     assert!(simulate(dir.path(), "full.h5", &[]).status.success());
 
     let part = dir.path().join("part.h5");
