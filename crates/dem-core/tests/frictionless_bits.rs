@@ -24,7 +24,8 @@ fn driven_rods_without_friction_hash_as_before() {
     let rods = "seed = 3\n[particles]\ncount = 367\ninitial_speed_m_s = 1.0\n\
                 initial_angular_speed_rad_s = 100.0\n[run]\nwarmup_periods = 0\n";
     assert_eq!(run_hash(rods, 40), 0x4d8f_c612_1b48_e233);
-    let explicit = rods.replace("[run]", "friction = 0.0\n[walls]\nfriction = 0.0\n[walls.left]\nfriction = 0.0\n[run]");
+    let explicit =
+        rods.replace("[run]", "friction = 0.0\n[walls]\nfriction = 0.0\n[walls.left]\nfriction = 0.0\n[run]");
     assert_eq!(run_hash(&explicit, 40), 0x4d8f_c612_1b48_e233);
 }
 
