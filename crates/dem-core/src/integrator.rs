@@ -7,7 +7,7 @@
 //! angular momentum L (space frame) is constant and u precesses about L at the rate |L|/I⊥;
 //! the spin about u itself changes nothing a rod's shape can show, so the state is (x, v, u,
 //! L). Free flight conserves the kinetic energy exactly; frictionless contacts exert torques
-//! perpendicular to u, so L·u is conserved too.
+//! perpendicular to u, so L·u is conserved too (friction spins rods about their axes as well).
 
 use crate::inertia::Vec3;
 
