@@ -33,7 +33,7 @@ tmp = sys.argv[1]
 lines = open(f"{tmp}/vipgran.txt").read().splitlines()
 def vip(prefix):
     e = next(l for l in lines if l.startswith(prefix + ": E_trans"))
-    et, er = (float(v) for v in re.findall(r"E_(?:trans|rot) = ([0-9.e+-]+)", e))
+    et, er = (float(v) for v in re.search(r"E_trans = ([0-9.e+-]+) J, E_rot = ([0-9.e+-]+) J", e).groups())
     edges = [float(v) for v in re.findall(r'"([-0-9.]+)"', next(l for l in lines if l.startswith(prefix + ": edges_mm")))]
     rho = [float(v) for v in re.findall(r'"([-0-9.]+)"', next(l for l in lines if l.startswith(prefix + ": density_per_mm")))]
     return et, er, edges, rho
@@ -42,6 +42,9 @@ def liggghts(d, edges):
     rows = [l.split() for l in log.splitlines()[1:] if l.strip()]
     et = sum(float(r[2]) for r in rows) / len(rows) / 441
     er = sum(float(r[3]) for r in rows) / len(rows) / 441
+    half = len(rows) // 2
+    drift = sum(float(r[2]) for r in rows[half:]) / sum(float(r[2]) for r in rows[:half]) - 1
+    print(f"LIGGGHTS {d.rsplit('/', 1)[-1]}: translational energy of the second second against the first {100 * drift:+.1f}%")
     frames, acc = 0, [0.0] * (len(edges) - 1)
     text = open(f"{d}/dump.x").read().split("ITEM: TIMESTEP")[1:]
     for block in text:
@@ -65,7 +68,8 @@ for mu, prefix in (("0.3", "as configured"), ("0.0", "frictionless")):
     lt, lr, lrho = liggghts(f"{tmp}/mu{mu}", edges)
     l1 = sum(abs(a - b) * (edges[k + 1] - edges[k]) for k, (a, b) in enumerate(zip(vrho, lrho)))
     print(f"| {mu} | vipgran | {vt:.4e} | {vr:.4e} | {vr / vt:.4f} | {l1:.4f} |")
-    print(f"| {mu} | LIGGGHTS 3.8 | {lt:.4e} ({100 * (vt / lt - 1):+.1f}%) | {lr:.4e} ({100 * (vr / lr - 1):+.1f}%) | {lr / lt:.4f} | |")
+    rel = lambda a, b: f" ({100 * (a / b - 1):+.1f}%)" if b else ""
+    print(f"| {mu} | LIGGGHTS 3.8 | {lt:.4e}{rel(vt, lt)} | {lr:.4e}{rel(vr, lr)} | {lr / lt:.4f} | |")
     print(f"x-density, mu = {mu}, slice edges (mm) {edges}")
     print("  vipgran  " + " ".join(f"{v:.4f}" for v in vrho))
     print("  LIGGGHTS " + " ".join(f"{v:.4f}" for v in lrho))
