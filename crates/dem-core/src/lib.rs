@@ -55,4 +55,9 @@ pub enum DemError {
     Unstable { time_s: f64, rod: usize, position_mm: [f64; 3] },
     #[error("checkpoint holds {found} state values, the configuration needs {expected}")]
     Checkpoint { expected: usize, found: usize },
+    #[error(
+        "checkpoint holds {found} state values, not the {rods} of the rods followed by the tangential \
+         springs that a configuration with friction needs"
+    )]
+    CheckpointSprings { rods: usize, found: usize },
 }

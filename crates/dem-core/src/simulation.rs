@@ -64,11 +64,14 @@ impl Simulation {
         let model = Model::from_config(cfg);
         let st = &checkpoint.state;
         let rods = n * STATE_PER_ROD;
-        let bad = || DemError::Checkpoint { expected: rods, found: st.len() };
+        let found = st.len();
         let history = match model.friction {
-            None if st.len() == rods => TangentialHistory::default(),
-            Some(_) if st.len() > rods => TangentialHistory::from_state(&st[rods..]).ok_or_else(bad)?,
-            _ => return Err(bad()),
+            None if found == rods => TangentialHistory::default(),
+            None => return Err(DemError::Checkpoint { expected: rods, found }),
+            Some(_) => st
+                .get(rods..)
+                .and_then(TangentialHistory::from_state)
+                .ok_or(DemError::CheckpointSprings { rods, found })?,
         };
         let get = |i: usize, k: usize| Vec3::new(st[i * 12 + k], st[i * 12 + k + 1], st[i * 12 + k + 2]);
         let x = (0..n).map(|i| get(i, 0)).collect();

@@ -40,7 +40,9 @@ fn a_restored_checkpoint_with_friction_continues_bitwise() {
     assert!(springs_seen > 0);
     // the rods' state alone, as without friction, is refused
     let rods_only = dem_core::Checkpoint { state: ck.state[..150 * dem_core::STATE_PER_ROD].to_vec(), ..ck.clone() };
-    assert!(matches!(Simulation::restore(&c, &rods_only), Err(DemError::Checkpoint { .. })));
+    let e = Simulation::restore(&c, &rods_only).unwrap_err();
+    assert!(matches!(e, DemError::CheckpointSprings { rods: 1800, found: 1800 }), "{e:?}");
+    assert!(e.to_string().contains("tangential springs"), "{e}");
     // and a frictionless configuration refuses springs
     let frictionless = cfg(&DRIVEN
         .replace("friction = 0.3", "friction = 0.0")
