@@ -68,7 +68,7 @@ for mu, prefix in (("0.3", "as configured"), ("0.0", "frictionless")):
     lt, lr, lrho = liggghts(f"{tmp}/mu{mu}", edges)
     l1 = sum(abs(a - b) * (edges[k + 1] - edges[k]) for k, (a, b) in enumerate(zip(vrho, lrho)))
     print(f"| {mu} | vipgran | {vt:.4e} | {vr:.4e} | {vr / vt:.4f} | {l1:.4f} |")
-    rel = lambda a, b: f" ({100 * (a / b - 1):+.1f}%)" if b else ""
+    rel = lambda a, b: f" ({100 * (a / b - 1):+.1f}%)" if a and b else ""
     print(f"| {mu} | LIGGGHTS 3.8 | {lt:.4e}{rel(vt, lt)} | {lr:.4e}{rel(vr, lr)} | {lr / lt:.4f} | |")
     print(f"x-density, mu = {mu}, slice edges (mm) {edges}")
     print("  vipgran  " + " ".join(f"{v:.4f}" for v in vrho))
