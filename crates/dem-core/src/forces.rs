@@ -98,7 +98,7 @@ impl Model {
     /// [`Model::forces`] with the tangential law `tangential`. A frictionless sphere (h = 0)
     /// feels no torque, so none is accumulated (its rounding would only spin it up by ~1e-16).
     #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
+    #[inline(never)]
     fn forces_with<T: Tangential>(
         &self,
         tangential: &mut T,

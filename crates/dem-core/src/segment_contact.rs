@@ -16,8 +16,9 @@ pub const PARALLEL_SIN2: f64 = 1e-4;
 /// Non-parallel axes: parry's `closest_points_segment_segment_with_locations_nD` (Ericson).
 /// Parallel and near-parallel axes have a line of closest points; any one end of it would
 /// create a spurious torque, so the middle of the overlapping interval of the two axes'
-/// projections is taken instead (docs/model.md, "Spherocylinder contact").
-#[inline]
+/// projections is taken instead (docs/model.md, "Spherocylinder contact"). Inlined into each
+/// force loop (frictionless and frictional), as the single loop before friction had it.
+#[inline(always)]
 pub fn closest_axis_points(xi: &Vec3, ui: &Vec3, hi: f64, xj: &Vec3, uj: &Vec3, hj: f64) -> (f64, f64) {
     let d = xj - xi;
     let b = ui.dot(uj);
