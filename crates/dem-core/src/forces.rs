@@ -95,8 +95,10 @@ impl Model {
         }
     }
 
-    /// [`Model::forces`] with the tangential law `tangential`. A frictionless sphere (h = 0)
-    /// feels no torque, so none is accumulated (its rounding would only spin it up by ~1e-16).
+    /// [`Model::forces`] with the tangential law `tangential`, one function per law (not
+    /// inlined, so each keeps its own inlining as the single loop before friction did). A
+    /// frictionless sphere (h = 0) feels no torque, so none is accumulated (its rounding
+    /// would only spin it up by ~1e-16).
     #[allow(clippy::too_many_arguments)]
     #[inline(never)]
     fn forces_with<T: Tangential>(
