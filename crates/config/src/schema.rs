@@ -119,6 +119,9 @@ pub struct Particles {
     pub poisson_ratio: f64,
     /// Normal coefficient of restitution of rod–rod impacts.
     pub restitution: f64,
+    /// Coulomb coefficient μ of rod–rod contacts (0: frictionless, the paper's model); the
+    /// tangential spring and dashpot follow from the material (docs/model.md, "Friction").
+    pub friction: f64,
     /// Speed of every rod at random placement (random directions).
     pub initial_speed_m_s: f64,
     /// Angular speed of every rod at random placement (random axes perpendicular to the rod).
@@ -135,6 +138,7 @@ impl Default for Particles {
             youngs_modulus_gpa: 1.0,
             poisson_ratio: 0.3,
             restitution: 0.8,
+            friction: 0.0,
             initial_speed_m_s: 0.3,
             initial_angular_speed_rad_s: 0.0,
         }
@@ -151,6 +155,8 @@ pub struct Material {
     pub poisson_ratio: f64,
     /// Normal coefficient of restitution of rod–wall impacts.
     pub restitution: f64,
+    /// Coulomb coefficient μ of rod–wall contacts.
+    pub friction: f64,
 }
 
 /// Per-wall overrides of the wall material (any key left out keeps `[walls]`'s value).
@@ -166,6 +172,9 @@ pub struct MaterialOverride {
     /// Normal coefficient of restitution.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub restitution: Option<f64>,
+    /// Coulomb coefficient μ.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
 }
 
 /// The six walls, in the order `left` (piston at -x), `right` (piston at +x), `y_min`,
@@ -182,6 +191,8 @@ pub struct Walls {
     pub poisson_ratio: f64,
     /// Normal coefficient of restitution of rod–wall impacts.
     pub restitution: f64,
+    /// Coulomb coefficient μ of rod–wall contacts (0: frictionless walls).
+    pub friction: f64,
     /// Overrides for the left piston (at −x).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub left: Option<MaterialOverride>,
@@ -208,6 +219,7 @@ impl Default for Walls {
             youngs_modulus_gpa: 6.0,
             poisson_ratio: 0.3,
             restitution: 0.8,
+            friction: 0.0,
             left: None,
             right: None,
             y_min: None,
@@ -227,6 +239,7 @@ impl Walls {
             youngs_modulus_gpa: o.youngs_modulus_gpa.unwrap_or(self.youngs_modulus_gpa),
             poisson_ratio: o.poisson_ratio.unwrap_or(self.poisson_ratio),
             restitution: o.restitution.unwrap_or(self.restitution),
+            friction: o.friction.unwrap_or(self.friction),
         }
     }
 }
