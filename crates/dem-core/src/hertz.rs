@@ -4,9 +4,13 @@
 /// One side of a contact: Young's modulus (Pa), Poisson's ratio, radius (m), mass (kg).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Body {
+    /// Young's modulus, Pa.
     pub youngs: f64,
+    /// Poisson's ratio.
     pub poisson: f64,
+    /// Radius of curvature at the contact, m (infinite for a wall).
     pub radius: f64,
+    /// Mass, kg (infinite for a wall).
     pub mass: f64,
 }
 

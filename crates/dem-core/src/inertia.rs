@@ -8,6 +8,7 @@ pub struct Rod {
     pub radius: f64,
     /// Half the length of the axis segment: (tip-to-tip length - diameter) / 2.
     pub half_length: f64,
+    /// Mass, kg.
     pub mass: f64,
     /// Moment of inertia about an axis through the centre, perpendicular to the rod.
     pub i_perp: f64,
@@ -58,4 +59,5 @@ impl Rod {
     }
 }
 
+/// A 3-vector in SI units (m, m/s, rad/s, N, N m).
 pub type Vec3 = nalgebra::Vector3<f64>;

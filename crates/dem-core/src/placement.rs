@@ -16,9 +16,13 @@ const CLEARANCE: f64 = 0.02;
 
 /// Centres, axes, velocities and angular velocities of the initial rods.
 pub struct Initial {
+    /// Centres, m.
     pub x: Vec<Vec3>,
+    /// Unit axes.
     pub u: Vec<Vec3>,
+    /// Centre-of-mass velocities, m/s.
     pub v: Vec<Vec3>,
+    /// Angular velocities, rad/s.
     pub w: Vec<Vec3>,
 }
 

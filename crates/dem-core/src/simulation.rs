@@ -162,6 +162,7 @@ impl Simulation {
         self.x.len()
     }
 
+    /// Whether the simulation holds no rod.
     pub fn is_empty(&self) -> bool {
         self.x.is_empty()
     }

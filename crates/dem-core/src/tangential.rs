@@ -10,9 +10,21 @@ use crate::tangential_history::{key, Mindlin, TangentialHistory};
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Contact {
     /// Rods i < j.
-    Pair { i: usize, j: usize },
+    Pair {
+        /// The first rod.
+        i: usize,
+        /// The second rod, j > i.
+        j: usize,
+    },
     /// Rod i with wall `wall` (index into `config::WALL_NAMES`) at end cap `cap` (0 or 1).
-    Wall { i: usize, wall: usize, cap: usize },
+    Wall {
+        /// The rod.
+        i: usize,
+        /// The wall, an index into `config::WALL_NAMES`.
+        wall: usize,
+        /// The rod's end cap touching it, 0 or 1.
+        cap: usize,
+    },
 }
 
 /// A tangential contact law.
@@ -38,15 +50,20 @@ impl Tangential for Frictionless {
 /// The laws of LIGGGHTS `tangential history`: rod–rod, and rod–wall per wall.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Friction {
+    /// The law of rod–rod contacts.
     pub rod_rod: Mindlin,
+    /// The law of rod–wall contacts, per wall in `config::WALL_NAMES` order.
     pub rod_wall: [Mindlin; 6],
 }
 
 /// `tangential history` over one force pass: each contact's spring advanced by `dt` (0 for
 /// an evaluation that is not a time step) from the history's last step.
 pub struct WithHistory<'a> {
+    /// The laws.
     pub laws: &'a Friction,
+    /// The springs: last step's read, this step's written.
     pub history: &'a mut TangentialHistory,
+    /// The time step, s.
     pub dt: f64,
 }
 

@@ -97,6 +97,7 @@ impl Springs {
         }
     }
 
+    /// Keeps spring `xi` (m) of contact `key` for the step being computed (keys in ascending order).
     #[inline]
     pub fn put(&mut self, key: u64, xi: Vec3) {
         self.next.push((key, xi));
@@ -115,7 +116,9 @@ impl Springs {
 /// by (rod, 2·wall + end cap). Part of the checkpoint.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct TangentialHistory {
+    /// Rod–rod springs keyed by the pair (i, j).
     pub pairs: Springs,
+    /// Rod–wall springs keyed by (rod, 2·wall + end cap).
     pub walls: Springs,
 }
 

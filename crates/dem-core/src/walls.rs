@@ -10,8 +10,11 @@ use crate::tangential::{Contact, Tangential};
 /// with velocity `velocity` (m/s).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Plane {
+    /// Inward unit normal.
     pub normal: Vec3,
+    /// The plane is n·p = offset, m.
     pub offset: f64,
+    /// The wall's velocity, m/s.
     pub velocity: Vec3,
 }
 
