@@ -35,6 +35,9 @@ impl TruthMode {
 pub fn truth_counts(snapshot: &Snapshot, edges_mm: &[f64], mode: TruthMode) -> Vec<f64> {
     let s = edges_mm.len().saturating_sub(1);
     let mut counts = vec![0.0; s];
+    if s == 0 {
+        return counts;
+    }
     let (lo, hi) = (edges_mm[0], edges_mm[s]);
     for (i, p) in snapshot.position.iter().enumerate() {
         let x = p[0] * 1e3;

@@ -22,6 +22,9 @@ fn centres_fall_in_their_slices() {
         ([-0.0041, 0.0, 0.0], [1.0, 0.0, 0.0]), // outside
     ]);
     assert_eq!(truth_counts(&s, &EDGES, TruthMode::Centres), vec![1.0, 1.0, 1.0, 1.0]);
+    // no slices: no counts, and no panic
+    assert!(truth_counts(&s, &[], TruthMode::Centres).is_empty());
+    assert!(truth_counts(&s, &[1.0], TruthMode::Centres).is_empty());
 }
 
 #[test]

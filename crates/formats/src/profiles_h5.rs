@@ -50,10 +50,13 @@ impl ProfilesWriter {
     fn group_of(&self, name: &str) -> hdf5::Result<(hdf5::Group, String)> {
         let mut g = self.file.as_group()?;
         let parts: Vec<&str> = name.split('/').filter(|p| !p.is_empty()).collect();
-        for p in &parts[..parts.len() - 1] {
+        let Some((last, groups)) = parts.split_last() else {
+            return Err(hdf5::Error::from(format!("dataset name {name:?} names no dataset")));
+        };
+        for p in groups {
             g = if g.link_exists(p) { g.group(p)? } else { g.create_group(p)? };
         }
-        Ok((g, parts[parts.len() - 1].to_string()))
+        Ok((g, last.to_string()))
     }
 
     /// A [rows, cols] matrix (all rows equally long).

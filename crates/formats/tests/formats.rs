@@ -270,6 +270,10 @@ fn profiles_round_trip() {
     w.attr("slice_px", Attr::Number(34.0)).unwrap();
     w.attr("threshold", Attr::Text("otsu".into())).unwrap();
     assert!(w.matrix("bad", &[vec![1.0], vec![1.0, 2.0]]).is_err());
+    for empty in ["", "/", "//"] {
+        let e = w.vector(empty, &[1.0]).unwrap_err().to_string();
+        assert!(e.contains("names no dataset"), "{empty:?}: {e}");
+    }
     w.finish().unwrap();
     let r = read_profiles(&p).unwrap();
     assert_eq!(r.arrays["x_mm"], (vec![2], vec![1.0, 2.0]));

@@ -97,9 +97,11 @@ pub fn faces(img: &[u8], width: usize, height: usize) -> Result<(Faces, ColumnLe
     Ok((Faces { left: face(0), right: face(1) }, levels))
 }
 
-/// The rows on which shadow darker than halfway between the pistons' level and the back-light
-/// falls between the columns `cols` in any of the given frames: the union of the rods' shadows
-/// over a recording spans the container's rows. Returns the first and last such row.
+/// The rows on which shadow darker than `threshold` (the camera command passes halfway between
+/// the pistons' level and the back-light) falls between the columns `cols` in any of the given
+/// frames of `width` columns: the union of the rods' shadows over a recording spans the
+/// container's rows. Returns the first and last such row; frames of another size than the
+/// first are skipped, and columns outside the frame give `None`.
 pub fn shadow_rows<'a>(
     frames: impl Iterator<Item = &'a [u8]>,
     width: usize,
@@ -107,9 +109,16 @@ pub fn shadow_rows<'a>(
     threshold: f64,
 ) -> Option<[usize; 2]> {
     let mut hit: Vec<u32> = Vec::new();
+    if width == 0 || cols[0] > cols[1] || cols[1] > width {
+        return None;
+    }
     for img in frames {
         if hit.is_empty() {
             hit = vec![0; img.len() / width];
+        }
+        // a frame of another size than the first is not counted
+        if img.len() != hit.len() * width {
+            continue;
         }
         for (r, row) in img.chunks_exact(width).enumerate() {
             hit[r] += row[cols[0]..cols[1]].iter().filter(|&&v| (v as f64) < threshold).count() as u32;
@@ -152,6 +161,19 @@ mod tests {
             assert!((f.left.unwrap() - l).abs() < 0.1, "left {:?} vs {l}", f.left);
             assert!((f.right.unwrap() - r).abs() < 0.1, "right {:?} vs {r}", f.right);
         }
+    }
+
+    #[test]
+    fn shadow_rows_skip_frames_of_another_size_and_refuse_columns_outside() {
+        let mut a = vec![200u8; 8 * 6];
+        a[3 * 8 + 4] = 10;
+        a[3 * 8 + 5] = 10;
+        a[3 * 8 + 6] = 10;
+        let taller = vec![10u8; 8 * 9];
+        let rows = shadow_rows([a.as_slice(), taller.as_slice()].into_iter(), 8, [2, 8], 100.0);
+        assert_eq!(rows, Some([3, 3]), "the taller frame is skipped");
+        assert_eq!(shadow_rows(std::iter::once(a.as_slice()), 8, [2, 9], 100.0), None);
+        assert_eq!(shadow_rows(std::iter::once(a.as_slice()), 0, [0, 0], 100.0), None);
     }
 
     #[test]

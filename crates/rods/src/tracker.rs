@@ -87,12 +87,17 @@ impl RodParams {
             && self.iterations >= 1
             && self.min_visible.is_finite()
             && self.max_false_shadow.is_finite()
-            && self.max_position_std_px > 0.0;
+            && self.max_position_std_px > 0.0
+            && self.max_residual_noise > 0.0
+            && self.max_leverage_px > 0.0
+            && self.sweeps >= 1;
         if ok {
             Ok(())
         } else {
             Err(tracking::TrackingError::BadParameter(format!(
-                "rod tracking needs a radius of at least 1 px, a non-negative half-length and blur, and iterations >= 1; got {self:?}"
+                "rod tracking needs a radius of at least 1 px, a non-negative half-length and blur, iterations and \
+                 sweeps >= 1, finite min_visible and max_false_shadow, and positive max_position_std_px, \
+                 max_residual_noise and max_leverage_px; got {self:?}"
             )))
         }
     }

@@ -127,3 +127,19 @@ fn rod_entering_the_frame() {
     let e = link_errors(&b, &rods, &frames, 0);
     assert_motion("entering rod", &e, 8, false);
 }
+
+/// Parameters that would leave every rod unmeasured or loop zero times are refused by name.
+#[test]
+fn parameters_out_of_range_are_refused() {
+    let good = rods::RodParams::for_rods(3.0, 1.0, 20.0, 1.0);
+    assert!(rods::RodTracker::new(good, 64, 48).is_ok());
+    let bad = [
+        rods::RodParams { max_residual_noise: f64::NAN, ..good },
+        rods::RodParams { max_leverage_px: 0.0, ..good },
+        rods::RodParams { sweeps: 0, ..good },
+    ];
+    for p in bad {
+        let e = rods::RodTracker::new(p, 64, 48).unwrap_err().to_string();
+        assert!(e.contains("max_residual_noise and max_leverage_px") && e.contains("sweeps"), "{e}");
+    }
+}
