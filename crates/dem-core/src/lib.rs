@@ -30,7 +30,7 @@ pub mod walls;
 
 pub use inertia::Rod;
 pub use simulation::{check_time_step, Checkpoint, Simulation, STATE_PER_ROD};
-pub use throughput::throughput;
+pub use throughput::{throughput, with_count};
 
 /// Why a simulation cannot start.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

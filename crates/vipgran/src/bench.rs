@@ -16,6 +16,10 @@ pub struct Args {
     /// Wall-clock seconds to time.
     #[arg(long, default_value_t = 10.0)]
     seconds: f64,
+    /// Rod counts to measure, e.g. 367,3000,30000: each in the config's box scaled to keep
+    /// its filling fraction.
+    #[arg(long, value_delimiter = ',')]
+    counts: Vec<usize>,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -24,7 +28,16 @@ pub fn run(a: Args) -> Result<()> {
         None => config::Config::default(),
     }
     .with_overrides(&a.set)?;
+    if !a.counts.is_empty() {
+        return scaling(&cfg, &a);
+    }
     let rate = dem_core::throughput(&cfg, a.settle_periods, a.seconds)?;
+    println!("{}, one simulation on one thread: {:.3e} particle-steps/s", describe(&cfg), rate);
+    Ok(())
+}
+
+/// What is simulated: count, shape, size and friction.
+fn describe(cfg: &config::Config) -> String {
     let shape = if cfg.particles.length_mm == cfg.particles.diameter_mm { "spheres" } else { "rods" };
     let p = &cfg.particles;
     let walls: Vec<f64> = (0..6).map(|i| cfg.walls.material(i).friction).collect();
@@ -35,9 +48,25 @@ pub fn run(a: Args) -> Result<()> {
     } else {
         format!("friction μ = {} (walls {walls:?})", p.friction)
     };
-    println!(
-        "{} {shape} of {} mm, {friction}, one simulation on one thread: {:.3e} particle-steps/s",
-        p.count, p.length_mm, rate
-    );
+    format!("{} {shape} of {} mm, {friction}", p.count, p.length_mm)
+}
+
+/// Particle-steps per second at each of `a.counts` (boxes scaled to the same filling), one
+/// simulation on one thread, with the cost per particle-step against the first count.
+fn scaling(cfg: &config::Config, a: &Args) -> Result<()> {
+    let mut first = None;
+    for &n in &a.counts {
+        let c = dem_core::with_count(cfg, n);
+        let rate = dem_core::throughput(&c, a.settle_periods, a.seconds)?;
+        let base = *first.get_or_insert(rate);
+        println!(
+            "{} in {:.1} x {:.1} x {:.1} mm, one thread: {rate:.3e} particle-steps/s ({:.2} of the first count's)",
+            describe(&c),
+            c.container.gap_mm,
+            c.container.width_mm,
+            c.container.height_mm,
+            rate / base
+        );
+    }
     Ok(())
 }
