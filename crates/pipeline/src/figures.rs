@@ -501,7 +501,7 @@ fn write_report(cfg: &Config, paths: &RunPaths, m: &Value, figures: Vec<(String,
         intro: format!(
             "Simulated {} frames at {} fps ({} rods, {} mm x {} mm, seed {}), rendered as the bottom and front cameras see them, \
              analysed as real footage would be, and compared with the simulation's ground truth. Software: {}.",
-            m["frames"], cfg.run.fps, cfg.particles.count, cfg.particles.length_mm, cfg.particles.diameter_mm, cfg.seed, formats::SOFTWARE
+            cfg.run.frames, cfg.run.fps, cfg.particles.count, cfg.particles.length_mm, cfg.particles.diameter_mm, cfg.seed, formats::SOFTWARE
         ),
         sections: vec![
             Section {
