@@ -50,14 +50,7 @@ impl GrayFrame {
         match &self.pixels {
             Pixels::U8(d) => std::borrow::Cow::Borrowed(d),
             Pixels::U16(d) => {
-                let own;
-                let s = match stretch {
-                    Some(s) => s,
-                    None => {
-                        own = Stretch::of_frames(&[d]);
-                        &own
-                    }
-                };
+                let s = stretch.copied().unwrap_or_else(|| Stretch::of_frames(&[d]));
                 std::borrow::Cow::Owned(s.apply(d))
             }
         }

@@ -109,6 +109,8 @@ pub(crate) struct ViewFit {
     pub(crate) fits: [MotionFit; 2],
     /// Halfway between the pistons' level and the back-light, averaged over the frames.
     dark_level: f64,
+    /// How a 16-bit recording's frames became the 8 bit the faces were found in.
+    stretch: Option<formats::Stretch>,
 }
 
 /// The pistons' frequency from a fitted rate in cycles per frame: the phase bins need a whole
@@ -152,13 +154,12 @@ pub(crate) fn fit_view(source: &dyn FrameSource, view: &str, quiet: bool) -> Res
     let faces: Vec<[Option<f64>; 2]> = found.iter().map(|f| f.0).collect();
     let fits = fit_motion(&faces).map_err(|e| anyhow::anyhow!("{} ({view}): {e}", source.name()))?;
     let dark_level = found.iter().map(|f| f.1).sum::<f64>() / n as f64;
-    Ok(ViewFit { name: view.to_string(), faces, fits, dark_level })
+    Ok(ViewFit { name: view.to_string(), faces, fits, dark_level, stretch })
 }
 
 /// The container's rows in a view: where the rods' shadows fall over 200 sampled frames,
 /// between the faces' innermost places.
 fn container_rows(source: &dyn FrameSource, vf: &ViewFit, width: usize) -> Result<Option<[usize; 2]>> {
-    let stretch = formats::Stretch::of_source(source, &vf.name)?;
     let left = vf.faces.iter().filter_map(|f| f[0]).fold(f64::MIN, f64::max);
     let right = vf.faces.iter().filter_map(|f| f[1]).fold(f64::MAX, f64::min);
     let cols = [(left + 3.0).max(0.0) as usize, (right - 3.0).clamp(0.0, width as f64) as usize];
@@ -168,7 +169,7 @@ fn container_rows(source: &dyn FrameSource, vf: &ViewFit, width: usize) -> Resul
     let n = source.len();
     let sample: Vec<Vec<u8>> = (0..n)
         .step_by((n / 200).max(1))
-        .map(|k| source.read(&vf.name, k).map(|f| f.to_u8(stretch.as_ref()).into_owned()))
+        .map(|k| source.read(&vf.name, k).map(|f| f.to_u8(vf.stretch.as_ref()).into_owned()))
         .collect::<formats::Result<_>>()?;
     Ok(shadow_rows(sample.iter().map(|v| v.as_slice()), width, cols, vf.dark_level))
 }
