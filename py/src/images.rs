@@ -104,7 +104,7 @@ fn add_frames<T: density::Pixel + numpy::Element>(
     };
     py.detach(|| -> anyhow::Result<()> {
         for k in 0..f {
-            s.add_pixels(0, k, &data[k * h * w..(k + 1) * h * w], w, h)?;
+            s.add(0, k, &data[k * h * w..(k + 1) * h * w], w, h)?;
         }
         Ok(())
     })

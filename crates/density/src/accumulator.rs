@@ -169,12 +169,12 @@ impl DensityAccumulator {
         self.add_pixels(frame_index, image, width, height, open)
     }
 
-    /// Adds 8-bit frame `frame_index` with the piston faces at `piston_x_m` (m): columns
-    /// beyond the faces do not count (see [`SliceGrid::open_cols`]).
-    pub fn add_with_pistons(
+    /// Adds frame `frame_index` (8 or 16 bit) with the piston faces at `piston_x_m` (m):
+    /// columns beyond the faces do not count (see [`SliceGrid::open_cols`]).
+    pub fn add_with_pistons<T: Pixel>(
         &mut self,
         frame_index: usize,
-        image: &[u8],
+        image: &[T],
         width: usize,
         height: usize,
         piston_x_m: [f64; 2],

@@ -101,28 +101,23 @@ impl DensityStreams {
         self.views[0].linear.grid().edges_mm()
     }
 
-    /// Adds frame `k` of view number `view` (in the order given to [`DensityStreams::new`]).
-    pub fn add(&mut self, view: usize, k: usize, data: &[u8], width: usize, height: usize) -> Result<()> {
-        self.add_pixels(view, k, data, width, height)
-    }
-
     /// Adds frame `k` of view number `view` at its own bit depth (a 16-bit frame is
     /// thresholded on its 16-bit histogram).
     pub fn add_frame(&mut self, view: usize, k: usize, f: &formats::GrayFrame) -> Result<()> {
         match &f.pixels {
-            formats::Pixels::U8(d) => self.add_pixels(view, k, d, f.width, f.height),
-            formats::Pixels::U16(d) => self.add_pixels(view, k, d, f.width, f.height),
+            formats::Pixels::U8(d) => self.add(view, k, d, f.width, f.height),
+            formats::Pixels::U16(d) => self.add(view, k, d, f.width, f.height),
         }
     }
 
-    /// Adds frame `k` of view number `view`, 8- or 16-bit pixels `px` of `w` x `h`.
-    pub fn add_pixels<T: density::Pixel>(&mut self, view: usize, k: usize, px: &[T], w: usize, h: usize) -> Result<()> {
+    /// Adds frame `k` of view number `view` (in the order given to [`DensityStreams::new`]),
+    /// 8- or 16-bit pixels `px` of `w` x `h`.
+    pub fn add<T: density::Pixel>(&mut self, view: usize, k: usize, px: &[T], w: usize, h: usize) -> Result<()> {
         let t = k as f64 / self.camera.fps;
         let pistons = self.camera.geometry().pistons(t).0;
         let v = &mut self.views[view];
         for acc in [&mut v.linear, &mut v.overlap] {
-            let open = acc.grid().open_cols(pistons);
-            acc.add_pixels(k, px, w, h, open).with_context(|| format!("{} frame {k}", v.name))?;
+            acc.add_with_pistons(k, px, w, h, pistons).with_context(|| format!("{} frame {k}", v.name))?;
         }
         Ok(())
     }
