@@ -16,7 +16,7 @@ pub fn bar(len: u64, unit: &str, quiet: bool) -> ProgressBar {
 }
 
 /// `pb` drawn among `bars` when given (several stages running at once), else alone.
-pub fn among(bars: &Option<MultiProgress>, pb: ProgressBar) -> ProgressBar {
+pub fn among(bars: Option<&MultiProgress>, pb: ProgressBar) -> ProgressBar {
     match bars {
         Some(m) if !pb.is_hidden() => m.add(pb),
         _ => pb,

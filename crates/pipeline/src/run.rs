@@ -175,14 +175,12 @@ where
     let edges = density.edges_mm();
     let mut truth = TruthAccumulators::new(edges.clone(), cfg)?;
     let rods_mode = cfg.velocity.mode == TrackMode::Rods;
-    let mut velocity = match !rods_mode || cfg.velocity.compare_modes {
-        true => Some(VelocityStreams::new(&camera, &views, &cfg.velocity, edges.clone(), n_frames)?),
-        false => None,
-    };
-    let mut rod_tracks = match rods_mode || cfg.velocity.compare_modes {
-        true => Some(RodStreams::new(&camera, &views, cfg, edges, n_frames)?),
-        false => None,
-    };
+    let both = cfg.velocity.compare_modes;
+    let mut velocity = (!rods_mode || both)
+        .then(|| VelocityStreams::new(&camera, &views, &cfg.velocity, edges.clone(), n_frames))
+        .transpose()?;
+    let mut rod_tracks =
+        (rods_mode || both).then(|| RodStreams::new(&camera, &views, cfg, edges, n_frames)).transpose()?;
     let mut frames = match opt.keep_frames {
         true => {
             let mut w = FramesWriter::create(&paths.frames, &camera)?;
@@ -194,8 +192,7 @@ where
     let renderers = renderers(cfg, &VIEWS);
     let sample = config::paper_phase(45, fpp);
 
-    let pb = progress::bar(n_frames as u64, "frames", opt.quiet);
-    let pb = progress::among(&bars.cloned(), pb);
+    let pb = progress::among(bars, progress::bar(n_frames as u64, "frames", opt.quiet));
     pb.set_prefix("render + analyse");
     let mut seen = 0;
     for batch in crate::rendered_batches::<u8, _>(snapshots, &renderers) {

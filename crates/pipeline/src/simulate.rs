@@ -144,7 +144,7 @@ pub fn simulate_streaming(
     }
     if sim.frames_done() == 0 {
         let periods = cfg.run.warmup_periods as u64;
-        let pb = progress::among(&opt.bars, progress::bar(periods, "warm-up periods", opt.quiet));
+        let pb = progress::among(opt.bars.as_ref(), progress::bar(periods, "warm-up periods", opt.quiet));
         pb.set_prefix(name.clone());
         for k in 1..=periods {
             sim.advance_to(k as f64 / cfg.pistons.frequency_hz);
@@ -160,7 +160,7 @@ pub fn simulate_streaming(
             return Err(Stopped { file: out.to_path_buf(), frame: 0 }.into());
         }
     }
-    let pb = progress::among(&opt.bars, progress::bar(cfg.run.frames as u64, "frames", opt.quiet));
+    let pb = progress::among(opt.bars.as_ref(), progress::bar(cfg.run.frames as u64, "frames", opt.quiet));
     pb.set_prefix(name);
     pb.set_position(writer.frames() as u64);
     let (t_start, wall_start) = (sim.time(), Instant::now());
