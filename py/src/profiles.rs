@@ -68,21 +68,14 @@ fn truth_profiles<'py>(py: Python<'py>, trajectory: PathBuf, overrides: Vec<Stri
         .detach(|| -> anyhow::Result<pipeline::Truth> {
             let r = formats::TrajectoryReader::open(&trajectory)?;
             let cfg = r.config()?.with_overrides(&overrides)?;
-            let edges =
-                pipeline::slice_grid(&CameraFile::from_config(&cfg, &["bottom"]), "bottom", &cfg.density)?.edges_mm();
-            pipeline::truth_of_trajectory(&r, edges, 0..r.len(), true)
+            pipeline::truth_of_trajectory(&r, pipeline::config_slice_edges(&cfg)?, 0..r.len(), true)
         })
         .map_err(err)?;
     let d = PyDict::new(py);
     d.set_item("x_mm", t.density.x_mm.clone().into_pyarray(py))?;
     d.set_item("edges_mm", t.density.edges_mm.clone().into_pyarray(py))?;
-    d.set_item("density", matrix(py, &t.density.density)?)?;
-    d.set_item("density_std", matrix(py, &t.density.density_std)?)?;
-    d.set_item("density_spread", matrix(py, &t.density_spread.density)?)?;
-    d.set_item("count", matrix(py, &t.velocity.count)?)?;
-    for (a, name) in ["x", "y", "z"].iter().enumerate() {
-        d.set_item(format!("v{name}"), matrix(py, &t.velocity.v[a])?)?;
-        d.set_item(format!("v2_{name}"), matrix(py, &t.velocity.v2[a])?)?;
+    for (name, m) in t.named() {
+        d.set_item(name, matrix(py, m)?)?;
     }
     d.set_item("et", matrix(py, &t.velocity.et())?)?;
     Ok(d)
@@ -151,36 +144,22 @@ fn velocity_profiles<'py>(
         width: w,
         height: h,
     };
-    let (x, r) = py
+    let r = py
         .detach(|| -> anyhow::Result<_> {
             let edges = pipeline::slice_grid(&src.camera, view, &cfg.density)?.edges_mm();
-            let x: Vec<f64> = edges.windows(2).map(|e| 0.5 * (e[0] + e[1])).collect();
-            Ok((x, pipeline::velocity_of_source(&src, &cfg, edges, true)?))
+            pipeline::velocity_of_source(&src, &cfg, edges, true)
         })
         .map_err(err)?;
     let v = &r.views[0].p;
     let d = PyDict::new(py);
-    d.set_item("x_mm", x.into_pyarray(py))?;
-    let count: Vec<Vec<f64>> = v.count.iter().map(|r| r.iter().map(|&n| n as f64).collect()).collect();
-    d.set_item("count", matrix(py, &count)?)?;
-    for (name, m) in [
-        ("vx", &v.vx),
-        ("v2_x", &v.v2_x),
-        ("v_perp", &v.v_perp),
-        ("v2_perp", &v.v2_perp),
-        ("temperature_x", &v.temperature_x),
-        ("temperature_perp", &v.temperature_perp),
-        ("vx_std", &v.vx_std),
-        ("v2_x_std", &v.v2_x_std),
-        ("v_perp_std", &v.v_perp_std),
-        ("v2_perp_std", &v.v2_perp_std),
-    ] {
+    d.set_item("x_mm", v.x_mm.clone().into_pyarray(py))?;
+    d.set_item("count", matrix(py, &pipeline::counts(&v.count))?)?;
+    for (name, m) in pipeline::velocity_named(v) {
         d.set_item(name, matrix(py, m)?)?;
     }
     if let Some(rods) = &r.rods {
         d.set_item("omega2", matrix(py, &rods.rotation[0].omega2)?)?;
-        let n: Vec<Vec<f64>> = rods.rotation[0].count.iter().map(|r| r.iter().map(|&n| n as f64).collect()).collect();
-        d.set_item("omega_count", matrix(py, &n)?)?;
+        d.set_item("omega_count", matrix(py, &pipeline::counts(&rods.rotation[0].count))?)?;
     }
     d.set_item("pairs", r.pairs)?;
     d.set_item("features", r.features)?;

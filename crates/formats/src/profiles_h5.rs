@@ -1,31 +1,12 @@
-//! profiles.h5 / density.h5 / velocity.h5 (docs/model.md, "Contract: files"): named [P, S]
-//! matrices and vectors with every analysis parameter as an attribute, written under a
-//! temporary name and renamed into place.
+//! Writing profiles.h5 / density.h5 / velocity.h5 / truth.h5 (docs/model.md, "Contract:
+//! files"): named [P, S] matrices and vectors with every analysis parameter as an attribute,
+//! written under a temporary name and renamed into place.
 
-use crate::error::{open_error, Context};
+use crate::error::Context;
 use crate::h5util::*;
-use crate::{FormatError, Result, SOFTWARE};
+use crate::{Attr, FormatError, Result, SOFTWARE};
 use hdf5::File;
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-
-/// An attribute value.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Attr {
-    /// A number, stored as a float64 attribute.
-    Number(f64),
-    /// A text, stored as a UTF-8 string attribute.
-    Text(String),
-}
-
-/// A profiles file in memory: arrays by path (`bottom/density`) with their shapes.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Profiles {
-    /// Every numeric dataset by path without the leading `/`: (shape, values row-major).
-    pub arrays: BTreeMap<String, (Vec<usize>, Vec<f64>)>,
-    /// Every root attribute (analysis parameters, `format`, `software`) by name.
-    pub attrs: BTreeMap<String, Attr>,
-}
 
 /// Writes a profiles file.
 pub struct ProfilesWriter {
@@ -103,6 +84,14 @@ impl ProfilesWriter {
         w().at(&self.tmp, &format!("cannot write {name}"))
     }
 
+    /// The slice axis every profile is binned on: `/x_mm` (the slices' centres) and
+    /// `/edges_mm`.
+    pub fn slices(&mut self, edges_mm: &[f64]) -> Result<()> {
+        let x: Vec<f64> = edges_mm.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+        self.vector("x_mm", &x)?;
+        self.vector("edges_mm", edges_mm)
+    }
+
     /// A root attribute `name` (an analysis parameter, e.g. `slice_px`).
     pub fn attr(&mut self, name: &str, value: Attr) -> Result<()> {
         match value {
@@ -117,33 +106,4 @@ impl ProfilesWriter {
         self.file.close().at(&self.tmp, "cannot close")?;
         std::fs::rename(&self.tmp, &self.path).at(&self.path, "cannot rename into place")
     }
-}
-
-/// Reads every numeric dataset and root attribute of a profiles file.
-pub fn read_profiles(path: &Path) -> Result<Profiles> {
-    let file = File::open(path).map_err(|e| open_error(path, e, "cannot open as HDF5"))?;
-    let mut out = Profiles::default();
-    fn walk(g: &hdf5::Group, out: &mut Profiles) -> hdf5::Result<()> {
-        for ds in g.datasets()? {
-            if let Ok(v) = ds.read_raw::<f64>() {
-                out.arrays.insert(ds.name().trim_start_matches('/').to_string(), (ds.shape(), v));
-            }
-        }
-        for sub in g.groups()? {
-            walk(&sub, out)?;
-        }
-        Ok(())
-    }
-    walk(&file.as_group().at(path, "root")?, &mut out).at(path, "cannot read")?;
-    for name in file.attr_names().at(path, "attributes")? {
-        let value = match attr_f64(&file, &name) {
-            Ok(v) => Attr::Number(v),
-            Err(_) => match attr_str(&file, &name) {
-                Ok(s) => Attr::Text(s),
-                Err(_) => continue,
-            },
-        };
-        out.attrs.insert(name, value);
-    }
-    Ok(out)
 }

@@ -9,14 +9,11 @@
 
 use anyhow::{bail, Result};
 use config::Config;
-use formats::CameraFile;
-use pipeline::{l1_per_phase, slice_grid, Truth, TruthAccumulators};
+use pipeline::{config_slice_edges, l1_per_phase, Truth, TruthAccumulators};
 
 /// The ground truth of `cfg`'s run: warm-up, then `run.frames` frames.
 fn truth(cfg: &Config) -> Result<Truth> {
-    let camera = CameraFile::from_config(cfg, &["bottom"]);
-    let edges = slice_grid(&camera, "bottom", &cfg.density)?.edges_mm();
-    let mut acc = TruthAccumulators::new(edges, cfg)?;
+    let mut acc = TruthAccumulators::new(config_slice_edges(cfg)?, cfg)?;
     let mut sim = dem_core::Simulation::new(cfg)?;
     sim.warm_up();
     for k in 0..cfg.run.frames {

@@ -61,6 +61,12 @@ pub fn slice_grid(camera: &CameraFile, name: &str, d: &DensityAnalysis) -> Resul
     Ok(SliceGrid::new(&v.to_camera(), (x0 * 1e3, x1 * 1e3), half, d.slice_px)?)
 }
 
+/// The slice edges (mm) of a simulation config's bottom camera: the ground truth's slices
+/// where no footage gives them.
+pub fn config_slice_edges(cfg: &config::Config) -> Result<Vec<f64>> {
+    Ok(slice_grid(&CameraFile::from_config(cfg, &["bottom"]), "bottom", &cfg.density)?.edges_mm())
+}
+
 /// Streams frames of every view into the shadow-density accumulators.
 pub struct DensityStreams {
     camera: CameraFile,
@@ -187,8 +193,7 @@ pub fn l1_per_phase(a: &DensityProfiles, truth: &DensityProfiles) -> Vec<f64> {
 /// Writes the density analysis (and the ground truth, when given) into an open profiles file.
 pub fn write_density(w: &mut ProfilesWriter, r: &DensityResult, truth: Option<&Truth>) -> Result<()> {
     let first = &r.views[0].density;
-    w.vector("x_mm", &first.x_mm)?;
-    w.vector("edges_mm", &first.edges_mm)?;
+    w.slices(&first.edges_mm)?;
     w.vector("phases", &first.phases.iter().map(|&p| p as f64).collect::<Vec<_>>())?;
     for v in &r.views {
         write_profile(w, &v.view, &v.density)?;

@@ -2,7 +2,7 @@
 //! metrics.json (errors against truth, stage times, parameters, versions) and report.html.
 
 use crate::run_folder::{RunOptions, RunPaths, StageTimes};
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{Context, Result};
 use config::paper_phase;
 use config::Config;
 use formats::{read_profiles, Profiles};
@@ -10,17 +10,6 @@ use report::{Curve, Figure, Panel, ProfilePlot, Report, Section, SpaceTimePlot, 
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-
-/// A [P][S] matrix or [S] vector of profiles.h5 by name.
-fn matrix(p: &Profiles, name: &str) -> Result<Vec<Vec<f64>>> {
-    let (shape, v) = p.arrays.get(name).ok_or_else(|| anyhow!("profiles.h5 has no /{name}"))?;
-    let cols = *shape.last().unwrap_or(&0);
-    Ok(v.chunks(cols.max(1)).map(|c| c.to_vec()).collect())
-}
-
-fn vector(p: &Profiles, name: &str) -> Result<Vec<f64>> {
-    Ok(p.arrays.get(name).ok_or_else(|| anyhow!("profiles.h5 has no /{name}"))?.1.clone())
-}
 
 /// sqrt(Σ (a − t)²) / sqrt(Σ t²) over the slices where both are finite.
 pub fn relative_l2(a: &[f64], truth: &[f64]) -> f64 {
@@ -61,17 +50,11 @@ fn rounded(v: f64, digits: i32) -> Value {
     }
 }
 
-/// Truth E_T = ⟨vx²⟩ + ⟨vy²⟩ + ⟨vz²⟩ per bin.
-fn truth_et(p: &Profiles) -> Result<Vec<Vec<f64>>> {
-    let (x, y, z) = (matrix(p, "truth/v2_x")?, matrix(p, "truth/v2_y")?, matrix(p, "truth/v2_z")?);
-    Ok(crate::truth::et_of(&[&x, &y, &z]))
-}
-
 /// Density and velocity errors against truth.
 fn accuracy(p: &Profiles, fpp: usize) -> Result<Value> {
-    let edges = vector(p, "edges_mm")?;
+    let edges = p.edges_mm()?;
     let dx: Vec<f64> = edges.windows(2).map(|w| w[1] - w[0]).collect();
-    let truth = matrix(p, "truth/density")?;
+    let truth = p.matrix("truth/density")?;
     let f45 = paper_phase(45, fpp);
     let mut density = serde_json::Map::new();
     for name in [
@@ -81,7 +64,7 @@ fn accuracy(p: &Profiles, fpp: usize) -> Result<Value> {
         "front/density_linear",
         "both/density",
     ] {
-        let m = matrix(p, name)?;
+        let m = p.matrix(name)?;
         density.insert(
             name.replace('/', "_"),
             json!({
@@ -92,18 +75,11 @@ fn accuracy(p: &Profiles, fpp: usize) -> Result<Value> {
     }
     let mut velocity = velocity_accuracy(p, "", fpp)?;
     for method in ["sparse", "rods"] {
-        if p.arrays.contains_key(&format!("{method}/et")) {
+        if p.has(&format!("{method}/et")) {
             velocity.insert(method.into(), Value::Object(velocity_accuracy(p, &format!("{method}/"), fpp)?));
         }
     }
     Ok(json!({ "density": density, "velocity": velocity }))
-}
-
-fn number_attr(p: &Profiles, name: &str) -> f64 {
-    match p.attrs.get(name) {
-        Some(formats::Attr::Number(v)) => *v,
-        _ => f64::NAN,
-    }
 }
 
 /// What the report's velocity section says about its methods.
@@ -186,8 +162,8 @@ fn mean_ratio(a: &[Vec<f64>], truth: &[Vec<f64>]) -> f64 {
 /// the truth, of the profiles under `prefix` ("" for the configured mode); rods: ⟨ω²⟩ against
 /// its truth and the coverage.
 fn velocity_accuracy(p: &Profiles, prefix: &str, fpp: usize) -> Result<serde_json::Map<String, Value>> {
-    let et = matrix(p, &format!("{prefix}et"))?;
-    let et_truth = truth_et(p)?;
+    let et = p.matrix(&format!("{prefix}et"))?;
+    let et_truth = crate::truth::truth_et(p)?;
     let mut v = serde_json::Map::new();
     for n in [15, 35, 55] {
         let k = paper_phase(n, fpp);
@@ -208,12 +184,12 @@ fn velocity_accuracy(p: &Profiles, prefix: &str, fpp: usize) -> Result<serde_jso
         ("omega2_bottom_ratio", "bottom/omega2", "truth/omega2_bottom"),
         ("omega2_front_ratio", "front/omega2", "truth/omega2_front"),
     ] {
-        if let (Ok(a), Ok(t)) = (matrix(p, &format!("{prefix}{view}")), matrix(p, truth)) {
+        if let (Ok(a), Ok(t)) = (p.matrix(&format!("{prefix}{view}")), p.matrix(truth)) {
             v.insert(name.into(), rounded(mean_ratio(&a, &t), 3));
         }
     }
     for view in ["bottom", "front"] {
-        if let Ok(c) = matrix(p, &format!("{prefix}{view}/coverage")) {
+        if let Ok(c) = p.matrix(&format!("{prefix}{view}/coverage")) {
             let slices = c.first().map_or(0, |r| r.len());
             let per_slice: Vec<f64> = (0..slices).map(|j| mean_finite(c.iter().map(|r| r[j]))).collect();
             v.insert(format!("coverage_{view}_mean"), rounded(mean_finite(per_slice.iter().copied()), 3));
@@ -340,27 +316,20 @@ pub fn write_figures_and_report(
     opt: &RunOptions,
 ) -> Result<Value> {
     let p = read_profiles(&paths.profiles)?;
-    let fpp = match number_attr(&p, "frames_per_period") {
-        v if v >= 1.0 && v.fract() == 0.0 => v as usize,
-        v => bail!(
-            "{}: attribute frames_per_period is {v}, not a whole number ≥ 1 (not written by this version?): \
-             delete the file to analyse again",
-            paths.profiles.display()
-        ),
-    };
-    let x = vector(&p, "x_mm")?;
+    let fpp = p.frames_per_period()?;
+    let x = p.x_mm()?;
     let fig = |name: &str| -> PathBuf { paths.figures.join(name) };
     let mut figures: Vec<(String, Figure)> = Vec::new();
 
     let views: Vec<(String, Matrix, Matrix)> = ["bottom", "front"]
         .iter()
-        .map(|v| Ok((v.to_string(), matrix(&p, &format!("{v}/density"))?, matrix(&p, &format!("{v}/density_std"))?)))
+        .map(|v| Ok((v.to_string(), p.matrix(&format!("{v}/density"))?, p.matrix(&format!("{v}/density_std"))?)))
         .collect::<Result<_>>()?;
     let data = DensityFigureData {
         x: x.clone(),
         views,
-        both: Some(matrix(&p, "both/density")?),
-        truth: Some((matrix(&p, "truth/density")?, matrix(&p, "truth/density_spread")?)),
+        both: Some(p.matrix("both/density")?),
+        truth: Some((p.matrix("truth/density")?, p.matrix("truth/density_spread")?)),
     };
     for f in density_figures(&paths.figures, &data, &pistons_mm(&cfg.geometry(), cfg.run.fps, fpp), fpp)? {
         figures.push(("density".into(), f));
@@ -371,15 +340,15 @@ pub fn write_figures_and_report(
         &paths.figures,
         cfg.velocity.mode,
         &x,
-        &matrix(&p, "et")?,
-        Some(&truth_et(&p)?),
+        &p.matrix("et")?,
+        Some(&crate::truth::truth_et(&p)?),
         &pistons_mm(&cfg.geometry(), cfg.run.fps, fpp),
         fpp,
     )? {
         figures.push(("velocity".into(), f));
     }
 
-    if p.arrays.contains_key("sparse/et") && p.arrays.contains_key("rods/et") {
+    if p.has("sparse/et") && p.has("rods/et") {
         let path = fig("et_methods.png");
         et_methods_figure(&path, &p, &x, fpp)?;
         figures.push(("velocity".into(), figure(&path, "E_T at frames 15, 35, 55 of 60: the paper's sparse feature tracking and rod-level tracking against the truth.")));
@@ -418,11 +387,11 @@ pub fn write_figures_and_report(
 
     let acc = accuracy(&p, fpp)?;
     let energy = json!({
-        "truth_translational_j": number_attr(&p, "truth_translational_energy_j"),
-        "truth_rotational_j": number_attr(&p, "truth_rotational_energy_j"),
+        "truth_translational_j": p.number("truth_translational_energy_j").unwrap_or(f64::NAN),
+        "truth_rotational_j": p.number("truth_rotational_energy_j").unwrap_or(f64::NAN),
         "truth_rotational_share": rounded(
-            number_attr(&p, "truth_rotational_energy_j")
-                / (number_attr(&p, "truth_translational_energy_j") + number_attr(&p, "truth_rotational_energy_j")),
+            p.number("truth_rotational_energy_j").unwrap_or(f64::NAN)
+                / (p.number("truth_translational_energy_j").unwrap_or(f64::NAN) + p.number("truth_rotational_energy_j").unwrap_or(f64::NAN)),
             4
         ),
     });
@@ -431,14 +400,14 @@ pub fn write_figures_and_report(
         times.stages.iter().map(|(n, s, r)| json!({"stage": n, "seconds": rounded(*s, 2), "reused": r})).collect();
     let metrics = json!({
         "software": formats::SOFTWARE,
-        "frames": number_attr(&p, "frames"),
+        "frames": p.number("frames").unwrap_or(f64::NAN),
         "frames_per_period": fpp,
         "particles": cfg.particles.count,
         "accuracy": acc,
         "kinetic_energy_per_rod": energy,
         "stages": stages,
-        "tracked_pairs": number_attr(&p, "tracked_pairs"),
-        "tracked_features": number_attr(&p, "tracked_features"),
+        "tracked_pairs": p.number("tracked_pairs").unwrap_or(f64::NAN),
+        "tracked_features": p.number("tracked_features").unwrap_or(f64::NAN),
         "parameters": {
             "density": serde_json::to_value(&cfg.density)?,
             "velocity": serde_json::to_value(&cfg.velocity)?,
@@ -530,7 +499,7 @@ fn write_report(cfg: &Config, paths: &RunPaths, m: &Value, figures: Vec<(String,
 
 /// E_T profiles of both methods and the truth at frames 15, 35, 55.
 fn et_methods_figure(path: &Path, p: &Profiles, x: &[f64], fpp: usize) -> Result<()> {
-    let (sparse, rods, truth) = (matrix(p, "sparse/et")?, matrix(p, "rods/et")?, truth_et(p)?);
+    let (sparse, rods, truth) = (p.matrix("sparse/et")?, p.matrix("rods/et")?, crate::truth::truth_et(p)?);
     let mut plot = ProfilePlot::new("E_T: feature tracking and rod tracking", "x (mm)", "E_T ((cm/s)²)");
     for (i, n) in [15, 35, 55].into_iter().enumerate() {
         let k = paper_phase(n, fpp);

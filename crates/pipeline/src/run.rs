@@ -114,13 +114,7 @@ pub fn run_pipeline(cfg: &Config, dir: &Path, opt: &RunOptions) -> Result<serde_
 
 /// Whether profiles.h5 was made from this very configuration.
 fn analysis_is_current(profiles: &Path, cfg: &Config) -> bool {
-    formats::read_profiles(profiles)
-        .ok()
-        .and_then(|p| match p.attrs.get("config_toml") {
-            Some(Attr::Text(t)) => Some(*t == cfg.to_toml()),
-            _ => None,
-        })
-        .unwrap_or(false)
+    formats::read_profiles(profiles).is_ok_and(|p| p.text("config_toml") == Some(cfg.to_toml().as_str()))
 }
 
 /// Frames the simulation may run ahead of the analysis (snapshots of a few hundred rods:

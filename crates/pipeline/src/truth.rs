@@ -254,17 +254,30 @@ impl TruthAccumulators {
     }
 }
 
+impl Truth {
+    /// The density and velocity profiles [P][S] by name: the datasets under `/truth` and the
+    /// keys of Python's `truth_profiles`.
+    pub fn named(&self) -> Vec<(String, &Vec<Vec<f64>>)> {
+        let v = &self.velocity;
+        let mut out = vec![
+            ("density".to_string(), &self.density.density),
+            ("density_std".into(), &self.density.density_std),
+            ("density_spread".into(), &self.density_spread.density),
+            ("count".into(), &v.count),
+        ];
+        for (a, name) in ["x", "y", "z"].iter().enumerate() {
+            out.push((format!("v{name}"), &v.v[a]));
+            out.push((format!("v2_{name}"), &v.v2[a]));
+        }
+        out
+    }
+}
+
 /// Writes the ground truth under `/truth` (density [P, S] in 1/mm, velocities in cm/s and
 /// (cm/s)²).
 pub fn write_truth(w: &mut formats::ProfilesWriter, t: &Truth) -> Result<()> {
-    w.matrix("truth/density", &t.density.density)?;
-    w.matrix("truth/density_std", &t.density.density_std)?;
-    w.matrix("truth/density_spread", &t.density_spread.density)?;
-    let v = &t.velocity;
-    w.matrix("truth/count", &v.count)?;
-    for (a, name) in ["x", "y", "z"].iter().enumerate() {
-        w.matrix(&format!("truth/v{name}"), &v.v[a])?;
-        w.matrix(&format!("truth/v2_{name}"), &v.v2[a])?;
+    for (name, m) in t.named() {
+        w.matrix(&format!("truth/{name}"), m)?;
     }
     for r in &t.rotation {
         w.matrix(&format!("truth/omega2_{}", r.view.name()), &r.omega2)?;
@@ -273,6 +286,17 @@ pub fn write_truth(w: &mut formats::ProfilesWriter, t: &Truth) -> Result<()> {
     w.attr("truth_translational_energy_j", formats::Attr::Number(t.energy.translational_j))?;
     w.attr("truth_rotational_energy_j", formats::Attr::Number(t.energy.rotational_j))?;
     Ok(())
+}
+
+/// The true E_T [P][S] of a profiles file, from its `/truth/v2_{x,y,z}`.
+pub fn truth_et(p: &formats::Profiles) -> Result<Vec<Vec<f64>>> {
+    let v2: Vec<Vec<Vec<f64>>> =
+        ["x", "y", "z"].iter().map(|a| p.matrix(&format!("truth/v2_{a}"))).collect::<Result<_, _>>()?;
+    let shape = |m: &Vec<Vec<f64>>| (m.len(), m.first().map_or(0, |r| r.len()));
+    if v2.iter().any(|m| shape(m) != shape(&v2[0])) {
+        anyhow::bail!("{}: /truth/v2_x, v2_y and v2_z differ in shape", p.path.display());
+    }
+    Ok(et_of(&[&v2[0], &v2[1], &v2[2]]))
 }
 
 /// The ground truth of frames `range` of a trajectory, binned with slice edges `edges_mm`.

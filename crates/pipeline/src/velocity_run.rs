@@ -432,7 +432,25 @@ pub fn kinetic_energy(views: &[ViewVelocity]) -> Vec<Vec<f64>> {
     crate::et_of(&parts)
 }
 
-fn counts(c: &[Vec<u64>]) -> Vec<Vec<f64>> {
+/// A view's mean-velocity profiles [P][S] by name: the datasets under `/<view>` and the keys
+/// of Python's `velocity_profiles`.
+pub fn velocity_named(p: &VelocityProfiles) -> [(&'static str, &Vec<Vec<f64>>); 10] {
+    [
+        ("vx", &p.vx),
+        ("v2_x", &p.v2_x),
+        ("v_perp", &p.v_perp),
+        ("v2_perp", &p.v2_perp),
+        ("temperature_x", &p.temperature_x),
+        ("temperature_perp", &p.temperature_perp),
+        ("vx_std", &p.vx_std),
+        ("v2_x_std", &p.v2_x_std),
+        ("v_perp_std", &p.v_perp_std),
+        ("v2_perp_std", &p.v2_perp_std),
+    ]
+}
+
+/// Counts as floats, the dtype of every profiles dataset.
+pub fn counts(c: &[Vec<u64>]) -> Vec<Vec<f64>> {
     c.iter().map(|r| r.iter().map(|&n| n as f64).collect()).collect()
 }
 
@@ -451,18 +469,7 @@ impl VelocityResult {
             let p = &v.p;
             w.matrix(&format!("{n}/count"), &counts(&p.count))?;
             w.matrix(&format!("{n}/periods_observed"), &counts(&p.periods))?;
-            for (name, m) in [
-                ("vx", &p.vx),
-                ("v2_x", &p.v2_x),
-                ("v_perp", &p.v_perp),
-                ("v2_perp", &p.v2_perp),
-                ("temperature_x", &p.temperature_x),
-                ("temperature_perp", &p.temperature_perp),
-                ("vx_std", &p.vx_std),
-                ("v2_x_std", &p.v2_x_std),
-                ("v_perp_std", &p.v_perp_std),
-                ("v2_perp_std", &p.v2_perp_std),
-            ] {
+            for (name, m) in velocity_named(p) {
                 w.matrix(&format!("{n}/{name}"), m)?;
             }
         }

@@ -202,14 +202,6 @@ fn write_h5(path: &Path, rows: &[CaseRow], profiles: &[Option<Profiles>]) -> Res
     Ok(())
 }
 
-/// Row `phase` of matrix `name` of `p`, with `x_mm`.
-fn profile_at(p: &Profiles, name: &str, phase: usize) -> Option<(Vec<f64>, Vec<f64>)> {
-    let (x_shape, x) = p.arrays.get("x_mm")?;
-    let (shape, v) = p.arrays.get(name)?;
-    let s = *x_shape.first()?;
-    (shape.len() == 2 && shape[1] == s && phase < shape[0]).then(|| (x.clone(), v[phase * s..(phase + 1) * s].to_vec()))
-}
-
 /// The profiles of every finished case overlaid at `frame` (in the paper's 60-frame period):
 /// measured `measured` as markers, the truth `truth` (or the E_T of the true ⟨v²⟩) as lines.
 fn overlay(
@@ -224,19 +216,15 @@ fn overlay(
     let mut plot = ProfilePlot::new(title, "x (mm)", y_label);
     for (k, (row, p)) in rows.iter().zip(profiles).enumerate() {
         let Some(p) = p else { continue };
-        let fpp = p.arrays.get("phases").map_or(60, |(s, _)| s[0]);
+        let fpp = p.frames_per_period().unwrap_or(60);
         let phase = pipeline::paper_phase(frame, fpp);
         let truth = if measured.ends_with("et") {
-            let v2: Option<Vec<(Vec<f64>, Vec<f64>)>> =
-                ["truth/v2_x", "truth/v2_y", "truth/v2_z"].iter().map(|n| profile_at(p, n, phase)).collect();
-            v2.map(|v| {
-                let et = pipeline::et_of(&[&[v[0].1.clone()], &[v[1].1.clone()], &[v[2].1.clone()]]);
-                (v[0].0.clone(), et.into_iter().next().unwrap_or_default())
-            })
+            let et = pipeline::truth_et(p).ok().and_then(|et| et.into_iter().nth(phase));
+            p.profile_at("truth/v2_x", phase).zip(et).map(|((x, _), et)| (x, et))
         } else {
-            profile_at(p, "truth/density", phase)
+            p.profile_at("truth/density", phase)
         };
-        if let Some((x, y)) = profile_at(p, measured, phase) {
+        if let Some((x, y)) = p.profile_at(measured, phase) {
             plot.curves.push(Curve::markers(row.name.clone(), x, y, None, k));
         }
         if let Some((x, y)) = truth {

@@ -3,9 +3,8 @@
 
 use crate::footage::{figures_beside, Footage, Opened};
 use anyhow::Result;
-use formats::ProfilesWriter;
 use pipeline::{
-    density_figures, density_of_source, pistons_mm, truth_of_trajectory, write_density, write_density_csv,
+    density_figures, density_of_source, pistons_mm, truth_of_trajectory, write_density_csv, write_density_file,
     DensityFigureData,
 };
 use std::path::PathBuf;
@@ -33,9 +32,7 @@ pub fn run(a: Args) -> Result<()> {
         Some(r) => Some(truth_of_trajectory(r, result.edges_mm().to_vec(), 0..source.len().min(r.len()), a.quiet)?),
         None => None,
     };
-    let mut w = ProfilesWriter::create(&a.output, "vipgran.density")?;
-    write_density(&mut w, &result, truth.as_ref())?;
-    w.finish()?;
+    write_density_file(&a.output, &result, truth.as_ref())?;
     write_density_csv(&a.output.with_extension("csv"), &result, truth.as_ref())?;
     let camera = source.camera();
     let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;

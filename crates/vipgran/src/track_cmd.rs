@@ -4,10 +4,9 @@
 
 use crate::footage::{figures_beside, Footage, Opened};
 use anyhow::Result;
-use formats::{Attr, ProfilesWriter};
 use pipeline::{
     et_figures, kinetic_energy, paper_phase, pistons_mm, relative_l2, slice_grid, truth_of_trajectory,
-    velocity_of_source, write_truth,
+    velocity_of_source, write_velocity_file,
 };
 use std::path::PathBuf;
 
@@ -38,21 +37,12 @@ pub fn run(a: Args) -> Result<()> {
     };
     let et = kinetic_energy(&result.views);
     let et_truth = truth.as_ref().map(|t| t.velocity.et());
-    let x: Vec<f64> = edges.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
-    let mut w = ProfilesWriter::create(&a.output, "vipgran.velocity")?;
-    w.vector("x_mm", &x)?;
-    w.vector("edges_mm", &edges)?;
-    result.write(&mut w)?;
-    if let Some(t) = &truth {
-        write_truth(&mut w, t)?;
-    }
-    w.attr("frames_per_period", Attr::Number(fpp as f64))?;
-    w.attr("source", Attr::Text(source.name()))?;
-    w.finish()?;
+    write_velocity_file(&a.output, &result, truth.as_ref(), &edges, fpp, &source.name())?;
+    let x = &result.views[0].p.x_mm;
     et_figures(
         &figures_beside(&a.output)?,
         cfg.velocity.mode,
-        &x,
+        x,
         &et,
         et_truth.as_deref(),
         &pistons_mm(&camera.geometry(), camera.fps, fpp),

@@ -1,8 +1,7 @@
 //! `vipgran truth`: ground-truth profiles of a trajectory with the analysis' slices and phase bins.
 
 use anyhow::Result;
-use formats::{Attr, CameraFile, ProfilesWriter};
-use pipeline::{parse_range, slice_grid, truth_of_trajectory, write_truth};
+use pipeline::{config_slice_edges, parse_range, truth_of_trajectory, write_truth_file};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -32,17 +31,8 @@ pub fn run(a: Args) -> Result<()> {
     crate::outputs::check(&[("trajectory", &a.trajectory)], std::slice::from_ref(&a.output), a.force)?;
     let reader = crate::inputs::open_trajectory(&a.trajectory, a.allow_incomplete)?;
     let cfg = reader.config()?.with_overrides(&a.set)?;
-    let camera = CameraFile::from_config(&cfg, &["bottom"]);
-    let edges = slice_grid(&camera, "bottom", &cfg.density)?.edges_mm();
+    let edges = config_slice_edges(&cfg)?;
     let range = parse_range(a.frames.as_deref(), reader.len())?;
     let truth = truth_of_trajectory(&reader, edges, range.clone(), a.quiet)?;
-    let mut w = ProfilesWriter::create(&a.output, "vipgran.truth")?;
-    w.vector("x_mm", &truth.density.x_mm)?;
-    w.vector("edges_mm", &truth.density.edges_mm)?;
-    write_truth(&mut w, &truth)?;
-    w.attr("slice_px", Attr::Number(cfg.density.slice_px))?;
-    w.attr("frames", Attr::Text(format!("{}:{}", range.start, range.end)))?;
-    w.attr("trajectory", Attr::Text(a.trajectory.display().to_string()))?;
-    w.finish()?;
-    Ok(())
+    write_truth_file(&a.output, &truth, cfg.density.slice_px, range, &a.trajectory)
 }
