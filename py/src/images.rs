@@ -62,7 +62,7 @@ fn shadow_density<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let camera: formats::CameraFile = toml::from_str(camera_toml).map_err(|e| value_error(format!("camera: {e}")))?;
     let cfg = Config::default().with_overrides(&overrides).map_err(value_error)?;
-    let views = vec![view.to_string()];
+    let views = [view.parse::<config::View>().map_err(value_error)?];
     let mut s = pipeline::DensityStreams::new(&camera, &views, &cfg.density, length_mm, diameter_mm)
         .map_err(|e| value_error(format!("{e:#}")))?;
     if let Ok(a) = frames.extract::<PyReadonlyArray3<'py, u8>>() {
@@ -115,8 +115,8 @@ fn add_frames<T: density::Pixel + numpy::Element>(
 #[pyfunction]
 fn camera_toml(config: &str, views: Vec<String>) -> PyResult<String> {
     let cfg = Config::from_path_or_text(config).map_err(value_error)?;
-    let names: Vec<&str> = views.iter().map(|s| s.as_str()).collect();
-    toml::to_string(&formats::CameraFile::from_config(&cfg, &names)).map_err(value_error)
+    let views: Vec<config::View> = views.iter().map(|v| v.parse()).collect::<Result<_, _>>().map_err(value_error)?;
+    toml::to_string(&formats::CameraFile::from_config(&cfg, &views)).map_err(value_error)
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

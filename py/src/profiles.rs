@@ -2,7 +2,7 @@
 //! numpy arrays.
 
 use crate::value_error;
-use config::Config;
+use config::{Config, View};
 use formats::{CameraFile, FrameSource, GrayFrame};
 use numpy::ndarray::{ArrayD, IxDyn};
 use numpy::{IntoPyArray, PyReadonlyArray3};
@@ -84,7 +84,7 @@ fn truth_profiles<'py>(py: Python<'py>, trajectory: PathBuf, overrides: Vec<Stri
 /// Frames of one view held in memory, as a frame source.
 struct ArrayFrames {
     camera: CameraFile,
-    view: String,
+    view: View,
     data: Vec<u8>,
     frames: usize,
     width: usize,
@@ -101,10 +101,10 @@ impl FrameSource for ArrayFrames {
     fn len(&self) -> usize {
         self.frames
     }
-    fn views(&self) -> Vec<String> {
-        vec![self.view.clone()]
+    fn views(&self) -> Vec<View> {
+        vec![self.view]
     }
-    fn read(&self, _view: &str, k: usize) -> formats::Result<GrayFrame> {
+    fn read(&self, _view: View, k: usize) -> formats::Result<GrayFrame> {
         let n = self.width * self.height;
         Ok(GrayFrame::gray8(self.width, self.height, self.data[k * n..(k + 1) * n].to_vec()))
     }
@@ -121,24 +121,20 @@ fn velocity_profiles<'py>(
     view: &str,
     overrides: Vec<String>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let mut camera: CameraFile = toml::from_str(camera_toml).map_err(|e| value_error(format!("camera: {e}")))?;
+    let camera: CameraFile = toml::from_str(camera_toml).map_err(|e| value_error(format!("camera: {e}")))?;
+    let view: View = view.parse().map_err(value_error)?;
     let cfg = Config::default().with_overrides(&overrides).map_err(value_error)?;
     let (f, h, w) = frames.as_array().dim();
-    let v = camera.view(view).ok_or_else(|| value_error(format!("the camera has no [{view}] view")))?;
+    let v = camera.require(view).map_err(value_error)?;
     if (v.width_px, v.height_px) != (w, h) {
         return Err(value_error(format!(
             "frames are {w}x{h} px, the camera's {view} view {}x{}",
             v.width_px, v.height_px
         )));
     }
-    if view == "bottom" {
-        camera.front = None;
-    } else {
-        camera.bottom = None;
-    }
     let src = ArrayFrames {
-        camera,
-        view: view.into(),
+        camera: camera.only(view),
+        view,
         data: frames.as_array().iter().copied().collect(),
         frames: f,
         width: w,

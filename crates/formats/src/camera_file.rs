@@ -4,7 +4,7 @@
 
 use crate::error::Context;
 use crate::{FormatError, Result};
-use config::{Camera, Config, Geometry, PistonMode};
+use config::{Camera, Config, Geometry, PistonMode, View};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -84,9 +84,9 @@ impl ViewCamera {
 }
 
 impl CameraFile {
-    /// The cameras of a simulation config, for the named views.
-    pub fn from_config(c: &Config, views: &[&str]) -> CameraFile {
-        let has = |v: &str| views.contains(&v);
+    /// The cameras of a simulation config, for the views `views`.
+    pub fn from_config(c: &Config, views: &[View]) -> CameraFile {
+        let has = |v: View| views.contains(&v);
         CameraFile {
             fps: c.run.fps,
             frequency_hz: Some(c.pistons.frequency_hz),
@@ -96,8 +96,8 @@ impl CameraFile {
             mode: c.pistons.mode,
             width_mm: c.container.width_mm,
             height_mm: c.container.height_mm,
-            bottom: has("bottom").then(|| ViewCamera::from_camera(&c.camera.bottom)),
-            front: has("front").then(|| ViewCamera::from_camera(&c.camera.front)),
+            bottom: has(View::Bottom).then(|| ViewCamera::from_camera(&c.camera.bottom)),
+            front: has(View::Front).then(|| ViewCamera::from_camera(&c.camera.front)),
         }
     }
 
@@ -164,20 +164,38 @@ impl CameraFile {
     }
 
     /// The views present, in the order bottom, front.
-    pub fn views(&self) -> Vec<(&'static str, &ViewCamera)> {
-        [("bottom", &self.bottom), ("front", &self.front)]
-            .into_iter()
-            .filter_map(|(n, v)| v.as_ref().map(|v| (n, v)))
-            .collect()
+    pub fn views(&self) -> Vec<(View, &ViewCamera)> {
+        View::ALL.into_iter().filter_map(|v| self.view(v).map(|c| (v, c))).collect()
     }
 
-    /// The view named "bottom" or "front", if present; `None` for any other name.
-    pub fn view(&self, name: &str) -> Option<&ViewCamera> {
-        match name {
-            "bottom" => self.bottom.as_ref(),
-            "front" => self.front.as_ref(),
-            _ => None,
+    /// View `view`, if present.
+    pub fn view(&self, view: View) -> Option<&ViewCamera> {
+        match view {
+            View::Bottom => self.bottom.as_ref(),
+            View::Front => self.front.as_ref(),
         }
+    }
+
+    /// View `view`, or an error saying the camera has none.
+    pub fn require(&self, view: View) -> std::result::Result<&ViewCamera, String> {
+        self.view(view).ok_or_else(|| format!("the camera has no {view} view"))
+    }
+
+    /// Puts `v` as view `view`.
+    pub fn set_view(&mut self, view: View, v: ViewCamera) {
+        match view {
+            View::Bottom => self.bottom = Some(v),
+            View::Front => self.front = Some(v),
+        }
+    }
+
+    /// The camera with only view `view` (the other removed).
+    pub fn only(mut self, view: View) -> CameraFile {
+        match view {
+            View::Bottom => self.front = None,
+            View::Front => self.bottom = None,
+        }
+        self
     }
 
     /// The drive and box, in SI units (phase 0 and standing pistons where they are not known:

@@ -1,6 +1,7 @@
 //! One way to read footage, whether it is frames.h5 or a folder of images with camera.toml.
 
 use crate::{CameraFile, FramesH5, ImageFolder, Result, Stretch};
+use config::View;
 use std::path::Path;
 
 /// A grey frame, row-major, at the bit depth it was stored with: the density analysis
@@ -78,16 +79,16 @@ pub trait FrameSource: Send + Sync {
     fn is_empty(&self) -> bool {
         self.len() == 0
     }
-    /// Frame `k` of `view` ("bottom" or "front").
-    fn read(&self, view: &str, k: usize) -> Result<GrayFrame>;
+    /// Frame `k` of `view`.
+    fn read(&self, view: View, k: usize) -> Result<GrayFrame>;
     /// The simulation the footage was rendered from, when it says (frames.h5 written by
     /// `vipgran render` or `run`); `None` for real footage.
     fn rendered_from(&self) -> Option<&RenderedFrom> {
         None
     }
     /// The views present.
-    fn views(&self) -> Vec<String> {
-        self.camera().views().into_iter().map(|(n, _)| n.to_string()).collect()
+    fn views(&self) -> Vec<View> {
+        self.camera().views().into_iter().map(|(v, _)| v).collect()
     }
 }
 
@@ -100,7 +101,7 @@ pub fn open_frames(path: &Path, camera: Option<&Path>) -> Result<Box<dyn FrameSo
 
 /// [`open_frames`] with the camera itself (`None`: the one stored with the frames).
 pub fn open_footage(path: &Path, camera: Option<CameraFile>) -> Result<Box<dyn FrameSource>> {
-    let holds_stacks = path.is_dir() && ["bottom", "front"].iter().any(|v| crate::stack_file(path, v).is_some());
+    let holds_stacks = path.is_dir() && View::ALL.into_iter().any(|v| crate::stack_file(path, v).is_some());
     if crate::is_stack_file(path) || holds_stacks {
         Ok(Box::new(crate::TiffStack::open(path, camera)?))
     } else if path.is_dir() {

@@ -5,6 +5,7 @@
 use crate::error::{open_error, Context};
 use crate::h5util::*;
 use crate::{CameraFile, FormatError, FrameSource, GrayFrame, RenderedFrom, Result, ViewCamera, SOFTWARE};
+use config::View;
 use hdf5::{Dataset, File};
 use std::path::{Path, PathBuf};
 
@@ -26,13 +27,13 @@ fn write_camera_attrs(ds: &Dataset, c: &CameraFile, v: &ViewCamera) -> hdf5::Res
     set_attr_str(ds, "mode", &mode.unwrap_or_else(|_| "mirror".into()))
 }
 
-fn read_camera_attrs(file: &File, views: &[&str]) -> hdf5::Result<CameraFile> {
-    let first = file.dataset(views[0])?;
-    let view = |name: &str| -> hdf5::Result<Option<ViewCamera>> {
+fn read_camera_attrs(file: &File, views: &[View]) -> hdf5::Result<CameraFile> {
+    let first = file.dataset(views[0].name())?;
+    let view = |name: View| -> hdf5::Result<Option<ViewCamera>> {
         if !views.contains(&name) {
             return Ok(None);
         }
-        let ds = file.dataset(name)?;
+        let ds = file.dataset(name.name())?;
         let c = attr_f64s(&ds, "center_px")?;
         let shape = ds.shape();
         if shape.len() != 3 || c.len() != 2 {
@@ -58,8 +59,8 @@ fn read_camera_attrs(file: &File, views: &[&str]) -> hdf5::Result<CameraFile> {
         mode,
         width_mm: attr_f64(&first, "width_mm")?,
         height_mm: attr_f64(&first, "height_mm")?,
-        bottom: view("bottom")?,
-        front: view("front")?,
+        bottom: view(View::Bottom)?,
+        front: view(View::Front)?,
     })
 }
 
@@ -68,7 +69,7 @@ pub struct FramesWriter {
     path: PathBuf,
     tmp: PathBuf,
     file: File,
-    views: Vec<(String, Dataset, usize)>,
+    views: Vec<(View, Dataset, usize)>,
     bit_depth: u32,
     time: Dataset,
     piston_x: Dataset,
@@ -95,11 +96,11 @@ impl FramesWriter {
             let mut views = Vec::new();
             for (name, v) in camera.views() {
                 let ds = match bit_depth {
-                    16 => extendable::<u16>(&file, name, &[v.height_px, v.width_px])?,
-                    _ => extendable::<u8>(&file, name, &[v.height_px, v.width_px])?,
+                    16 => extendable::<u16>(&file, name.name(), &[v.height_px, v.width_px])?,
+                    _ => extendable::<u8>(&file, name.name(), &[v.height_px, v.width_px])?,
                 };
                 write_camera_attrs(&ds, camera, v)?;
-                views.push((name.to_string(), ds, v.width_px * v.height_px));
+                views.push((name, ds, v.width_px * v.height_px));
             }
             Ok(FramesWriter {
                 path: path.to_path_buf(),
@@ -115,16 +116,16 @@ impl FramesWriter {
     }
 
     /// Writes 8-bit frame `k` of `view`.
-    pub fn write(&mut self, view: &str, k: usize, data: &[u8]) -> Result<()> {
+    pub fn write(&mut self, view: View, k: usize, data: &[u8]) -> Result<()> {
         self.write_pixels(view, k, data, 8)
     }
 
     /// Writes 16-bit frame `k` of `view` (a file made with bit depth 16).
-    pub fn write_u16(&mut self, view: &str, k: usize, data: &[u16]) -> Result<()> {
+    pub fn write_u16(&mut self, view: View, k: usize, data: &[u16]) -> Result<()> {
         self.write_pixels(view, k, data, 16)
     }
 
-    fn write_pixels<T: hdf5::H5Type>(&mut self, view: &str, k: usize, data: &[T], bits: u32) -> Result<()> {
+    fn write_pixels<T: hdf5::H5Type>(&mut self, view: View, k: usize, data: &[T], bits: u32) -> Result<()> {
         if bits != self.bit_depth {
             return Err(FormatError::new(
                 &self.tmp,
@@ -134,8 +135,8 @@ impl FramesWriter {
         let (_, ds, size) = self
             .views
             .iter()
-            .find(|(n, _, _)| n == view)
-            .ok_or_else(|| FormatError::new(&self.tmp, format!("no view {view:?} in this file")))?;
+            .find(|(n, _, _)| *n == view)
+            .ok_or_else(|| FormatError::new(&self.tmp, format!("no view {view} in this file")))?;
         if data.len() != *size {
             return Err(FormatError::new(
                 &self.tmp,
@@ -188,7 +189,7 @@ pub struct FramesH5 {
     path: PathBuf,
     camera: CameraFile,
     rendered_from: Option<RenderedFrom>,
-    views: Vec<(String, Dataset)>,
+    views: Vec<(View, Dataset)>,
     frames: usize,
 }
 
@@ -197,7 +198,7 @@ impl FramesH5 {
     /// each view's dataset must be `[frames, height_px, width_px]`.
     pub fn open(path: &Path, camera: Option<CameraFile>) -> Result<FramesH5> {
         let file = File::open(path).map_err(|e| open_error(path, e, "cannot open as HDF5"))?;
-        let present: Vec<&str> = ["bottom", "front"].into_iter().filter(|v| file.link_exists(v)).collect();
+        let present: Vec<View> = View::ALL.into_iter().filter(|v| file.link_exists(v.name())).collect();
         if present.is_empty() {
             return Err(FormatError::new(path, "holds neither /bottom nor /front"));
         }
@@ -208,7 +209,7 @@ impl FramesH5 {
         let mut views = Vec::new();
         let mut frames = usize::MAX;
         for (name, v) in camera.views() {
-            let ds = file.dataset(name).at(path, &format!("camera names view {name}"))?;
+            let ds = file.dataset(name.name()).at(path, &format!("camera names view {name}"))?;
             let s = ds.shape();
             if s.len() != 3 || s[1] != v.height_px || s[2] != v.width_px {
                 return Err(FormatError::new(
@@ -217,7 +218,7 @@ impl FramesH5 {
                 ));
             }
             frames = frames.min(s[0]);
-            views.push((name.to_string(), ds));
+            views.push((name, ds));
         }
         let rendered_from = attr_str(&file, "simulation_toml").ok().map(|simulation_toml| RenderedFrom {
             simulation_toml,
@@ -244,12 +245,12 @@ impl FrameSource for FramesH5 {
         self.rendered_from.as_ref()
     }
 
-    fn read(&self, view: &str, k: usize) -> Result<GrayFrame> {
+    fn read(&self, view: View, k: usize) -> Result<GrayFrame> {
         let (_, ds) = self
             .views
             .iter()
-            .find(|(n, _)| n == view)
-            .ok_or_else(|| FormatError::new(&self.path, format!("no view {view:?}")))?;
+            .find(|(n, _)| *n == view)
+            .ok_or_else(|| FormatError::new(&self.path, format!("no view {view}")))?;
         if k >= self.frames {
             return Err(FormatError::new(&self.path, format!("frame {k} of {view} out of range (0..{})", self.frames)));
         }

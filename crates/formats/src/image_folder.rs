@@ -3,6 +3,7 @@
 
 use crate::error::Context;
 use crate::{CameraFile, FormatError, FrameSource, GrayFrame, Result};
+use config::View;
 use std::path::{Path, PathBuf};
 
 const EXTENSIONS: [&str; 6] = ["png", "tif", "tiff", "bmp", "jpg", "jpeg"];
@@ -26,7 +27,7 @@ pub fn list_images(dir: &Path) -> Result<Vec<PathBuf>> {
 pub struct ImageFolder {
     dir: PathBuf,
     camera: CameraFile,
-    views: Vec<(String, Vec<PathBuf>)>,
+    views: Vec<(View, Vec<PathBuf>)>,
     frames: usize,
 }
 
@@ -34,10 +35,10 @@ impl ImageFolder {
     /// `camera` defaults to `dir/camera.toml`.
     pub fn open(dir: &Path, camera: Option<CameraFile>) -> Result<ImageFolder> {
         let camera = CameraFile::given_or_in(camera, dir, dir)?;
-        let names: Vec<&str> = camera.views().into_iter().map(|(n, _)| n).collect();
+        let names: Vec<View> = camera.views().into_iter().map(|(v, _)| v).collect();
         let mut views = Vec::new();
         for name in &names {
-            let sub = dir.join(name);
+            let sub = dir.join(name.name());
             let files = if sub.is_dir() {
                 list_images(&sub)?
             } else if names.len() == 1 {
@@ -49,7 +50,7 @@ impl ImageFolder {
                 let d = if sub.is_dir() { sub } else { dir.to_path_buf() };
                 return Err(FormatError::new(d, "holds no PNG/TIFF/BMP/JPEG frames"));
             }
-            views.push((name.to_string(), files));
+            views.push((*name, files));
         }
         let frames = views.iter().map(|(_, f)| f.len()).min().unwrap_or(0);
         Ok(ImageFolder { dir: dir.to_path_buf(), camera, views, frames })
@@ -86,12 +87,12 @@ impl FrameSource for ImageFolder {
         self.frames
     }
 
-    fn read(&self, view: &str, k: usize) -> Result<GrayFrame> {
+    fn read(&self, view: View, k: usize) -> Result<GrayFrame> {
         let (_, files) = self
             .views
             .iter()
-            .find(|(n, _)| n == view)
-            .ok_or_else(|| FormatError::new(&self.dir, format!("no view {view:?}")))?;
+            .find(|(n, _)| *n == view)
+            .ok_or_else(|| FormatError::new(&self.dir, format!("no view {view}")))?;
         let path =
             files.get(k).ok_or_else(|| FormatError::new(&self.dir, format!("frame {k} of {view} out of range")))?;
         let f = read_gray(path)?;

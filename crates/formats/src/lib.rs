@@ -21,7 +21,7 @@ mod tiff_stack;
 mod trajectory;
 
 pub use camera_file::{CameraFile, ViewCamera};
-pub use config::Checkpoint;
+pub use config::{Checkpoint, View};
 pub use disk_space::{ensure_room, free_bytes};
 pub use error::FormatError;
 pub use export::{quaternion_from_z, vtk_frame, xyz_frame, RodSize};

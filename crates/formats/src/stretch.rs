@@ -50,7 +50,7 @@ impl Stretch {
 
     /// The stretch of view `view` of a 16-bit recording, from [`STRETCH_SAMPLES`] frames;
     /// `None` when the recording is 8 bit.
-    pub fn of_source(source: &dyn FrameSource, view: &str) -> Result<Option<Stretch>> {
+    pub fn of_source(source: &dyn FrameSource, view: config::View) -> Result<Option<Stretch>> {
         let n = source.len();
         let mut sampled = Vec::new();
         for i in 0..STRETCH_SAMPLES.min(n) {

@@ -6,6 +6,7 @@
 
 use crate::error::Context;
 use crate::{CameraFile, FormatError, FrameSource, GrayFrame, Result};
+use config::View;
 use std::fs::File;
 use std::io::BufReader;
 use std::path::{Path, PathBuf};
@@ -20,13 +21,13 @@ pub fn is_stack_file(path: &Path) -> bool {
 }
 
 /// The stack file of `view` in `dir`, if there is one.
-pub fn stack_file(dir: &Path, view: &str) -> Option<PathBuf> {
+pub fn stack_file(dir: &Path, view: View) -> Option<PathBuf> {
     ["tif", "tiff", "TIF", "TIFF"].iter().map(|e| dir.join(format!("{view}.{e}"))).find(|p| p.is_file())
 }
 
 /// One view's stack: the decoder (pages are read one at a time) and its page count.
 struct Stack {
-    view: String,
+    view: View,
     path: PathBuf,
     decoder: Mutex<Decoder<BufReader<File>>>,
     pages: usize,
@@ -57,7 +58,7 @@ impl TiffStack {
                 stack_file(path, view).ok_or_else(|| {
                     FormatError::new(path, format!("the camera has a {view} view but there is no {view}.tif"))
                 })?
-            } else if view == "bottom" {
+            } else if view == View::Bottom {
                 path.to_path_buf()
             } else {
                 return Err(FormatError::new(path, format!("one stack file is one view; the camera also has {view}")));
@@ -69,7 +70,7 @@ impl TiffStack {
                 decoder.next_image().map_err(|e| page_error(&file, pages, e))?;
                 pages += 1;
             }
-            stacks.push(Stack { view: view.to_string(), path: file, decoder: Mutex::new(decoder), pages });
+            stacks.push(Stack { view, path: file, decoder: Mutex::new(decoder), pages });
         }
         let frames = stacks.iter().map(|s| s.pages).min().unwrap_or(0);
         Ok(TiffStack { name: path.display().to_string(), camera, stacks, frames })
@@ -89,12 +90,12 @@ impl FrameSource for TiffStack {
         self.frames
     }
 
-    fn read(&self, view: &str, k: usize) -> Result<GrayFrame> {
+    fn read(&self, view: View, k: usize) -> Result<GrayFrame> {
         let s = self
             .stacks
             .iter()
             .find(|s| s.view == view)
-            .ok_or_else(|| FormatError::new(&self.name, format!("no view {view:?}")))?;
+            .ok_or_else(|| FormatError::new(&self.name, format!("no view {view}")))?;
         if k >= s.pages {
             return Err(FormatError::new(&s.path, format!("page {k} out of range ({} pages)", s.pages)));
         }

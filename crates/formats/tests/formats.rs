@@ -145,7 +145,7 @@ fn camera() -> CameraFile {
     c.camera.bottom.height_px = 10;
     c.camera.front.width_px = 12;
     c.camera.front.height_px = 8;
-    CameraFile::from_config(&c, &["bottom", "front"])
+    CameraFile::from_config(&c, &View::ALL)
 }
 
 #[test]
@@ -157,19 +157,19 @@ fn frames_h5_round_trips_with_camera() {
     let from = RenderedFrom { simulation_toml: "seed = 3\n".into(), first_frame: 7 };
     w.rendered_from(&from).unwrap();
     for k in 0..3 {
-        w.write("bottom", k, &[k as u8; 160]).unwrap();
-        w.write("front", k, &[(10 + k) as u8; 96]).unwrap();
+        w.write(View::Bottom, k, &[k as u8; 160]).unwrap();
+        w.write(View::Front, k, &[(10 + k) as u8; 96]).unwrap();
         w.write_time(k, k as f64, [-0.02, 0.02]).unwrap();
     }
     assert!(!path.exists(), "frames.h5 appears only when complete");
-    assert!(w.write("bottom", 3, &[0; 10]).unwrap_err().to_string().contains("10 pixels"));
+    assert!(w.write(View::Bottom, 3, &[0; 10]).unwrap_err().to_string().contains("10 pixels"));
     w.finish().unwrap();
     let r = open_frames(&path, None).unwrap();
     assert_eq!(r.len(), 3);
     assert_eq!(r.camera(), &cam);
-    assert_eq!(r.views(), vec!["bottom", "front"]);
+    assert_eq!(r.views(), View::ALL.to_vec());
     assert_eq!(r.rendered_from(), Some(&from));
-    let f = r.read("front", 2).unwrap();
+    let f = r.read(View::Front, 2).unwrap();
     assert_eq!((f.width, f.height), (12, 8));
     assert_eq!(f.pixels, Pixels::U8(vec![12; 96]));
 }
@@ -190,13 +190,13 @@ fn frames_h5_keeps_16_bit_frames_and_refuses_a_mixed_depth() {
     cam.front = None;
     let mut w = FramesWriter::create_with_depth(&path, &cam, 16).unwrap();
     let frame: Vec<u16> = (0..160).map(|i| (i * 409) as u16).collect();
-    w.write_u16("bottom", 0, &frame).unwrap();
-    let e = w.write("bottom", 1, &[0u8; 160]).unwrap_err().to_string();
+    w.write_u16(View::Bottom, 0, &frame).unwrap();
+    let e = w.write(View::Bottom, 1, &[0u8; 160]).unwrap_err().to_string();
     assert!(e.contains("8 bit") && e.contains("16-bit"), "{e}");
     w.write_time(0, 0.0, [-0.02, 0.02]).unwrap();
     w.finish().unwrap();
     let r = open_frames(&path, None).unwrap();
-    let f = r.read("bottom", 0).unwrap();
+    let f = r.read(View::Bottom, 0).unwrap();
     assert_eq!((f.bit_depth(), f.pixels), (16, Pixels::U16(frame)));
     assert!(FramesWriter::create_with_depth(&dir.path().join("x.h5"), &cam, 12).is_err());
 }
@@ -249,11 +249,11 @@ fn image_folder_reads_sorted_frames_and_names_bad_ones() {
     std::fs::write(dir.path().join("f005.png"), b"\x89PNG broken").unwrap();
     let src = open_frames(dir.path(), None).unwrap();
     assert_eq!(src.len(), 5);
-    assert_eq!(bytes(src.read("bottom", 0).unwrap())[0], 1);
-    assert_eq!(bytes(src.read("bottom", 2).unwrap())[0], 30);
-    let e = src.read("bottom", 3).unwrap_err().to_string();
+    assert_eq!(bytes(src.read(View::Bottom, 0).unwrap())[0], 1);
+    assert_eq!(bytes(src.read(View::Bottom, 2).unwrap())[0], 30);
+    let e = src.read(View::Bottom, 3).unwrap_err().to_string();
     assert!(e.contains("f004.png") && e.contains("15x10"), "{e}");
-    let e = src.read("bottom", 4).unwrap_err().to_string();
+    let e = src.read(View::Bottom, 4).unwrap_err().to_string();
     assert!(e.contains("f005.png"), "{e}");
     let empty = tempfile::tempdir().unwrap();
     let e = open_frames(empty.path(), None).err().unwrap().to_string();
@@ -358,8 +358,8 @@ fn tiff_stacks_read_page_by_page_like_the_same_frames_as_files() {
     let s = open_frames(d, None).unwrap();
     assert_eq!(s.len(), 4, "the shorter view sets the frame count");
     for k in [3, 0, 2, 1] {
-        assert_eq!(s.read("bottom", k).unwrap().pixels, Pixels::U8(gradient(k, 16, 10)), "bottom page {k}");
-        assert_eq!(s.read("front", k).unwrap().pixels, Pixels::U8(gradient(k + 9, 12, 8)), "front page {k}");
+        assert_eq!(s.read(View::Bottom, k).unwrap().pixels, Pixels::U8(gradient(k, 16, 10)), "bottom page {k}");
+        assert_eq!(s.read(View::Front, k).unwrap().pixels, Pixels::U8(gradient(k + 9, 12, 8)), "front page {k}");
     }
     // 16-bit pages read as 16 bit, and through the recording's stretch as 8 bit.
     let one = d.join("one");
@@ -376,7 +376,7 @@ fn tiff_stacks_read_page_by_page_like_the_same_frames_as_files() {
     }
     let s = open_frames(&one.join("stack.tif"), None).unwrap();
     let wide: Vec<u16> = gradient(1, 16, 10).iter().map(|&v| v as u16 * 257).collect();
-    assert_eq!((s.len(), s.read("bottom", 1).unwrap().pixels), (2, Pixels::U16(wide)));
+    assert_eq!((s.len(), s.read(View::Bottom, 1).unwrap().pixels), (2, Pixels::U16(wide)));
 }
 
 #[test]
@@ -391,17 +391,17 @@ fn a_bad_tiff_page_is_named() {
         &[(16, 10, gradient(0, 16, 10)), (15, 10, gradient(1, 15, 10)), (16, 10, gradient(2, 16, 10))],
     );
     let s = open_frames(d, None).unwrap();
-    assert_eq!(bytes(s.read("bottom", 2).unwrap()), gradient(2, 16, 10));
-    let e = s.read("bottom", 1).unwrap_err().to_string();
+    assert_eq!(bytes(s.read(View::Bottom, 2).unwrap()), gradient(2, 16, 10));
+    let e = s.read(View::Bottom, 1).unwrap_err().to_string();
     assert!(e.contains("bottom.tif") && e.contains("page 1") && e.contains("15x10"), "{e}");
-    assert!(s.read("bottom", 3).unwrap_err().to_string().contains("page 3 out of range"));
+    assert!(s.read(View::Bottom, 3).unwrap_err().to_string().contains("page 3 out of range"));
     // A stack cut short names where it breaks, and nothing panics.
     let bytes = std::fs::read(d.join("bottom.tif")).unwrap();
     std::fs::write(d.join("bottom.tif"), &bytes[..bytes.len() / 2]).unwrap();
     let e = match open_frames(d, None) {
         Err(e) => e.to_string(),
         Ok(s) => (0..s.len())
-            .find_map(|k| s.read("bottom", k).err())
+            .find_map(|k| s.read(View::Bottom, k).err())
             .expect("a truncated stack reads with an error")
             .to_string(),
     };

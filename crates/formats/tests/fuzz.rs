@@ -46,7 +46,7 @@ fn image_bytes() -> impl Strategy<Value = Vec<u8>> {
 fn read_all(s: &dyn FrameSource) {
     for v in s.views() {
         for k in 0..=s.len().min(4) {
-            let _ = s.read(&v, k);
+            let _ = s.read(v, k);
         }
     }
 }

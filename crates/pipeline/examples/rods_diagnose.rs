@@ -21,8 +21,8 @@ fn main() -> Result<()> {
     };
     let cfg = reader.config()?;
     let renderer = pipeline::renderers(&cfg, &[view]).remove(0);
-    let camera = CameraFile::from_config(&cfg, &[view.name()]);
-    let cam = camera.view(view.name()).unwrap().clone();
+    let camera = CameraFile::from_config(&cfg, &[view]);
+    let cam = camera.view(view).unwrap().clone();
     let mut params = pipeline::rod_params(&cfg, cam.px_per_mm);
     let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
     params.min_visible = env("MINVIS").unwrap_or(params.min_visible);
@@ -42,7 +42,7 @@ fn main() -> Result<()> {
     for k in 0..frames.min(reader.len()) {
         let snap = reader.snapshot(k)?;
         let img = renderer.render(&snap, k as u64);
-        let mask = pipeline::container_mask(&camera, &cam, view.name(), k as f64 / camera.fps);
+        let mask = pipeline::container_mask(&camera, &cam, view, k as f64 / camera.fps);
         if k == 0 && std::env::var("ORACLE").is_ok() {
             let shapes: Vec<rods::RodShape> = snap
                 .position

@@ -5,14 +5,14 @@
 use crate::progress;
 use crate::truth::Truth;
 use anyhow::{Context, Result};
-use config::{DensityAnalysis, Estimator};
+use config::{DensityAnalysis, Estimator, View};
 use density::{average_views, ks_per_phase, DensityAccumulator, DensityParams, DensityProfiles, KsTest, SliceGrid};
 use formats::{Attr, CameraFile, FrameSource, ProfilesWriter};
 use std::path::Path;
 
 /// Both estimators' accumulators of one view.
 struct ViewAccumulators {
-    name: String,
+    name: View,
     linear: DensityAccumulator,
     overlap: DensityAccumulator,
 }
@@ -20,8 +20,8 @@ struct ViewAccumulators {
 /// The density of one view.
 #[derive(Debug, Clone)]
 pub struct ViewDensity {
-    /// The view's name, "bottom" or "front".
-    pub view: String,
+    /// The view.
+    pub view: View,
     /// With the configured estimator.
     pub density: DensityProfiles,
     /// With the paper's linear estimator.
@@ -52,19 +52,19 @@ impl DensityResult {
     }
 }
 
-/// The slice grid of view `name` over the region between the closest piston positions.
-pub fn slice_grid(camera: &CameraFile, name: &str, d: &DensityAnalysis) -> Result<SliceGrid> {
+/// The slice grid of view `view` over the region between the closest piston positions.
+pub fn slice_grid(camera: &CameraFile, view: View, d: &DensityAnalysis) -> Result<SliceGrid> {
     let g = camera.geometry();
     let (x0, x1) = g.inner_region_m();
-    let v = camera.view(name).with_context(|| format!("the camera has no {name} view"))?;
-    let half = crate::velocity_run::view_of(name).wall_half_extent(&g) * 1e3;
+    let v = camera.require(view).map_err(anyhow::Error::msg)?;
+    let half = view.wall_half_extent(&g) * 1e3;
     Ok(SliceGrid::new(&v.to_camera(), (x0 * 1e3, x1 * 1e3), half, d.slice_px)?)
 }
 
 /// The slice edges (mm) of a simulation config's bottom camera: the ground truth's slices
 /// where no footage gives them.
 pub fn config_slice_edges(cfg: &config::Config) -> Result<Vec<f64>> {
-    Ok(slice_grid(&CameraFile::from_config(cfg, &["bottom"]), "bottom", &cfg.density)?.edges_mm())
+    Ok(slice_grid(&CameraFile::from_config(cfg, &[View::Bottom]), View::Bottom, &cfg.density)?.edges_mm())
 }
 
 /// Streams frames of every view into the shadow-density accumulators.
@@ -78,26 +78,22 @@ impl DensityStreams {
     /// For the views `views` of `camera`, rods of `length_mm` x `diameter_mm`.
     pub fn new(
         camera: &CameraFile,
-        views: &[String],
+        views: &[View],
         d: &DensityAnalysis,
         length_mm: f64,
         diameter_mm: f64,
     ) -> Result<Self> {
         let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
         let mut accs = Vec::new();
-        for name in views {
-            let v = camera.view(name).with_context(|| format!("the camera has no {name} view"))?;
+        for &name in views {
+            let v = camera.require(name).map_err(anyhow::Error::msg)?;
             let grid = slice_grid(camera, name, d)?;
             let make = |e: Estimator| -> Result<DensityAccumulator> {
                 let mut p = DensityParams::from_config(d, length_mm, diameter_mm, v.px_per_mm);
                 p.estimator = e;
                 Ok(DensityAccumulator::new(p, grid.clone(), fpp, None)?)
             };
-            accs.push(ViewAccumulators {
-                name: name.clone(),
-                linear: make(Estimator::Linear)?,
-                overlap: make(Estimator::Overlap)?,
-            });
+            accs.push(ViewAccumulators { name, linear: make(Estimator::Linear)?, overlap: make(Estimator::Overlap)? });
         }
         Ok(DensityStreams { camera: camera.clone(), views: accs, params: d.clone() })
     }
@@ -165,7 +161,7 @@ pub fn density_of_source(
     let mut skipped = Vec::new();
     for k in 0..source.len() {
         for (i, view) in views.iter().enumerate() {
-            match source.read(view, k) {
+            match source.read(*view, k) {
                 Ok(f) => streams.add_frame(i, k, &f)?,
                 Err(e) if skip_bad => skipped.push(e.to_string()),
                 Err(e) => return Err(e.into()),
@@ -196,7 +192,7 @@ pub fn write_density(w: &mut ProfilesWriter, r: &DensityResult, truth: Option<&T
     w.slices(&first.edges_mm)?;
     w.vector("phases", &first.phases.iter().map(|&p| p as f64).collect::<Vec<_>>())?;
     for v in &r.views {
-        write_profile(w, &v.view, &v.density)?;
+        write_profile(w, v.view.name(), &v.density)?;
         w.matrix(&format!("{}/density_linear", v.view), &v.linear.density)?;
         w.matrix(&format!("{}/density_overlap", v.view), &v.overlap.density)?;
         let ks = |f: fn(&KsTest) -> f64| -> Vec<f64> { v.ks.iter().map(|k| k.as_ref().map_or(f64::NAN, f)).collect() };
@@ -238,7 +234,7 @@ pub fn write_density_csv(path: &Path, r: &DensityResult, truth: Option<&Truth>) 
     let mut header = vec!["phase".to_string(), "x_mm".into()];
     for v in &r.views {
         header.extend([
-            v.view.to_string(),
+            v.view.name().to_string(),
             format!("{}_std", v.view),
             format!("{}_linear", v.view),
             format!("{}_overlap", v.view),

@@ -4,7 +4,7 @@
 use crate::run_folder::{RunOptions, RunPaths, StageTimes};
 use anyhow::{Context, Result};
 use config::paper_phase;
-use config::Config;
+use config::{Config, View};
 use formats::{read_profiles, Profiles};
 use report::{Curve, Figure, Panel, ProfilePlot, Report, Section, SpaceTimePlot, Table};
 use serde_json::{json, Value};
@@ -188,7 +188,7 @@ fn velocity_accuracy(p: &Profiles, prefix: &str, fpp: usize) -> Result<serde_jso
             v.insert(name.into(), rounded(mean_ratio(&a, &t), 3));
         }
     }
-    for view in ["bottom", "front"] {
+    for view in View::ALL {
         if let Ok(c) = p.matrix(&format!("{prefix}{view}/coverage")) {
             let slices = c.first().map_or(0, |r| r.len());
             let per_slice: Vec<f64> = (0..slices).map(|j| mean_finite(c.iter().map(|r| r[j]))).collect();
@@ -210,8 +210,8 @@ pub type Matrix = Vec<Vec<f64>>;
 pub struct DensityFigureData {
     /// Slice centres, mm.
     pub x: Vec<f64>,
-    /// Per view: name, density and its standard deviation [P][S].
-    pub views: Vec<(String, Matrix, Matrix)>,
+    /// Per view: the view, its density and the density's standard deviation [P][S].
+    pub views: Vec<(View, Matrix, Matrix)>,
     /// The views' average [P][S], when both views are present.
     pub both: Option<Vec<Vec<f64>>>,
     /// The truth from rod centres and with rods spread over their shadow [P][S].
@@ -321,9 +321,9 @@ pub fn write_figures_and_report(
     let fig = |name: &str| -> PathBuf { paths.figures.join(name) };
     let mut figures: Vec<(String, Figure)> = Vec::new();
 
-    let views: Vec<(String, Matrix, Matrix)> = ["bottom", "front"]
-        .iter()
-        .map(|v| Ok((v.to_string(), p.matrix(&format!("{v}/density"))?, p.matrix(&format!("{v}/density_std"))?)))
+    let views: Vec<(View, Matrix, Matrix)> = View::ALL
+        .into_iter()
+        .map(|v| Ok((v, p.matrix(&format!("{v}/density"))?, p.matrix(&format!("{v}/density_std"))?)))
         .collect::<Result<_>>()?;
     let data = DensityFigureData {
         x: x.clone(),

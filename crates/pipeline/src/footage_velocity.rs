@@ -5,7 +5,7 @@
 use crate::velocity_run::{FrameViews, PairTracks, VelocityResult, VelocityStreams};
 use crate::RodStreams;
 use anyhow::Result;
-use config::{Config, TrackMode, VelocityAnalysis};
+use config::{Config, TrackMode, VelocityAnalysis, View};
 use formats::CameraFile;
 
 /// Velocity profiles of every consecutive frame pair of `source` (the first
@@ -32,7 +32,7 @@ pub enum VelocityAnalyser {
 
 impl VelocityAnalyser {
     /// The analysis of `cfg`'s `[velocity] mode` for `views` of `camera`, slices `edges_mm`, a recording of `frames` frames.
-    pub fn new(camera: &CameraFile, views: &[String], cfg: &Config, edges_mm: Vec<f64>, frames: usize) -> Result<Self> {
+    pub fn new(camera: &CameraFile, views: &[View], cfg: &Config, edges_mm: Vec<f64>, frames: usize) -> Result<Self> {
         Ok(match cfg.velocity.mode {
             TrackMode::Rods => VelocityAnalyser::Rods(Box::new(RodStreams::new(camera, views, cfg, edges_mm, frames)?)),
             _ => {
@@ -90,10 +90,10 @@ fn feed_source(
     pb.set_prefix("track");
     // 16-bit footage reaches the tracker through one stretch per view for the whole recording
     let stretch: Vec<Option<formats::Stretch>> =
-        views.iter().map(|v| formats::Stretch::of_source(source, v)).collect::<formats::Result<_>>()?;
+        views.iter().map(|v| formats::Stretch::of_source(source, *v)).collect::<formats::Result<_>>()?;
     let read = |k: usize| -> Result<(usize, Vec<Vec<u8>>)> {
         let frames =
-            views.iter().zip(&stretch).map(|(view, s)| Ok(source.read(view, k)?.to_u8(s.as_ref()).into_owned()));
+            views.iter().zip(&stretch).map(|(view, s)| Ok(source.read(*view, k)?.to_u8(s.as_ref()).into_owned()));
         Ok((k, frames.collect::<formats::Result<_>>()?))
     };
     for frames in crate::batches::batches((0..n).map(read), crate::batches::batch_len()) {

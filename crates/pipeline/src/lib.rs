@@ -43,6 +43,6 @@ pub use truth::{
     VelocityTruthAccumulator,
 };
 pub use velocity_run::{
-    container_mask, counts, kinetic_energy, sparse_params, velocity_named, velocity_scale, view_of, FrameViews,
-    PairTracks, RodExtras, Tracker, Tracks, VelocityBins, VelocityResult, VelocityStreams, ViewVelocity,
+    container_mask, counts, kinetic_energy, sparse_params, velocity_named, velocity_scale, FrameViews, PairTracks,
+    RodExtras, Tracker, Tracks, VelocityBins, VelocityResult, VelocityStreams, ViewVelocity,
 };

@@ -53,7 +53,7 @@ pub fn parse_range(s: Option<&str>, len: usize) -> Result<Range<usize>> {
 
 /// The PNG file of frame `k` of `view` that `render --png DIR` writes, relative to DIR: one
 /// sub-folder per view, as footage is read (with DIR/camera.toml beside them).
-pub fn png_name(view: &str, k: usize) -> String {
+pub fn png_name(view: View, k: usize) -> String {
     format!("{view}/frame-{k:06}.png")
 }
 
@@ -79,8 +79,8 @@ pub fn render_to_file(trajectory: &Path, out: &Path, opt: &RenderOptions) -> Res
     let cfg = reader.config()?.with_overrides(&opt.set)?;
     let range = parse_range(opt.frames.as_deref(), reader.len())?;
     let renderers = renderers(&cfg, &opt.views);
-    let names: Vec<&str> = opt.views.iter().map(|v| v.name()).collect();
-    let camera = CameraFile::from_config(&cfg, &names);
+    let names = &opt.views;
+    let camera = CameraFile::from_config(&cfg, names);
     // one bit depth per file: 16 when a view's camera is 16 bit
     let deep = renderers.iter().any(|r| r.bit_depth() == 16);
     let mut writer = FramesWriter::create_with_depth(out, &camera, if deep { 16 } else { 8 })?;
@@ -89,14 +89,14 @@ pub fn render_to_file(trajectory: &Path, out: &Path, opt: &RenderOptions) -> Res
         first_frame: range.start,
     })?;
     if let Some(d) = &opt.png_dir {
-        for name in &names {
-            let sub = d.join(name);
+        for name in names {
+            let sub = d.join(name.name());
             std::fs::create_dir_all(&sub).with_context(|| format!("cannot create {}", sub.display()))?;
         }
     }
     let pb = progress::bar(range.len() as u64, "frames", opt.quiet);
     pb.set_prefix("render");
-    let to = Output { writer: &mut writer, names: &names, png_dir: opt.png_dir.as_deref(), first: range.start };
+    let to = Output { writer: &mut writer, names, png_dir: opt.png_dir.as_deref(), first: range.start };
     let snapshots = range.clone().map(|k| Ok((k, reader.snapshot(k)?)));
     match deep {
         true => write_rendered::<u16>(to, crate::rendered_batches(snapshots, &renderers), &pb)?,
@@ -115,7 +115,7 @@ pub fn render_to_file(trajectory: &Path, out: &Path, opt: &RenderOptions) -> Res
 /// Where `vipgran render` puts frames.
 struct Output<'a> {
     writer: &'a mut FramesWriter,
-    names: &'a [&'a str],
+    names: &'a [View],
     png_dir: Option<&'a Path>,
     /// The trajectory frame that is row 0 of the file.
     first: usize,
@@ -123,12 +123,12 @@ struct Output<'a> {
 
 /// A frame sample type as `vipgran render` stores it: frames.h5 rows and PNGs.
 trait Stored: render::Pixel {
-    fn write(w: &mut FramesWriter, view: &str, row: usize, f: &Frame<Self>) -> Result<()>;
+    fn write(w: &mut FramesWriter, view: View, row: usize, f: &Frame<Self>) -> Result<()>;
     fn save_png(f: &Frame<Self>, path: &Path) -> std::io::Result<()>;
 }
 
 impl Stored for u8 {
-    fn write(w: &mut FramesWriter, view: &str, row: usize, f: &Frame<u8>) -> Result<()> {
+    fn write(w: &mut FramesWriter, view: View, row: usize, f: &Frame<u8>) -> Result<()> {
         Ok(w.write(view, row, &f.data)?)
     }
     fn save_png(f: &Frame<u8>, path: &Path) -> std::io::Result<()> {
@@ -137,7 +137,7 @@ impl Stored for u8 {
 }
 
 impl Stored for u16 {
-    fn write(w: &mut FramesWriter, view: &str, row: usize, f: &Frame<u16>) -> Result<()> {
+    fn write(w: &mut FramesWriter, view: View, row: usize, f: &Frame<u16>) -> Result<()> {
         Ok(w.write_u16(view, row, &f.data)?)
     }
     fn save_png(f: &Frame<u16>, path: &Path) -> std::io::Result<()> {
@@ -156,9 +156,9 @@ fn write_rendered<P: Stored>(
         for (k, snap, frames) in batch? {
             let row = k - to.first;
             for (name, f) in to.names.iter().zip(&frames) {
-                P::write(to.writer, name, row, f)?;
+                P::write(to.writer, *name, row, f)?;
                 if let Some(d) = to.png_dir {
-                    let p = d.join(png_name(name, k));
+                    let p = d.join(png_name(*name, k));
                     P::save_png(f, &p).with_context(|| format!("cannot write {}", p.display()))?;
                 }
             }

@@ -4,7 +4,7 @@
 
 use crate::velocity_run::{container_mask, velocity_scale, FrameViews, Tracker, Tracks, VelocityResult, ViewVelocity};
 use anyhow::Result;
-use config::{Auto, Config};
+use config::{Auto, Config, View};
 use formats::CameraFile;
 use rayon::prelude::*;
 use rods::{RodFrame, RodLink, RodLinks, RodParams, RodProfiles, RodTracker};
@@ -27,7 +27,7 @@ pub fn rod_params(cfg: &Config, px_per_mm: f64) -> RodParams {
 }
 
 struct ViewRods {
-    name: String,
+    name: View,
     camera: formats::ViewCamera,
     tracker: RodTracker,
     profiles: RodProfiles,
@@ -54,16 +54,16 @@ pub struct RodStreams {
 impl RodStreams {
     /// For `views` of `camera` with `cfg`'s rods and `[velocity]` keys, slices `edges_mm`,
     /// over a recording of `frames` frames (the first `velocity.periods` periods unless 0).
-    pub fn new(camera: &CameraFile, views: &[String], cfg: &Config, edges_mm: Vec<f64>, frames: usize) -> Result<Self> {
+    pub fn new(camera: &CameraFile, views: &[View], cfg: &Config, edges_mm: Vec<f64>, frames: usize) -> Result<Self> {
         let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
         let mut out = Vec::new();
         let mut params = None;
-        for name in views {
-            let cam = camera.view(name).ok_or_else(|| anyhow::anyhow!("the camera has no {name} view"))?.clone();
+        for &name in views {
+            let cam = camera.require(name).map_err(anyhow::Error::msg)?.clone();
             let p = rod_params(cfg, cam.px_per_mm);
             params.get_or_insert(p);
             out.push(ViewRods {
-                name: name.clone(),
+                name,
                 tracker: RodTracker::new(p, cam.width_px, cam.height_px)?,
                 profiles: RodProfiles::new(edges_mm.clone(), fpp)?,
                 camera: cam,
@@ -106,11 +106,11 @@ impl RodStreams {
                         view.tracker =
                             RodTracker::new(*view.tracker.params(), view.camera.width_px, view.camera.height_px)?;
                     }
-                    let mask = container_mask(camera, &view.camera, &view.name, *k as f64 / camera.fps);
+                    let mask = container_mask(camera, &view.camera, view.name, *k as f64 / camera.fps);
                     let frame = view.tracker.push(imgs[v], Some(&mask))?;
                     if view.last.is_some_and(|l| l + 1 == *k) {
                         let faces = camera.geometry().pistons((k - 1) as f64 / camera.fps).0;
-                        let cam = velocity_scale(camera, &view.name, &view.camera);
+                        let cam = velocity_scale(camera, view.name, &view.camera);
                         view.profiles.add(k - 1, &frame.links, &cam, (faces[0] * 1e3, faces[1] * 1e3))?;
                         out.push((k - 1, frame));
                     }
@@ -140,7 +140,7 @@ impl RodStreams {
         let mut rotation = Vec::new();
         for v in &self.views {
             let (p, r) = v.profiles.finish();
-            views.push(ViewVelocity { view: v.name.clone(), p });
+            views.push(ViewVelocity { view: v.name, p });
             rotation.push(r);
         }
         VelocityResult {

@@ -160,9 +160,8 @@ where
     I: Iterator<Item = Result<(usize, config::Snapshot)>>,
 {
     let n_frames = cfg.run.frames;
-    let views: Vec<String> = VIEWS.iter().map(|v| v.name().to_string()).collect();
-    let names: Vec<&str> = views.iter().map(|s| s.as_str()).collect();
-    let camera = CameraFile::from_config(cfg, &names);
+    let views = VIEWS.to_vec();
+    let camera = CameraFile::from_config(cfg, &VIEWS);
     let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
     let p = &cfg.particles;
     let mut density = DensityStreams::new(&camera, &views, &cfg.density, p.length_mm, p.diameter_mm)?;
@@ -196,7 +195,7 @@ where
             for (i, f) in imgs.iter().enumerate() {
                 density.add(i, *k, &f.data, f.width, f.height)?;
                 if let Some(w) = frames.as_mut() {
-                    w.write(&views[i], *k, &f.data)?;
+                    w.write(views[i], *k, &f.data)?;
                 }
             }
             if let Some(w) = frames.as_mut() {

@@ -104,22 +104,16 @@ pub fn sparse_params(v: &VelocityAnalysis) -> SparseParams {
     }
 }
 
-/// The [`View`] a view name of a camera file names (the camera file's names are checked when
-/// it is read, so any other name is a bug).
-pub fn view_of(name: &str) -> View {
-    name.parse().unwrap_or_else(|e| panic!("{e}: camera files hold only bottom and front views"))
-}
-
-/// How the pixel displacements of view `name` (`v` of `camera`) become velocities.
-pub fn velocity_scale(camera: &CameraFile, name: &str, v: &formats::ViewCamera) -> tracking::VelocityScale {
-    tracking::VelocityScale { view: view_of(name), px_per_mm: v.px_per_mm, center_col: v.center_px[0], fps: camera.fps }
+/// How the pixel displacements of view `view` (`v` of `camera`) become velocities.
+pub fn velocity_scale(camera: &CameraFile, view: View, v: &formats::ViewCamera) -> tracking::VelocityScale {
+    tracking::VelocityScale { view, px_per_mm: v.px_per_mm, center_col: v.center_px[0], fps: camera.fps }
 }
 
 /// The container interior at time `t` minus the pistons, as a tracking mask (255 inside).
-pub fn container_mask(camera: &CameraFile, v: &formats::ViewCamera, view: &str, t: f64) -> Vec<u8> {
+pub fn container_mask(camera: &CameraFile, v: &formats::ViewCamera, view: View, t: f64) -> Vec<u8> {
     let g = camera.geometry();
     let faces = g.pistons(t).0;
-    let half = view_of(view).wall_half_extent(&g) * 1e3 * v.px_per_mm;
+    let half = view.wall_half_extent(&g) * 1e3 * v.px_per_mm;
     let col = |x_m: f64| v.center_px[0] + x_m * 1e3 * v.px_per_mm;
     let (c0, c1) = (col(faces[0]), col(faces[1]));
     let (r0, r1) = (v.center_px[1] - half, v.center_px[1] + half);
@@ -141,7 +135,7 @@ pub fn container_mask(camera: &CameraFile, v: &formats::ViewCamera, view: &str, 
 #[derive(Debug, Clone)]
 pub struct VelocityBins {
     camera: CameraFile,
-    views: Vec<(String, formats::ViewCamera)>,
+    views: Vec<(View, formats::ViewCamera)>,
     accs: Vec<VelocityAccumulator>,
     pairs: usize,
     features: usize,
@@ -149,13 +143,11 @@ pub struct VelocityBins {
 
 impl VelocityBins {
     /// Bins for `views` of `camera` with slice edges `edges_mm`.
-    pub fn new(camera: &CameraFile, views: &[String], edges_mm: Vec<f64>) -> Result<Self> {
+    pub fn new(camera: &CameraFile, views: &[View], edges_mm: Vec<f64>) -> Result<Self> {
         let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
-        let views: Vec<(String, formats::ViewCamera)> = views
+        let views: Vec<(View, formats::ViewCamera)> = views
             .iter()
-            .map(|n| {
-                Ok((n.clone(), camera.view(n).ok_or_else(|| anyhow::anyhow!("the camera has no {n} view"))?.clone()))
-            })
+            .map(|&v| Ok((v, camera.require(v).map_err(anyhow::Error::msg)?.clone())))
             .collect::<Result<_>>()?;
         let accs = views.iter().map(|_| VelocityAccumulator::new(edges_mm.clone(), fpp)).collect::<Result<_, _>>()?;
         Ok(VelocityBins { camera: camera.clone(), views, accs, pairs: 0, features: 0 })
@@ -166,7 +158,7 @@ impl VelocityBins {
     pub fn add(&mut self, k: usize, v: usize, t: &impl Displacements) -> Result<()> {
         let faces = self.camera.geometry().pistons(k as f64 / self.camera.fps).0;
         let (name, cam) = &self.views[v];
-        let camera = velocity_scale(&self.camera, name, cam);
+        let camera = velocity_scale(&self.camera, *name, cam);
         self.features += self.accs[v].add(k, t, &camera, (faces[0] * 1e3, faces[1] * 1e3))?;
         self.pairs += 1;
         Ok(())
@@ -194,8 +186,8 @@ impl VelocityBins {
 /// One view's velocity profiles.
 #[derive(Debug, Clone)]
 pub struct ViewVelocity {
-    /// The view's name.
-    pub view: String,
+    /// The view.
+    pub view: View,
     /// Its velocity profiles.
     pub p: VelocityProfiles,
 }
@@ -209,7 +201,7 @@ pub type FrameViews<'a> = (usize, Vec<&'a [u8]>);
 /// Tracks consecutive frames as they stream past and bins their features.
 pub struct VelocityStreams {
     camera: CameraFile,
-    views: Vec<(String, formats::ViewCamera)>,
+    views: Vec<(View, formats::ViewCamera)>,
     tracker: Tracker,
     bins: VelocityBins,
     /// Pairs k → k+1 are tracked for k < this.
@@ -231,7 +223,7 @@ impl VelocityStreams {
     /// `frames` frames (only the first `v.periods` periods when that is not 0).
     pub fn new(
         camera: &CameraFile,
-        views: &[String],
+        views: &[View],
         v: &VelocityAnalysis,
         edges_mm: Vec<f64>,
         frames: usize,
@@ -305,7 +297,7 @@ impl VelocityStreams {
                 let k = frames[i].0;
                 let (name, cam) = &self.views[v];
                 let (w, h) = (cam.width_px, cam.height_px);
-                let mask = container_mask(&self.camera, cam, name, k as f64 / self.camera.fps);
+                let mask = container_mask(&self.camera, cam, *name, k as f64 / self.camera.fps);
                 let a = GrayImage::new(frames[i].1[v], w, h)?;
                 let b = GrayImage::new(frames[i + 1].1[v], w, h)?;
                 Ok((k, v, self.tracker.track(a, b, GrayImage::new(&mask, w, h)?)?))
@@ -338,7 +330,7 @@ impl VelocityStreams {
                     }
                     let (j, seq) = slot.as_mut().expect("set just above");
                     // The mask of pair k → k + 1, where frame k's corners are seeded.
-                    let mask = container_mask(camera, cam, name, *k as f64 / camera.fps);
+                    let mask = container_mask(camera, cam, *name, *k as f64 / camera.fps);
                     let tracks = seq.push(GrayImage::new(imgs[v], w, h)?, Some(GrayImage::new(&mask, w, h)?))?;
                     *j = *k;
                     out.extend(tracks.map(|t| (*k - 1, v, Tracks::Sparse(t))));
@@ -601,8 +593,8 @@ mod tests {
     #[test]
     fn sparse_sequences_give_each_pairs_tracks() {
         let cfg = Config::embedded_default();
-        let names = ["bottom", "front"];
-        let views: Vec<String> = names.iter().map(|n| n.to_string()).collect();
+        let names = View::ALL;
+        let views = names.to_vec();
         let camera = CameraFile::from_config(&cfg, &names);
         let renderers = crate::renderers(&cfg, &crate::VIEWS);
         // Frame 4 is missing: pairs 3 → 4 and 4 → 5 are not tracked.

@@ -44,32 +44,24 @@ pub struct Args {
     quiet: bool,
 }
 
-/// Puts `v` as camera view `name` ("bottom" or "front").
-fn set_view(cam: &mut CameraFile, name: &str, v: ViewCamera) {
-    match pipeline::view_of(name) {
-        View::Bottom => cam.bottom = Some(v),
-        View::Front => cam.front = Some(v),
-    }
-}
-
 /// The views of footage without a camera: TIFF stacks (`bottom.tif`, `front.tif`, or one
 /// `.tif` file as the bottom view), or an image folder's bottom/ and front/ sub-folders (or
 /// the folder as the bottom view), with a provisional camera of the right image size.
 fn provisional_camera(dir: &Path, fps: f64) -> Result<CameraFile> {
-    let stacks: Vec<(&str, PathBuf)> = if dir.is_file() {
-        vec![("bottom", dir.to_path_buf())]
+    let stacks: Vec<(View, PathBuf)> = if dir.is_file() {
+        vec![(View::Bottom, dir.to_path_buf())]
     } else {
-        ["bottom", "front"].into_iter().filter_map(|v| formats::stack_file(dir, v).map(|f| (v, f))).collect()
+        View::ALL.into_iter().filter_map(|v| formats::stack_file(dir, v).map(|f| (v, f))).collect()
     };
     // A stack's first page, or a folder's first frame, gives the view's size.
-    let firsts: Vec<(&str, PathBuf)> = if !stacks.is_empty() {
+    let firsts: Vec<(View, PathBuf)> = if !stacks.is_empty() {
         stacks
     } else {
-        let subs: Vec<&str> = ["bottom", "front"].into_iter().filter(|v| dir.join(v).is_dir()).collect();
-        let folders: Vec<(&str, PathBuf)> = if subs.is_empty() {
-            vec![("bottom", dir.to_path_buf())]
+        let subs: Vec<View> = View::ALL.into_iter().filter(|v| dir.join(v.name()).is_dir()).collect();
+        let folders: Vec<(View, PathBuf)> = if subs.is_empty() {
+            vec![(View::Bottom, dir.to_path_buf())]
         } else {
-            subs.iter().map(|v| (*v, dir.join(v))).collect()
+            subs.iter().map(|v| (*v, dir.join(v.name()))).collect()
         };
         folders
             .into_iter()
@@ -93,8 +85,7 @@ fn provisional_camera(dir: &Path, fps: f64) -> Result<CameraFile> {
     };
     for (name, file) in firsts {
         let g = read_gray(&file)?;
-        set_view(
-            &mut cam,
+        cam.set_view(
             name,
             ViewCamera { px_per_mm: 1.0, center_px: [0.0, 0.0], width_px: g.width, height_px: g.height },
         );
@@ -104,7 +95,7 @@ fn provisional_camera(dir: &Path, fps: f64) -> Result<CameraFile> {
 
 /// One view's faces and fit (the better drive first).
 pub(crate) struct ViewFit {
-    name: String,
+    name: View,
     faces: Vec<[Option<f64>; 2]>,
     pub(crate) fits: [MotionFit; 2],
     /// Halfway between the pistons' level and the back-light, averaged over the frames.
@@ -135,7 +126,7 @@ pub(crate) fn degrees(phase_rad: f64) -> f64 {
 }
 
 /// Finds the faces in every frame of `view` and fits the drive.
-pub(crate) fn fit_view(source: &dyn FrameSource, view: &str, quiet: bool) -> Result<ViewFit> {
+pub(crate) fn fit_view(source: &dyn FrameSource, view: View, quiet: bool) -> Result<ViewFit> {
     let n = source.len();
     let bar = pipeline::progress::bar(n as u64, "frames", quiet);
     bar.set_prefix(format!("pistons ({view})"));
@@ -154,7 +145,7 @@ pub(crate) fn fit_view(source: &dyn FrameSource, view: &str, quiet: bool) -> Res
     let faces: Vec<[Option<f64>; 2]> = found.iter().map(|f| f.0).collect();
     let fits = fit_motion(&faces).map_err(|e| anyhow::anyhow!("{} ({view}): {e}", source.name()))?;
     let dark_level = found.iter().map(|f| f.1).sum::<f64>() / n as f64;
-    Ok(ViewFit { name: view.to_string(), faces, fits, dark_level, stretch })
+    Ok(ViewFit { name: view, faces, fits, dark_level, stretch })
 }
 
 /// The container's rows in a view: where the rods' shadows fall over 200 sampled frames,
@@ -169,7 +160,7 @@ fn container_rows(source: &dyn FrameSource, vf: &ViewFit, width: usize) -> Resul
     let n = source.len();
     let sample: Vec<Vec<u8>> = (0..n)
         .step_by((n / 200).max(1))
-        .map(|k| source.read(&vf.name, k).map(|f| f.to_u8(vf.stretch.as_ref()).into_owned()))
+        .map(|k| source.read(vf.name, k).map(|f| f.to_u8(vf.stretch.as_ref()).into_owned()))
         .collect::<formats::Result<_>>()?;
     Ok(shadow_rows(sample.iter().map(|v| v.as_slice()), width, cols, vf.dark_level))
 }
@@ -231,7 +222,7 @@ pub fn run(a: Args) -> Result<()> {
         bail!("give the pistons' mean gap (--gap-mm) or the pixel scale (--px-per-mm): the footage shows only pixels");
     }
     let views: Vec<ViewFit> =
-        source.views().iter().map(|v| fit_view(source.as_ref(), v, a.quiet)).collect::<Result<_>>()?;
+        source.views().into_iter().map(|v| fit_view(source.as_ref(), v, a.quiet)).collect::<Result<_>>()?;
     let main = &views[0].fits[0];
     let ppm0 = a.px_per_mm.unwrap_or_else(|| main.gap_px / a.gap_mm.unwrap_or(1.0));
     let gap_mm = a.gap_mm.unwrap_or(main.gap_px / ppm0);
@@ -253,18 +244,18 @@ pub fn run(a: Args) -> Result<()> {
     };
     for vf in &views {
         let f = &vf.fits[0];
-        let size = source.camera().view(&vf.name).map(|v| [v.width_px, v.height_px]).expect("a view of the footage");
+        let size = source.camera().view(vf.name).map(|v| [v.width_px, v.height_px]).expect("a view of the footage");
         let rows = container_rows(source.as_ref(), vf, size[0])?;
         // Each view's scale from its own gap (the gap is the same box seen by both).
         let ppm = if a.px_per_mm.is_some() { ppm0 } else { f.gap_px / gap_mm };
         let row = rows.map_or((size[1] as f64 - 1.0) / 2.0, |r| 0.5 * (r[0] + r[1]) as f64);
         let extent = rows.map(|r| (r[1] - r[0] + 1) as f64 / ppm);
-        match pipeline::view_of(&vf.name) {
+        match vf.name {
             View::Bottom => cam.width_mm = a.width_mm.or(extent).unwrap_or(30.0),
             View::Front => cam.height_mm = a.height_mm.or(extent).unwrap_or(30.0),
         }
         let v = ViewCamera { px_per_mm: ppm, center_px: [f.centre_px, row], width_px: size[0], height_px: size[1] };
-        set_view(&mut cam, &vf.name, v);
+        cam.set_view(vf.name, v);
         let other = &vf.fits[1];
         eprintln!(
             "{}: {} drive fits the faces to {:.3} px rms ({} drive: {:.3} px), {} faces in {} frames: {:.5} Hz, \

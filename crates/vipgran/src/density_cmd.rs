@@ -41,7 +41,7 @@ pub fn run(a: Args) -> Result<()> {
         views: result
             .views
             .iter()
-            .map(|v| (v.view.clone(), v.density.density.clone(), v.density.density_std.clone()))
+            .map(|v| (v.view, v.density.density.clone(), v.density.density_std.clone()))
             .collect(),
         both: result.both.as_ref().map(|b| b.density.clone()),
         truth: truth.as_ref().map(|t| (t.density.density.clone(), t.density_spread.density.clone())),

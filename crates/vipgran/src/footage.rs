@@ -74,8 +74,8 @@ fn with_drive(source: Box<dyn FrameSource>, frames: &Path) -> Result<Box<dyn Fra
     if cam.phase_deg.is_some() && cam.frequency_hz.is_some() {
         return Ok(source);
     }
-    let view = source.views()[0].clone();
-    let fit = crate::camera_cmd::fit_view(source.as_ref(), &view, true)?.fits[0];
+    let view = source.views()[0];
+    let fit = crate::camera_cmd::fit_view(source.as_ref(), view, true)?.fits[0];
     let mut cam = cam.clone();
     let (phase, hz) = (crate::camera_cmd::degrees(fit.phase_rad), fit.cycles_per_frame * cam.fps);
     let drive = crate::camera_cmd::drive_name(fit.drive);

@@ -41,7 +41,7 @@ pub fn run(a: Args) -> Result<()> {
     if let Some(d) = &a.png {
         let range = parse_range(a.frames.as_deref(), reader.len())?;
         outputs.push(d.join("camera.toml"));
-        outputs.extend(views.iter().flat_map(|v| range.clone().map(move |k| d.join(png_name(v.name(), k)))));
+        outputs.extend(views.iter().flat_map(|v| range.clone().map(move |k| d.join(png_name(*v, k)))));
     }
     drop(reader); // rendering reopens it
     crate::outputs::check(&[("trajectory", &a.trajectory)], &outputs, a.force)?;

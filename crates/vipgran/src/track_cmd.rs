@@ -26,7 +26,7 @@ pub fn run(a: Args) -> Result<()> {
     let Opened { source, truth: reader, cfg } = a.footage.open()?;
     let camera = source.camera().clone();
     let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
-    let grid = slice_grid(&camera, &source.views()[0], &cfg.density)?;
+    let grid = slice_grid(&camera, source.views()[0], &cfg.density)?;
     let edges = grid.edges_mm();
     let started = std::time::Instant::now();
     let result = velocity_of_source(source.as_ref(), &cfg, edges.clone(), a.quiet)?;

@@ -3,7 +3,7 @@
 //! 2°, frequency within 0.2%, amplitude within 3%, centre within 1 px) and give the same
 //! shadow-density profiles (L1 within 0.005).
 
-use config::{Config, Geometry, PistonMode, Snapshot};
+use config::{Config, Geometry, PistonMode, Snapshot, View};
 use formats::{read_profiles, CameraFile};
 use rand::{Rng, SeedableRng};
 use std::path::Path;
@@ -77,7 +77,7 @@ fn the_camera_found_in_the_footage_is_the_true_one() {
         let d = dir.path();
         let cfg = config(mode, phase);
         render_footage(&cfg, &d.join("footage"));
-        let truth = CameraFile::from_config(&cfg, &["bottom"]);
+        let truth = CameraFile::from_config(&cfg, &[View::Bottom]);
         truth.save(&d.join("true.toml")).unwrap();
         vipgran(d, &["camera", "footage", "--fps", "900", "--gap-mm", "40", "-o", "found.toml"]);
         let found = CameraFile::load(&d.join("found.toml")).unwrap();
