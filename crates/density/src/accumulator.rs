@@ -157,18 +157,6 @@ impl DensityAccumulator {
         self.add_pixels(frame_index, image, width, height, open)
     }
 
-    /// Adds 16-bit frame `frame_index`, no piston mask.
-    pub fn add_u16(
-        &mut self,
-        frame_index: usize,
-        image: &[u16],
-        width: usize,
-        height: usize,
-    ) -> Result<(), DensityError> {
-        let open = self.grid.region_cols();
-        self.add_pixels(frame_index, image, width, height, open)
-    }
-
     /// Adds frame `frame_index` (8 or 16 bit) with the piston faces at `piston_x_m` (m):
     /// columns beyond the faces do not count (see [`SliceGrid::open_cols`]).
     pub fn add_with_pistons<T: Pixel>(

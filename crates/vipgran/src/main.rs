@@ -16,6 +16,7 @@ mod run_cmd;
 mod simulate;
 mod sweep_cmd;
 mod track_cmd;
+mod trajectory_args;
 mod truth_cmd;
 
 use clap::{Parser, Subcommand};
