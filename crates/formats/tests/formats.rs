@@ -284,6 +284,31 @@ fn profiles_round_trip() {
 }
 
 #[test]
+fn profiles_typed_reader_names_file_and_dataset() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("velocity.h5");
+    let mut w = ProfilesWriter::create(&p, "vipgran.velocity").unwrap();
+    w.slices(&[0.0, 1.0, 3.0]).unwrap();
+    w.matrix("et", &[vec![1.0, 2.0], vec![3.0, 4.0]]).unwrap();
+    w.attr("frames_per_period", Attr::Number(2.0)).unwrap();
+    w.attr("source", Attr::Text("frames.h5".into())).unwrap();
+    w.finish().unwrap();
+    let r = read_profiles(&p).unwrap();
+    assert_eq!(r.x_mm().unwrap(), vec![0.5, 2.0]);
+    assert_eq!(r.edges_mm().unwrap(), vec![0.0, 1.0, 3.0]);
+    assert_eq!(r.matrix("et").unwrap(), vec![vec![1.0, 2.0], vec![3.0, 4.0]]);
+    assert_eq!(r.profile_at("et", 1), Some((vec![0.5, 2.0], vec![3.0, 4.0])));
+    assert_eq!(r.profile_at("et", 2), None);
+    assert_eq!((r.frames_per_period().unwrap(), r.text("source")), (2, Some("frames.h5")));
+    let e = r.matrix("truth/et").unwrap_err().to_string();
+    assert!(e.contains("velocity.h5") && e.contains("/truth/et"), "{e}");
+    let mut no_fpp = r.clone();
+    no_fpp.attrs.remove("frames_per_period");
+    let e = no_fpp.frames_per_period().unwrap_err().to_string();
+    assert!(e.contains("frames_per_period is missing") && e.contains("delete the file"), "{e}");
+}
+
+#[test]
 fn a_frame_with_nan_positions_is_refused_naming_frame_and_rod() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("t.h5");

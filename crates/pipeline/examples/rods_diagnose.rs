@@ -15,10 +15,7 @@ fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().collect();
     let reader = TrajectoryReader::open(std::path::Path::new(&args[1]))?;
     let frames: usize = args.get(2).map(|s| s.parse()).transpose()?.unwrap_or(30);
-    let view = match args.get(3).map(|s| s.as_str()) {
-        Some("front") => View::Front,
-        _ => View::Bottom,
-    };
+    let view: View = args.get(3).map_or(Ok(View::Bottom), |s| s.parse())?;
     let cfg = reader.config()?;
     let renderer = pipeline::renderers(&cfg, &[view]).remove(0);
     let camera = CameraFile::from_config(&cfg, &[view]);
