@@ -73,6 +73,71 @@ pub fn frames_per_period(fps: f64, frequency_hz: f64) -> Option<usize> {
     (r >= 1.0 && (p - r).abs() < 1e-6 * p).then_some(r as usize)
 }
 
+/// How frames fall into phase bins of the drive: `bins` per period, frame k in bin
+/// ⌊frac(x)·bins⌋ of period ⌊x⌋, x = kν + 1/(2·bins), ν the drive's cycles per frame. Bin b
+/// holds the frames whose phase, counted from the first frame's, lies within half a bin of
+/// b/bins of a period. With a whole number P of frames per period (every simulation) the
+/// bins are exactly k mod P and the periods k div P; real footage, whose frame rate is rarely
+/// a whole multiple of the drive, gets P = fps/f rounded bins of equal phase width
+/// (docs/model.md, "Coordinates, units, phase").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhaseBins {
+    /// Phase bins per period (≥ 1).
+    pub bins: usize,
+    /// The drive's cycles per frame, f / fps.
+    pub cycles_per_frame: f64,
+}
+
+impl PhaseBins {
+    /// Bins of one frame each, `frames_per_period` to a period.
+    pub fn whole(frames_per_period: usize) -> PhaseBins {
+        PhaseBins { bins: frames_per_period, cycles_per_frame: 1.0 / frames_per_period as f64 }
+    }
+
+    /// The bins of a drive at `frequency_hz` filmed at `fps`: whole frames per period when
+    /// fps/f is whole, else fps/f rounded bins; `None` below one frame per period or for
+    /// rates that are not positive and finite.
+    pub fn for_rate(fps: f64, frequency_hz: f64) -> Option<PhaseBins> {
+        if let Some(p) = frames_per_period(fps, frequency_hz) {
+            return Some(PhaseBins::whole(p));
+        }
+        let per_period = fps / frequency_hz;
+        (per_period.is_finite() && per_period >= 1.0)
+            .then(|| PhaseBins { bins: per_period.round() as usize, cycles_per_frame: frequency_hz / fps })
+    }
+
+    /// Whether every bin is one frame of each period (a whole number of frames per period).
+    pub fn is_whole(&self) -> bool {
+        (self.cycles_per_frame * self.bins as f64 - 1.0).abs() < 1e-12
+    }
+
+    /// (period, bin) of frame `k`.
+    pub fn of(&self, k: usize) -> (usize, usize) {
+        if self.is_whole() {
+            return (k / self.bins, k % self.bins);
+        }
+        let x = k as f64 * self.cycles_per_frame + 0.5 / self.bins as f64;
+        let period = x.floor();
+        (period as usize, (((x - period) * self.bins as f64) as usize).min(self.bins - 1))
+    }
+
+    /// The frames that `periods` whole periods span.
+    pub fn frames_in(&self, periods: usize) -> usize {
+        (periods as f64 / self.cycles_per_frame).round() as usize
+    }
+
+    /// Time of bin `b`'s centre phase in the first period, s, at `fps`: b/(bins · f).
+    pub fn time_of(&self, b: usize, fps: f64) -> f64 {
+        b as f64 / (self.bins as f64 * self.cycles_per_frame * fps)
+    }
+}
+
+impl From<usize> for PhaseBins {
+    fn from(frames_per_period: usize) -> PhaseBins {
+        PhaseBins::whole(frames_per_period)
+    }
+}
+
 /// The frame (phase bin) of the paper's frame `n` of 60, i.e. phase n/60 of a period, at
 /// `fpp` frames per period: the one rule by which every figure, metric and sample frame
 /// names its phase (docs/model.md, "Coordinates and phase").

@@ -11,7 +11,7 @@ mod snapshot;
 mod validate;
 mod view;
 
-pub use geometry::{frames_per_period, paper_phase, Geometry};
+pub use geometry::{frames_per_period, paper_phase, Geometry, PhaseBins};
 pub use schema::*;
 pub use snapshot::{Checkpoint, Snapshot};
 pub use validate::{MAX_IMAGE_PX, MAX_WINDOW_PX, MIN_SLICES};

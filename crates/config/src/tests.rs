@@ -207,3 +207,37 @@ fn bad_friction_is_named_with_its_line() {
     assert_eq!(e.key, "walls.z_min.friction");
     assert_eq!(e.line, Some(2));
 }
+
+#[test]
+fn phase_bins_of_whole_periods_are_frames_mod_p() {
+    let b = PhaseBins::for_rate(900.0, 15.0).unwrap();
+    assert_eq!(b, PhaseBins::whole(60));
+    for k in [0, 1, 59, 60, 61, 119, 120, 1_000_003] {
+        assert_eq!(b.of(k), (k / 60, k % 60), "frame {k}");
+    }
+    assert_eq!(b.frames_in(20), 1200);
+    assert!((b.time_of(30, 900.0) - 30.0 / 900.0).abs() < 1e-15);
+}
+
+#[test]
+fn phase_bins_of_footage_hold_frames_of_one_phase() {
+    // 3.3258 frames per period (a real recording's drive): 3 bins, each a third of a period.
+    let nu = 1.0 / 3.3258;
+    let b = PhaseBins::for_rate(500.0, 500.0 * nu).unwrap();
+    assert_eq!(b.bins, 3);
+    assert!(!b.is_whole());
+    let mut per_bin = [0usize; 3];
+    for k in 0..100_000 {
+        let (period, bin) = b.of(k);
+        let phase = k as f64 * nu;
+        assert_eq!(period, (phase + 1.0 / 6.0).floor() as usize, "frame {k}");
+        // The frame's phase lies within half a bin of the bin's centre b/3.
+        let off = (phase - period as f64 - bin as f64 / 3.0).abs();
+        assert!(off <= 1.0 / 6.0 + 1e-9, "frame {k}: phase {phase}, bin {bin}");
+        per_bin[bin] += 1;
+    }
+    // Equal phase widths get equal shares of the frames.
+    assert!(per_bin.iter().all(|&n| (n as f64 / 100_000.0 - 1.0 / 3.0).abs() < 1e-3), "{per_bin:?}");
+    assert_eq!(PhaseBins::for_rate(500.0, 600.0), None);
+    assert_eq!(PhaseBins::for_rate(500.0, f64::NAN), None);
+}

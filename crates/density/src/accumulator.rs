@@ -83,7 +83,7 @@ impl DensityParams {
 }
 
 /// Accumulates the shadow-density profiles of one view, phase-resolved: frame k goes to
-/// phase bin k mod `frames_per_period`. Per frame: the shadow level (Otsu's, on the
+/// its [`config::PhaseBins`] bin (k mod P for P whole frames per period). Per frame: the shadow level (Otsu's, on the
 /// histogram of the analysed pixels only, so pistons and the area outside the container do
 /// not pull it, or a fixed level), shadowed pixels per slice, particles per slice with the
 /// estimator, the profile normalised to unit integral, averaged per bin (Welford).
@@ -103,7 +103,7 @@ impl DensityAccumulator {
     pub fn new(
         params: DensityParams,
         grid: SliceGrid,
-        frames_per_period: usize,
+        bins: impl Into<config::PhaseBins>,
         phases: Option<&[usize]>,
     ) -> Result<DensityAccumulator, DensityError> {
         let area = match params.single_area {
@@ -142,7 +142,7 @@ impl DensityAccumulator {
                 });
             }
         }
-        let avg = PhaseAverager::new(grid.edges_mm(), frames_per_period, phases)?;
+        let avg = PhaseAverager::new(grid.edges_mm(), bins.into(), phases)?;
         Ok(DensityAccumulator { grid, params, avg, area, analysed: 0, level_sum: 0.0 })
     }
 

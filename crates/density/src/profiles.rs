@@ -65,21 +65,24 @@ struct BinStats {
 /// Phase bins and their running statistics.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct PhaseAverager {
+    /// How frames fall into phase bins.
+    bins: config::PhaseBins,
     /// Row of each phase bin, None when the phase is not accumulated.
     row_of: Vec<Option<usize>>,
     phases: Vec<usize>,
     edges_mm: Vec<f64>,
     widths_mm: Vec<f64>,
-    bins: Vec<BinStats>,
+    stats: Vec<BinStats>,
 }
 
 impl PhaseAverager {
     /// All phases of the period, or only `phases` (in the given order, duplicates dropped).
     pub(crate) fn new(
         edges_mm: Vec<f64>,
-        frames_per_period: usize,
+        bins: config::PhaseBins,
         phases: Option<&[usize]>,
     ) -> Result<PhaseAverager, DensityError> {
+        let frames_per_period = bins.bins;
         if frames_per_period == 0 {
             return Err(DensityError::InvalidParameter {
                 name: "frames_per_period",
@@ -109,7 +112,7 @@ impl PhaseAverager {
         let s = edges_mm.len() - 1;
         let bin = BinStats { n: 0, empty: 0, mean: vec![0.0; s], m2: vec![0.0; s], count_sum: vec![0.0; s] };
         let widths_mm = centres_and_widths(&edges_mm).1;
-        Ok(PhaseAverager { bins: vec![bin; chosen.len()], row_of, phases: chosen, edges_mm, widths_mm })
+        Ok(PhaseAverager { bins, stats: vec![bin; chosen.len()], row_of, phases: chosen, edges_mm, widths_mm })
     }
 
     pub(crate) fn edges(&self) -> &[f64] {
@@ -118,12 +121,12 @@ impl PhaseAverager {
 
     /// Row of frame `frame`, None when its phase is not accumulated.
     pub(crate) fn row(&self, frame: usize) -> Option<usize> {
-        self.row_of[frame % self.row_of.len()]
+        self.row_of[self.bins.of(frame).1]
     }
 
     /// Adds one frame's counts per slice (any unit) to row `row`.
     pub(crate) fn add(&mut self, row: usize, counts: &[f64]) {
-        let b = &mut self.bins[row];
+        let b = &mut self.stats[row];
         for (s, c) in b.count_sum.iter_mut().zip(counts) {
             *s += c;
         }
@@ -142,7 +145,7 @@ impl PhaseAverager {
 
     /// Frames added so far (with or without a profile).
     pub(crate) fn frames(&self) -> usize {
-        self.bins.iter().map(|b| b.n + b.empty).sum()
+        self.stats.iter().map(|b| b.n + b.empty).sum()
     }
 
     /// The profiles; counts are multiplied by `count_scale` (1/a1 for shadow areas).
@@ -162,7 +165,7 @@ impl PhaseAverager {
             single_area_blobs: None,
             mean_level: None,
         };
-        for b in self.bins {
+        for b in self.stats {
             let all = (b.n + b.empty) as f64;
             let count: Vec<f64> = b.count_sum.iter().map(|c| c * count_scale / all).collect();
             p.particles.push(count.iter().sum());

@@ -96,7 +96,7 @@ impl TruthAccumulator {
                 }
             }
         }
-        Ok(TruthAccumulator { mode, avg: PhaseAverager::new(edges_mm, frames_per_period, phases)? })
+        Ok(TruthAccumulator { mode, avg: PhaseAverager::new(edges_mm, frames_per_period.into(), phases)? })
     }
 
     /// Adds the snapshot of frame `frame_index`.

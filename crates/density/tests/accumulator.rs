@@ -273,3 +273,30 @@ fn single_area_falls_back_when_few_blobs_qualify() {
         matches!(from_config.single_area, SingleArea::Estimate { min_px: 157, max_px: 1672, every: 31, fallback_px: Some(a), .. } if (a - 942.48).abs() < 0.01)
     );
 }
+
+/// Footage whose period is not a whole number of frames (3.4 here): each frame goes to the
+/// bin of its own phase. The disc sits in a slice chosen by the frame's true phase, so every
+/// bin must see its own slice only (binning by index mod 3 would mix them).
+#[test]
+fn frames_of_footage_go_to_the_bin_of_their_phase() {
+    let (w, h) = (1024, 900);
+    let g = grid();
+    let col = |k: usize| 0.5 * (g.cols[k].start + g.cols[k].end - 1) as f64;
+    let slice_of_bin = [2, 9, 15];
+    let images: Vec<Vec<u8>> = slice_of_bin.iter().map(|&s| discs(&[(col(s), 400.0)])).collect();
+    let bins = config::PhaseBins { bins: 3, cycles_per_frame: 1.0 / 3.4 };
+    let mut acc = DensityAccumulator::new(linear(1.0), g.clone(), bins, None).unwrap();
+    for k in 0..100 {
+        let phase = (k as f64 / 3.4).fract();
+        // The nearest bin centre b/3 of the true phase.
+        let b = ((phase * 3.0).round() as usize) % 3;
+        acc.add(k, &images[b], w, h).unwrap();
+    }
+    let p = acc.finish().unwrap();
+    assert_eq!(p.frames.iter().sum::<usize>(), 100);
+    for (b, &s) in slice_of_bin.iter().enumerate() {
+        for (j, &v) in p.density[b].iter().enumerate() {
+            assert_eq!(v > 0.0, j == s, "bin {b}, slice {j}: {v}");
+        }
+    }
+}

@@ -205,10 +205,12 @@ impl CameraFile {
         Geometry::from_mm(mm, self.frequency_hz.unwrap_or(0.0), self.phase_deg.unwrap_or(0.0), self.mode)
     }
 
-    /// Frames per excitation period, or an error when fps / f is not whole.
-    pub fn frames_per_period(&self) -> std::result::Result<usize, String> {
+    /// The phase bins of the footage: one frame each when fps / f is whole, else fps / f
+    /// rounded bins of equal phase ([`config::PhaseBins`]); an error below one frame per period.
+    pub fn phase_bins(&self) -> std::result::Result<config::PhaseBins, String> {
         let f = self.frequency_hz.ok_or("the camera gives no frequency_hz")?;
-        config::frames_per_period(self.fps, f)
-            .ok_or_else(|| format!("fps / frequency_hz = {} is not a whole number of frames per period", self.fps / f))
+        config::PhaseBins::for_rate(self.fps, f).ok_or_else(|| {
+            format!("fps / frequency_hz = {} is below one frame per period: the drive is not resolved", self.fps / f)
+        })
     }
 }

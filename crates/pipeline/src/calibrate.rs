@@ -86,9 +86,10 @@ pub fn calibrate(
     }
     std::fs::create_dir_all(dir)?;
     let camera = source.camera().clone();
-    let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
+    let bins = camera.phase_bins().map_err(anyhow::Error::msg)?;
+    let fpp = bins.bins;
     let edges = crate::slice_grid(&camera, source.views()[0], &cfg.density)?.edges_mm();
-    let n = if periods == 0 { source.len() } else { (periods * fpp + 1).min(source.len()) };
+    let n = if periods == 0 { source.len() } else { (bins.frames_in(periods) + 1).min(source.len()) };
     let et_truth = truth_of_trajectory(truth, edges.clone(), 0..n.min(truth.len()), quiet)?.velocity.et();
     let max_bt = grid.backtracks_px.iter().cloned().fold(f64::MIN, f64::max);
     // relative L2 error of E_T at the paper's frames 15, 35, 55 of 60, and their mean

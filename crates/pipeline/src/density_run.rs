@@ -83,7 +83,7 @@ impl DensityStreams {
         length_mm: f64,
         diameter_mm: f64,
     ) -> Result<Self> {
-        let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
+        let bins = camera.phase_bins().map_err(anyhow::Error::msg)?;
         let mut accs = Vec::new();
         for &name in views {
             let v = camera.require(name).map_err(anyhow::Error::msg)?;
@@ -91,7 +91,7 @@ impl DensityStreams {
             let make = |e: Estimator| -> Result<DensityAccumulator> {
                 let mut p = DensityParams::from_config(d, length_mm, diameter_mm, v.px_per_mm);
                 p.estimator = e;
-                Ok(DensityAccumulator::new(p, grid.clone(), fpp, None)?)
+                Ok(DensityAccumulator::new(p, grid.clone(), bins, None)?)
             };
             accs.push(ViewAccumulators { name, linear: make(Estimator::Linear)?, overlap: make(Estimator::Overlap)? });
         }

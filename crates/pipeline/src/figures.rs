@@ -102,8 +102,9 @@ fn method_name(mode: config::TrackMode) -> &'static str {
 }
 
 /// Piston inner faces (mm) per phase bin.
-pub fn pistons_mm(g: &config::Geometry, fps: f64, fpp: usize) -> Vec<[f64; 2]> {
-    (0..fpp).map(|k| g.pistons(k as f64 / fps).0.map(|x| x * 1e3)).collect()
+pub fn pistons_mm(g: &config::Geometry, fps: f64, bins: impl Into<config::PhaseBins>) -> Vec<[f64; 2]> {
+    let bins = bins.into();
+    (0..bins.bins).map(|b| g.pistons(bins.time_of(b, fps)).0.map(|x| x * 1e3)).collect()
 }
 
 fn figure(path: &Path, caption: &str) -> Figure {

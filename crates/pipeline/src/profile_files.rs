@@ -25,14 +25,14 @@ pub fn write_density_file(path: &Path, r: &DensityResult, truth: Option<&Truth>)
     Ok(w.finish()?)
 }
 
-/// velocity.h5: the slices `edges_mm`, the velocity analysis of footage `source` and, when
-/// given, the ground truth.
+/// velocity.h5: the slices `edges_mm`, the velocity analysis of footage `source` (phase
+/// bins `bins`) and, when given, the ground truth.
 pub fn write_velocity_file(
     path: &Path,
     r: &VelocityResult,
     truth: Option<&Truth>,
     edges_mm: &[f64],
-    frames_per_period: usize,
+    bins: config::PhaseBins,
     source: &str,
 ) -> Result<()> {
     let mut w = ProfilesWriter::create(path, "vipgran.velocity")?;
@@ -41,7 +41,8 @@ pub fn write_velocity_file(
     if let Some(t) = truth {
         write_truth(&mut w, t)?;
     }
-    w.attr("frames_per_period", Attr::Number(frames_per_period as f64))?;
+    w.attr("frames_per_period", Attr::Number(bins.bins as f64))?;
+    w.attr("cycles_per_frame", Attr::Number(bins.cycles_per_frame))?;
     w.attr("source", Attr::Text(source.to_string()))?;
     Ok(w.finish()?)
 }

@@ -44,7 +44,7 @@ pub struct RodStreams {
     last_pair: usize,
     /// Pairs binned per phase bin (per view).
     pairs_per_phase: Vec<u64>,
-    frames_per_period: usize,
+    bins: config::PhaseBins,
     sample_frame: usize,
     sample: Option<Vec<RodLink>>,
     links: usize,
@@ -55,7 +55,8 @@ impl RodStreams {
     /// For `views` of `camera` with `cfg`'s rods and `[velocity]` keys, slices `edges_mm`,
     /// over a recording of `frames` frames (the first `velocity.periods` periods unless 0).
     pub fn new(camera: &CameraFile, views: &[View], cfg: &Config, edges_mm: Vec<f64>, frames: usize) -> Result<Self> {
-        let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
+        let bins = camera.phase_bins().map_err(anyhow::Error::msg)?;
+        let fpp = bins.bins;
         let mut out = Vec::new();
         let mut params = None;
         for &name in views {
@@ -65,7 +66,7 @@ impl RodStreams {
             out.push(ViewRods {
                 name,
                 tracker: RodTracker::new(p, cam.width_px, cam.height_px)?,
-                profiles: RodProfiles::new(edges_mm.clone(), fpp)?,
+                profiles: RodProfiles::new(edges_mm.clone(), bins)?,
                 camera: cam,
                 last: None,
             });
@@ -76,9 +77,9 @@ impl RodStreams {
             camera: camera.clone(),
             views: out,
             params: params.ok_or_else(|| anyhow::anyhow!("rod tracking needs at least one view"))?,
-            last_pair: if periods == 0 { last } else { (periods * fpp).min(last) },
+            last_pair: if periods == 0 { last } else { bins.frames_in(periods).min(last) },
             pairs_per_phase: vec![0; fpp],
-            frames_per_period: fpp,
+            bins,
             sample_frame: config::paper_phase(45, fpp),
             sample: None,
             links: 0,
@@ -124,7 +125,7 @@ impl RodStreams {
                 self.links += frame.links.len();
                 self.pairs += 1;
                 if v == 0 {
-                    self.pairs_per_phase[k % self.frames_per_period] += 1;
+                    self.pairs_per_phase[self.bins.of(k).1] += 1;
                     if k == self.sample_frame {
                         self.sample = Some(frame.links);
                     }

@@ -162,7 +162,7 @@ where
     let n_frames = cfg.run.frames;
     let views = VIEWS.to_vec();
     let camera = CameraFile::from_config(cfg, &VIEWS);
-    let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
+    let fpp = camera.phase_bins().map_err(anyhow::Error::msg)?.bins;
     let p = &cfg.particles;
     let mut density = DensityStreams::new(&camera, &views, &cfg.density, p.length_mm, p.diameter_mm)?;
     let edges = density.edges_mm();

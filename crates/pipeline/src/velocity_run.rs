@@ -144,12 +144,12 @@ pub struct VelocityBins {
 impl VelocityBins {
     /// Bins for `views` of `camera` with slice edges `edges_mm`.
     pub fn new(camera: &CameraFile, views: &[View], edges_mm: Vec<f64>) -> Result<Self> {
-        let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
+        let bins = camera.phase_bins().map_err(anyhow::Error::msg)?;
         let views: Vec<(View, formats::ViewCamera)> = views
             .iter()
             .map(|&v| Ok((v, camera.require(v).map_err(anyhow::Error::msg)?.clone())))
             .collect::<Result<_>>()?;
-        let accs = views.iter().map(|_| VelocityAccumulator::new(edges_mm.clone(), fpp)).collect::<Result<_, _>>()?;
+        let accs = views.iter().map(|_| VelocityAccumulator::new(edges_mm.clone(), bins)).collect::<Result<_, _>>()?;
         Ok(VelocityBins { camera: camera.clone(), views, accs, pairs: 0, features: 0 })
     }
 
@@ -229,9 +229,9 @@ impl VelocityStreams {
         frames: usize,
     ) -> Result<Self> {
         let bins = VelocityBins::new(camera, views, edges_mm)?;
-        let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
+        let phase_bins = camera.phase_bins().map_err(anyhow::Error::msg)?;
         let last = frames.saturating_sub(1);
-        let last_pair = if v.periods == 0 { last } else { (v.periods * fpp).min(last) };
+        let last_pair = if v.periods == 0 { last } else { phase_bins.frames_in(v.periods).min(last) };
         Ok(VelocityStreams {
             camera: camera.clone(),
             views: bins.views.clone(),
@@ -240,7 +240,7 @@ impl VelocityStreams {
             last_pair,
             prev: None,
             sequences: Vec::new(),
-            sample_frame: config::paper_phase(45, fpp),
+            sample_frame: config::paper_phase(45, phase_bins.bins),
             sample: None,
             kept: None,
         })

@@ -54,10 +54,10 @@ pub struct RodProfiles {
 
 impl RodProfiles {
     /// Empty profiles on the slices with edges `edges_mm` (mm, increasing) and
-    /// `frames_per_period` phase bins; errors as [`VelocityAccumulator::new`].
-    pub fn new(edges_mm: Vec<f64>, frames_per_period: usize) -> Result<RodProfiles, TrackingError> {
-        let velocity = VelocityAccumulator::new(edges_mm, frames_per_period)?;
-        let n = frames_per_period * velocity.slices();
+    /// phase bins `bins`; errors as [`VelocityAccumulator::new`].
+    pub fn new(edges_mm: Vec<f64>, bins: impl Into<config::PhaseBins>) -> Result<RodProfiles, TrackingError> {
+        let velocity = VelocityAccumulator::new(edges_mm, bins)?;
+        let n = velocity.frames_per_period() * velocity.slices();
         Ok(RodProfiles { velocity, rotation: vec![[0.0; 2]; n] })
     }
 
@@ -72,7 +72,7 @@ impl RodProfiles {
     ) -> Result<usize, TrackingError> {
         let binned = self.velocity.add(frame_index, &RodLinks::of(links), camera, piston_x_mm)?;
         let s = self.velocity.slices();
-        let phase = frame_index % self.velocity.frames_per_period();
+        let phase = self.velocity.phase_bins().of(frame_index).1;
         for l in links.iter().filter(|l| !l.end_on) {
             let Some(slice) = self.velocity.slice_of(l.from.centre[0], camera, piston_x_mm) else { continue };
             let w = l.rotation() * camera.fps;

@@ -58,7 +58,7 @@ type Sums = [f64; 5];
 #[derive(Debug, Clone)]
 pub struct VelocityAccumulator {
     edges_mm: Vec<f64>,
-    frames_per_period: usize,
+    bins: config::PhaseBins,
     /// Per period, `[phase * slices + slice]` sums.
     periods: Vec<Vec<Sums>>,
 }
@@ -97,15 +97,17 @@ pub struct VelocityProfiles {
 }
 
 impl VelocityAccumulator {
-    /// Slices between consecutive `edges_mm` (strictly increasing, at least two); phase bin
-    /// of pair `k -> k + 1` is `k mod frames_per_period`.
-    pub fn new(edges_mm: Vec<f64>, frames_per_period: usize) -> Result<Self, TrackingError> {
+    /// Slices between consecutive `edges_mm` (strictly increasing, at least two); the phase
+    /// bin of pair `k -> k + 1` is frame k's bin of `bins` (k mod P for P whole frames per period).
+    pub fn new(edges_mm: Vec<f64>, bins: impl Into<config::PhaseBins>) -> Result<Self, TrackingError> {
+        let bins = bins.into();
+        let frames_per_period = bins.bins;
         if edges_mm.len() < 2 || !edges_mm.windows(2).all(|e| e[0] < e[1]) || frames_per_period == 0 {
             return Err(TrackingError::BadParameter(format!(
                 "VelocityAccumulator needs at least two strictly increasing edges_mm and frames_per_period >= 1, got edges {edges_mm:?} and {frames_per_period}"
             )));
         }
-        Ok(VelocityAccumulator { edges_mm, frames_per_period, periods: Vec::new() })
+        Ok(VelocityAccumulator { edges_mm, bins, periods: Vec::new() })
     }
 
     /// Slices along x.
@@ -115,7 +117,12 @@ impl VelocityAccumulator {
 
     /// Phase bins per period.
     pub fn frames_per_period(&self) -> usize {
-        self.frames_per_period
+        self.bins.bins
+    }
+
+    /// How frames fall into phase bins.
+    pub fn phase_bins(&self) -> config::PhaseBins {
+        self.bins
     }
 
     /// The slice of image column `col`, `x = (col - center_col) / px_per_mm`, or `None` when
@@ -153,8 +160,8 @@ impl VelocityAccumulator {
                 p1.len()
             )));
         }
-        let (s, fpp) = (self.slices(), self.frames_per_period);
-        let (period, phase) = (frame_index / fpp, frame_index % fpp);
+        let (s, fpp) = (self.slices(), self.bins.bins);
+        let (period, phase) = self.bins.of(frame_index);
         if self.periods.len() <= period {
             self.periods.resize(period + 1, vec![[0.0; 5]; fpp * s]);
         }
@@ -178,7 +185,7 @@ impl VelocityAccumulator {
     /// weighs the same, so periods with more features weigh more), the temperatures from
     /// those means, and the spread across periods of the per-period means.
     pub fn finish(&self) -> VelocityProfiles {
-        let (s, fpp) = (self.slices(), self.frames_per_period);
+        let (s, fpp) = (self.slices(), self.bins.bins);
         let grid = |v: f64| vec![vec![v; s]; fpp];
         let mut out = VelocityProfiles {
             x_mm: self.edges_mm.windows(2).map(|e| 0.5 * (e[0] + e[1])).collect(),

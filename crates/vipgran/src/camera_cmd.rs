@@ -104,20 +104,25 @@ pub(crate) struct ViewFit {
     stretch: Option<formats::Stretch>,
 }
 
-/// The pistons' frequency from a fitted rate in cycles per frame: the phase bins need a whole
-/// number of frames per period, so a rate within 1% of one is taken as exactly fps / P
-/// (otherwise the fitted frequency, with a warning: the phase-binned analysis refuses it).
+/// The pistons' frequency from a fitted rate in cycles per frame: a rate within 0.2% (the
+/// fit's accuracy on rendered footage) of a whole number P of frames per period is taken as
+/// exactly fps / P (one frame per phase bin); any other stays as fitted, and the analysis
+/// bins each frame by its phase into fps / f rounded bins (config::PhaseBins).
 pub(crate) fn snapped_frequency(cycles_per_frame: f64, fps: f64) -> f64 {
     let per_period = (1.0 / cycles_per_frame).round();
-    if per_period >= 1.0 && (per_period * cycles_per_frame - 1.0).abs() < 0.01 {
+    if per_period >= 1.0 && (per_period * cycles_per_frame - 1.0).abs() < 0.002 {
         return fps / per_period;
     }
-    eprintln!(
-        "warning: {:.4} Hz is {:.2} frames per period, not a whole number: the phase-binned analysis refuses it",
-        cycles_per_frame * fps,
-        1.0 / cycles_per_frame
-    );
     cycles_per_frame * fps
+}
+
+/// How the written frequency bins the frames, for the messages.
+pub(crate) fn binning(fps: f64, frequency_hz: f64) -> String {
+    match config::PhaseBins::for_rate(fps, frequency_hz) {
+        Some(b) if b.is_whole() => format!("{} frames per period", b.bins),
+        Some(b) => format!("{:.3} frames per period: {} phase bins of equal width", fps / frequency_hz, b.bins),
+        None => format!("{:.3} frames per period: the drive is not resolved", fps / frequency_hz),
+    }
 }
 
 /// A phase in degrees in (−180°, 180°].
@@ -228,7 +233,6 @@ pub fn run(a: Args) -> Result<()> {
     let gap_mm = a.gap_mm.unwrap_or(main.gap_px / ppm0);
     let fitted_hz = main.cycles_per_frame * fps;
     let frequency_hz = snapped_frequency(main.cycles_per_frame, fps);
-    let per_period = (fps / frequency_hz).round();
     let phase_deg = degrees(main.phase_rad);
     let mut cam = CameraFile {
         fps,
@@ -283,7 +287,8 @@ pub fn run(a: Args) -> Result<()> {
         );
     }
     eprintln!(
-        "written: {frequency_hz:.4} Hz ({per_period} frames per period; fitted {fitted_hz:.5} Hz), phase {phase_deg:.2}°, {} drive",
+        "written: {frequency_hz:.4} Hz ({}; fitted {fitted_hz:.5} Hz), phase {phase_deg:.2}°, {} drive",
+        binning(fps, frequency_hz),
         drive_name(main.drive)
     );
     cam.save(&a.output)?;

@@ -35,7 +35,7 @@ pub fn run(a: Args) -> Result<()> {
     write_density_file(&a.output, &result, truth.as_ref())?;
     write_density_csv(&a.output.with_extension("csv"), &result, truth.as_ref())?;
     let camera = source.camera();
-    let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
+    let bins = camera.phase_bins().map_err(anyhow::Error::msg)?;
     let data = DensityFigureData {
         x: result.views[0].density.x_mm.clone(),
         views: result
@@ -46,7 +46,7 @@ pub fn run(a: Args) -> Result<()> {
         both: result.both.as_ref().map(|b| b.density.clone()),
         truth: truth.as_ref().map(|t| (t.density.density.clone(), t.density_spread.density.clone())),
     };
-    density_figures(&figures_beside(&a.output)?, &data, &pistons_mm(&camera.geometry(), camera.fps, fpp), fpp)?;
+    density_figures(&figures_beside(&a.output)?, &data, &pistons_mm(&camera.geometry(), camera.fps, bins), bins.bins)?;
     if !result.skipped.is_empty() {
         eprintln!("skipped {} unreadable frames:", result.skipped.len());
         for s in result.skipped.iter().take(10) {

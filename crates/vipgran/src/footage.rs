@@ -97,7 +97,7 @@ fn with_drive(source: Box<dyn FrameSource>, frames: &Path) -> Result<Box<dyn Fra
         Some(_) => {}
         None => {
             let f = crate::camera_cmd::snapped_frequency(fit.cycles_per_frame, cam.fps);
-            eprintln!("{}: frequency_hz = {f} ({} frames per period)", source.name(), (cam.fps / f).round());
+            eprintln!("{}: frequency_hz = {f} ({})", source.name(), crate::camera_cmd::binning(cam.fps, f));
             cam.frequency_hz = Some(f);
         }
     }

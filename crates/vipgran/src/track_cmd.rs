@@ -25,7 +25,8 @@ pub fn run(a: Args) -> Result<()> {
     crate::outputs::check(&a.footage.inputs(), std::slice::from_ref(&a.output), a.footage.force)?;
     let Opened { source, truth: reader, cfg } = a.footage.open()?;
     let camera = source.camera().clone();
-    let fpp = camera.frames_per_period().map_err(anyhow::Error::msg)?;
+    let bins = camera.phase_bins().map_err(anyhow::Error::msg)?;
+    let fpp = bins.bins;
     let grid = slice_grid(&camera, source.views()[0], &cfg.density)?;
     let edges = grid.edges_mm();
     let started = std::time::Instant::now();
@@ -37,7 +38,7 @@ pub fn run(a: Args) -> Result<()> {
     };
     let et = kinetic_energy(&result.views);
     let et_truth = truth.as_ref().map(|t| t.velocity.et());
-    write_velocity_file(&a.output, &result, truth.as_ref(), &edges, fpp, &source.name())?;
+    write_velocity_file(&a.output, &result, truth.as_ref(), &edges, bins, &source.name())?;
     let x = &result.views[0].p.x_mm;
     et_figures(
         &figures_beside(&a.output)?,
@@ -45,7 +46,7 @@ pub fn run(a: Args) -> Result<()> {
         x,
         &et,
         et_truth.as_deref(),
-        &pistons_mm(&camera.geometry(), camera.fps, fpp),
+        &pistons_mm(&camera.geometry(), camera.fps, bins),
         fpp,
     )?;
     if !a.quiet {

@@ -27,7 +27,11 @@ fn config(mode: &str, phase_deg: f64) -> Config {
 /// 120 frames (two periods) of 60 rods drifting slowly inside the container (not into the
 /// pistons' reach) and 4 lying against the side walls, as PNGs in `dir/bottom/`.
 fn render_footage(cfg: &Config, dir: &Path) {
-    let geometry = Geometry::from_config(cfg);
+    render_footage_of(cfg, &Geometry::from_config(cfg), 120, dir)
+}
+
+/// `frames` frames of that footage with the pistons driven as `geometry`.
+fn render_footage_of(cfg: &Config, geometry: &Geometry, frames: u64, dir: &Path) {
     let renderer = pipeline::renderers(cfg, &pipeline::VIEWS[..1]).remove(0);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     let mut rods: Vec<([f64; 3], [f64; 3], [f64; 3])> = (0..60)
@@ -45,7 +49,7 @@ fn render_footage(cfg: &Config, dir: &Path) {
         rods.push(([x, y, 0.0], [1.0, 0.0, 0.0], [0.0; 3]));
     }
     std::fs::create_dir_all(dir.join("bottom")).unwrap();
-    for k in 0..120 {
+    for k in 0..frames {
         let t = k as f64 / cfg.run.fps;
         let snap = Snapshot {
             time: t,
@@ -163,4 +167,45 @@ fn the_camera_found_in_the_footage_is_the_true_one() {
             "{mode} {phase}: the found frequency is the true one"
         );
     }
+}
+
+/// Real footage's frame rate is rarely a whole multiple of the drive: 16.5 Hz at 900 fps is
+/// 54.55 frames per period. `camera` must find 16.5 Hz (not the 900/55 = 16.36 Hz of the
+/// nearest whole number), and `density` must bin every frame by its phase into 55 bins, with
+/// the same profiles as from the true camera (that a frame goes to the bin of its phase is
+/// density's `frames_of_footage_go_to_the_bin_of_their_phase`).
+#[test]
+fn footage_without_whole_frames_per_period_is_binned_by_phase() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let cfg = config("mirror", 40.0);
+    let mut geometry = Geometry::from_config(&cfg);
+    geometry.frequency_hz = 16.5;
+    render_footage_of(&cfg, &geometry, 480, &d.join("footage"));
+    let mut truth = CameraFile::from_config(&cfg, &[View::Bottom]);
+    truth.frequency_hz = Some(16.5);
+    truth.save(&d.join("true.toml")).unwrap();
+    let said = vipgran(d, &["camera", "footage", "--fps", "900", "--gap-mm", "40", "-o", "found.toml"]);
+    let found = CameraFile::load(&d.join("found.toml")).unwrap();
+    let hz = found.frequency_hz.unwrap();
+    assert!((hz / 16.5 - 1.0).abs() < 0.002, "{hz} Hz; {said}");
+    let dphi = (found.phase_deg.unwrap() - 40.0 + 180.0).rem_euclid(360.0) - 180.0;
+    assert!(dphi.abs() < 2.0, "phase {:?}", found.phase_deg);
+
+    vipgran(d, &["density", "footage", "--camera", "true.toml", "-o", "true.h5"]);
+    vipgran(d, &["density", "footage", "--camera", "found.toml", "-o", "found.h5"]);
+    let (a, b) = (read_profiles(&d.join("true.h5")).unwrap(), read_profiles(&d.join("found.h5")).unwrap());
+    let (shape, ra) = &a.arrays["bottom/density"];
+    assert_eq!(shape[0], 55, "phase bins");
+    // 480 frames over 55 bins of equal phase: 8 or 9 in each.
+    assert!(
+        matches!(a.attrs["frames_per_bin_min"], formats::Attr::Number(n) if n >= 8.0),
+        "{:?}",
+        a.attrs["frames_per_bin_min"]
+    );
+    let rb = &b.arrays["bottom/density"].1;
+    let dx = a.arrays["edges_mm"].1[1] - a.arrays["edges_mm"].1[0];
+    let l1: f64 =
+        ra.iter().zip(rb).map(|(x, y)| (x - y).abs()).filter(|v| v.is_finite()).sum::<f64>() * dx / shape[0] as f64;
+    assert!(l1 < 0.005, "density L1 between the cameras {l1}");
 }
