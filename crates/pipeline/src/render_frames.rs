@@ -8,6 +8,7 @@ use anyhow::{bail, Context, Result};
 use config::Config;
 use formats::{CameraFile, FramesWriter, RenderedFrom, TrajectoryReader};
 use render::{Frame, Renderer, View};
+use std::borrow::Cow;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -121,27 +122,43 @@ struct Output<'a> {
     first: usize,
 }
 
-/// A frame sample type as `vipgran render` stores it: frames.h5 rows and PNGs.
-trait Stored: render::Pixel {
+/// A frame sample type as `vipgran render` and `vipgran run` store and analyse it: frames.h5
+/// rows, PNGs, and the 8-bit images the trackers take.
+pub(crate) trait Stored: render::Pixel + density::Pixel {
+    /// The bit depth of frames.h5 for this type.
+    const BITS: u32;
     fn write(w: &mut FramesWriter, view: View, row: usize, f: &Frame<Self>) -> Result<()>;
     fn save_png(f: &Frame<Self>, path: &Path) -> std::io::Result<()>;
+    /// One view's frames as the trackers see them: 8-bit frames as they are; 16-bit frames
+    /// through `stretch`, the view's percentile stretch (docs/footage-16-bit.md), made from
+    /// these frames when it is `None` (the first batch of the recording).
+    fn tracked<'a>(frames: &[&'a [Self]], stretch: &mut Option<formats::Stretch>) -> Vec<Cow<'a, [u8]>>;
 }
 
 impl Stored for u8 {
+    const BITS: u32 = 8;
     fn write(w: &mut FramesWriter, view: View, row: usize, f: &Frame<u8>) -> Result<()> {
         Ok(w.write(view, row, &f.data)?)
     }
     fn save_png(f: &Frame<u8>, path: &Path) -> std::io::Result<()> {
         f.save_png(path)
     }
+    fn tracked<'a>(frames: &[&'a [u8]], _: &mut Option<formats::Stretch>) -> Vec<Cow<'a, [u8]>> {
+        frames.iter().map(|f| Cow::Borrowed(*f)).collect()
+    }
 }
 
 impl Stored for u16 {
+    const BITS: u32 = 16;
     fn write(w: &mut FramesWriter, view: View, row: usize, f: &Frame<u16>) -> Result<()> {
         Ok(w.write_u16(view, row, &f.data)?)
     }
     fn save_png(f: &Frame<u16>, path: &Path) -> std::io::Result<()> {
         f.save_png(path)
+    }
+    fn tracked<'a>(frames: &[&'a [u16]], stretch: &mut Option<formats::Stretch>) -> Vec<Cow<'a, [u8]>> {
+        let s = stretch.get_or_insert_with(|| formats::Stretch::of_frames(frames));
+        frames.iter().map(|f| Cow::Owned(s.apply(f))).collect()
     }
 }
 

@@ -8,6 +8,7 @@
 
 use crate::figures::write_figures_and_report;
 use crate::progress;
+use crate::render_frames::Stored;
 use crate::run_folder::{RunOptions, RunPaths, StageTimes, VIEWS};
 use crate::velocity_run::{FrameViews, VelocityStreams};
 use crate::RodStreams;
@@ -18,6 +19,7 @@ use crate::{
 use anyhow::{bail, Context, Result};
 use config::{Config, TrackMode};
 use formats::{Attr, CameraFile, FramesWriter, ProfilesWriter, RenderedFrom, Staging, TrajectoryReader};
+use std::borrow::Cow;
 use std::path::Path;
 use std::time::Instant;
 
@@ -148,8 +150,27 @@ fn simulate_and_analyse(cfg: &Config, paths: &RunPaths, opt: &RunOptions) -> Res
 }
 
 /// Renders the frames `snapshots` (every frame of the run, in order) into the density,
-/// velocity and truth accumulators and writes profiles.h5 (and frames.h5 when asked).
+/// velocity and truth accumulators and writes profiles.h5 (and frames.h5 when asked), at
+/// 16 bit when a camera is 16 bit (as `vipgran render` writes them and `density` and `track`
+/// analyse them), else at 8 bit.
 fn analyse<I>(
+    cfg: &Config,
+    paths: &RunPaths,
+    opt: &RunOptions,
+    snapshots: I,
+    bars: Option<&indicatif::MultiProgress>,
+) -> Result<()>
+where
+    I: Iterator<Item = Result<(usize, config::Snapshot)>>,
+{
+    match [&cfg.camera.bottom, &cfg.camera.front].iter().any(|c| c.bit_depth == 16) {
+        true => analyse_at::<u16, _>(cfg, paths, opt, snapshots, bars),
+        false => analyse_at::<u8, _>(cfg, paths, opt, snapshots, bars),
+    }
+}
+
+/// [`analyse`] on frames of sample type `P`.
+fn analyse_at<P: Stored, I>(
     cfg: &Config,
     paths: &RunPaths,
     opt: &RunOptions,
@@ -176,7 +197,7 @@ where
         (rods_mode || both).then(|| RodStreams::new(&camera, &views, cfg, edges, n_frames)).transpose()?;
     let mut frames = match opt.keep_frames {
         true => {
-            let mut w = FramesWriter::create(&paths.frames, &camera)?;
+            let mut w = FramesWriter::create_with_depth(&paths.frames, &camera, P::BITS)?;
             w.rendered_from(&RenderedFrom { simulation_toml: cfg.simulation_toml(), first_frame: 0 })?;
             Some(w)
         }
@@ -188,14 +209,16 @@ where
     let pb = progress::among(bars, progress::bar(n_frames as u64, "frames", opt.quiet));
     pb.set_prefix("render + analyse");
     let mut seen = 0;
-    for batch in crate::rendered_batches::<u8, _>(snapshots, &renderers) {
+    // Per view, the 16-bit frames' stretch for the trackers (from the first batch).
+    let mut stretches = vec![None; views.len()];
+    for batch in crate::rendered_batches::<P, _>(snapshots, &renderers) {
         let batch = batch?;
         for (k, snap, imgs) in &batch {
             truth.add(*k, snap)?;
             for (i, f) in imgs.iter().enumerate() {
                 density.add(i, *k, &f.data, f.width, f.height)?;
                 if let Some(w) = frames.as_mut() {
-                    w.write(views[i], *k, &f.data)?;
+                    P::write(w, views[i], *k, f)?;
                 }
             }
             if let Some(w) = frames.as_mut() {
@@ -204,12 +227,23 @@ where
             if *k == sample {
                 let png = paths.dir.join("sample-bottom.png");
                 let tmp = formats::partial_path(&png);
-                imgs[0].save_png(&tmp).context("cannot write sample-bottom.png")?;
+                P::save_png(&imgs[0], &tmp).context("cannot write sample-bottom.png")?;
                 std::fs::rename(&tmp, &png).context("cannot rename sample-bottom.png into place")?;
             }
         }
-        let views_of: Vec<FrameViews> =
-            batch.iter().map(|(k, _, imgs)| (*k, imgs.iter().map(|f| f.data.as_slice()).collect())).collect();
+        let tracked: Vec<Vec<Cow<[u8]>>> = (0..views.len())
+            .map(|i| {
+                P::tracked(
+                    &batch.iter().map(|(_, _, imgs)| imgs[i].data.as_slice()).collect::<Vec<_>>(),
+                    &mut stretches[i],
+                )
+            })
+            .collect();
+        let views_of: Vec<FrameViews> = batch
+            .iter()
+            .enumerate()
+            .map(|(j, (k, _, _))| (*k, tracked.iter().map(|t| t[j].as_ref()).collect()))
+            .collect();
         if let Some(v) = velocity.as_mut() {
             v.add_batch(&views_of)?;
         }

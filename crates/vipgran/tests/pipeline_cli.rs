@@ -244,6 +244,36 @@ fn sixteen_bit_footage_is_analysed_at_sixteen_bit() {
     let (e8, e16) = (et("r8"), et("r16"));
     eprintln!("16-bit vs 8-bit: density relative L1 {dl1:.5}, E_T ratio {:.4}", e16 / e8);
     assert!((e16 / e8 - 1.0).abs() < 0.05, "E_T summed over bins: 16-bit {e16} vs 8-bit {e8}");
+
+    // `run` with 16-bit cameras analyses its renders at 16 bit too: the frames it keeps are
+    // uint16, and its density is, bit for bit, `density` of those frames.
+    ok(&vipgran(
+        d,
+        &[
+            "run",
+            "c.toml",
+            "-o",
+            "run16",
+            "--keep-frames",
+            "--set",
+            "camera.bottom.bit_depth=16",
+            "--set",
+            "camera.front.bit_depth=16",
+        ],
+    ));
+    let f = hdf5::File::open(d.join("run16/frames.h5")).unwrap();
+    assert_eq!(f.dataset("front").unwrap().dtype().unwrap().size(), 2, "uint16 frames kept by run");
+    drop(f);
+    ok(&vipgran(d, &["density", "run16/frames.h5", "--config", "c.toml", "-o", "r16run/d.h5"]));
+    let (a, b) = (
+        formats::read_profiles(&d.join("run16/profiles.h5")).unwrap(),
+        formats::read_profiles(&d.join("r16run/d.h5")).unwrap(),
+    );
+    for name in ["bottom/density", "front/density"] {
+        let (x, y) = (&a.arrays[name].1, &b.arrays[name].1);
+        assert!(x.iter().any(|v| *v > 0.01), "{name} of the 16-bit run is not empty");
+        assert!(x.iter().zip(y).all(|(p, q)| p.to_bits() == q.to_bits()), "{name}: run and density differ");
+    }
 }
 
 /// A reused profiles.h5 that lacks its attributes (another version's, or a damaged one) is an
