@@ -18,11 +18,25 @@ pub fn write_truth_file(path: &Path, t: &Truth, slice_px: f64, frames: Range<usi
     Ok(w.finish()?)
 }
 
-/// density.h5: the density analysis and, when given, the ground truth.
-pub fn write_density_file(path: &Path, r: &DensityResult, truth: Option<&Truth>) -> Result<()> {
+/// density.h5: the density analysis (phase bins `bins`) and, when given, the ground truth.
+pub fn write_density_file(
+    path: &Path,
+    r: &DensityResult,
+    truth: Option<&Truth>,
+    bins: config::PhaseBins,
+) -> Result<()> {
     let mut w = ProfilesWriter::create(path, "vipgran.density")?;
     write_density(&mut w, r, truth)?;
+    write_bins(&mut w, bins)?;
     Ok(w.finish()?)
+}
+
+/// The phase binning of a footage analysis: `frames_per_period` = bins per period and the
+/// drive's `cycles_per_frame` (1 / frames_per_period unless fps / f is not whole).
+fn write_bins(w: &mut ProfilesWriter, bins: config::PhaseBins) -> Result<()> {
+    w.attr("frames_per_period", Attr::Number(bins.bins as f64))?;
+    w.attr("cycles_per_frame", Attr::Number(bins.cycles_per_frame))?;
+    Ok(())
 }
 
 /// velocity.h5: the slices `edges_mm`, the velocity analysis of footage `source` (phase
@@ -41,8 +55,7 @@ pub fn write_velocity_file(
     if let Some(t) = truth {
         write_truth(&mut w, t)?;
     }
-    w.attr("frames_per_period", Attr::Number(bins.bins as f64))?;
-    w.attr("cycles_per_frame", Attr::Number(bins.cycles_per_frame))?;
+    write_bins(&mut w, bins)?;
     w.attr("source", Attr::Text(source.to_string()))?;
     Ok(w.finish()?)
 }

@@ -32,10 +32,10 @@ pub fn run(a: Args) -> Result<()> {
         Some(r) => Some(truth_of_trajectory(r, result.edges_mm().to_vec(), 0..source.len().min(r.len()), a.quiet)?),
         None => None,
     };
-    write_density_file(&a.output, &result, truth.as_ref())?;
-    write_density_csv(&a.output.with_extension("csv"), &result, truth.as_ref())?;
     let camera = source.camera();
     let bins = camera.phase_bins().map_err(anyhow::Error::msg)?;
+    write_density_file(&a.output, &result, truth.as_ref(), bins)?;
+    write_density_csv(&a.output.with_extension("csv"), &result, truth.as_ref())?;
     let data = DensityFigureData {
         x: result.views[0].density.x_mm.clone(),
         views: result

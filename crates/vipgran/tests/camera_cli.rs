@@ -197,6 +197,8 @@ fn footage_without_whole_frames_per_period_is_binned_by_phase() {
     let (a, b) = (read_profiles(&d.join("true.h5")).unwrap(), read_profiles(&d.join("found.h5")).unwrap());
     let (shape, ra) = &a.arrays["bottom/density"];
     assert_eq!(shape[0], 55, "phase bins");
+    assert_eq!(a.frames_per_period().unwrap(), 55);
+    assert!(matches!(a.attrs["cycles_per_frame"], formats::Attr::Number(n) if (n - 16.5 / 900.0).abs() < 1e-15));
     // 480 frames over 55 bins of equal phase: 8 or 9 in each.
     assert!(
         matches!(a.attrs["frames_per_bin_min"], formats::Attr::Number(n) if n >= 8.0),
