@@ -190,7 +190,7 @@ pub fn calibrate(
     let x: Vec<f64> = edges.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
     let et = best_et.expect("a best point exists").1;
     for f in
-        et_figures(dir, best.mode, &x, &et, Some(&et_truth), &pistons_mm(&camera.geometry(), camera.fps, fpp), fpp)?
+        et_figures(dir, best.mode, &x, &et, Some(&et_truth), &pistons_mm(&camera.geometry(), camera.fps, bins), fpp)?
     {
         files.push(f.path);
     }
