@@ -82,8 +82,7 @@ pub fn render_to_file(trajectory: &Path, out: &Path, opt: &RenderOptions) -> Res
     let renderers = renderers(&cfg, &opt.views);
     let names = &opt.views;
     let camera = CameraFile::from_config(&cfg, names);
-    // one bit depth per file: 16 when a view's camera is 16 bit
-    let deep = renderers.iter().any(|r| r.bit_depth() == 16);
+    let deep = sixteen_bit(&renderers);
     let mut writer = FramesWriter::create_with_depth(out, &camera, if deep { 16 } else { 8 })?;
     writer.rendered_from(&RenderedFrom {
         simulation_toml: reader.config()?.simulation_toml(),
@@ -111,6 +110,12 @@ pub fn render_to_file(trajectory: &Path, out: &Path, opt: &RenderOptions) -> Res
     }
     pb.finish_and_clear();
     Ok(range.len())
+}
+
+/// Whether frames of `renderers` are stored and analysed at 16 bit: one bit depth per
+/// recording, 16 when a view's camera is 16 bit.
+pub(crate) fn sixteen_bit(renderers: &[Renderer]) -> bool {
+    renderers.iter().any(|r| r.bit_depth() == 16)
 }
 
 /// Where `vipgran render` puts frames.

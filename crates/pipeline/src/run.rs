@@ -8,7 +8,7 @@
 
 use crate::figures::write_figures_and_report;
 use crate::progress;
-use crate::render_frames::Stored;
+use crate::render_frames::{sixteen_bit, Stored};
 use crate::run_folder::{RunOptions, RunPaths, StageTimes, VIEWS};
 use crate::velocity_run::{FrameViews, VelocityStreams};
 use crate::RodStreams;
@@ -163,17 +163,19 @@ fn analyse<I>(
 where
     I: Iterator<Item = Result<(usize, config::Snapshot)>>,
 {
-    match [&cfg.camera.bottom, &cfg.camera.front].iter().any(|c| c.bit_depth == 16) {
-        true => analyse_at::<u16, _>(cfg, paths, opt, snapshots, bars),
-        false => analyse_at::<u8, _>(cfg, paths, opt, snapshots, bars),
+    let renderers = renderers(cfg, &VIEWS);
+    match sixteen_bit(&renderers) {
+        true => analyse_at::<u16, _>(cfg, paths, opt, &renderers, snapshots, bars),
+        false => analyse_at::<u8, _>(cfg, paths, opt, &renderers, snapshots, bars),
     }
 }
 
-/// [`analyse`] on frames of sample type `P`.
+/// [`analyse`] on frames of sample type `P` from `renderers` (both views).
 fn analyse_at<P: Stored, I>(
     cfg: &Config,
     paths: &RunPaths,
     opt: &RunOptions,
+    renderers: &[render::Renderer],
     snapshots: I,
     bars: Option<&indicatif::MultiProgress>,
 ) -> Result<()>
@@ -203,7 +205,6 @@ where
         }
         false => None,
     };
-    let renderers = renderers(cfg, &VIEWS);
     let sample = config::paper_phase(45, fpp);
 
     let pb = progress::among(bars, progress::bar(n_frames as u64, "frames", opt.quiet));
@@ -211,7 +212,7 @@ where
     let mut seen = 0;
     // Per view, the 16-bit frames' stretch for the trackers (from the first batch).
     let mut stretches = vec![None; views.len()];
-    for batch in crate::rendered_batches::<P, _>(snapshots, &renderers) {
+    for batch in crate::rendered_batches::<P, _>(snapshots, renderers) {
         let batch = batch?;
         for (k, snap, imgs) in &batch {
             truth.add(*k, snap)?;
