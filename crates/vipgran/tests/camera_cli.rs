@@ -67,6 +67,14 @@ fn render_footage_of(cfg: &Config, geometry: &Geometry, frames: u64, dir: &Path)
     }
 }
 
+/// L1 distance between two `[phase][slice]` density profiles of `a`'s slices, mean over the
+/// phase bins (NaN bins left out).
+fn density_l1(a: &formats::Profiles, ra: &[f64], rb: &[f64]) -> f64 {
+    let phases = a.arrays["bottom/density"].0[0];
+    let dx = a.arrays["edges_mm"].1[1] - a.arrays["edges_mm"].1[0];
+    ra.iter().zip(rb).map(|(x, y)| (x - y).abs()).filter(|v| v.is_finite()).sum::<f64>() * dx / phases as f64
+}
+
 fn vipgran(dir: &Path, args: &[&str]) -> String {
     let o = Command::new(BIN).args(args).arg("-q").current_dir(dir).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr).to_string();
@@ -112,11 +120,8 @@ fn the_camera_found_in_the_footage_is_the_true_one() {
         vipgran(d, &["density", "footage", "--camera", "true.toml", "-o", "true.h5"]);
         vipgran(d, &["density", "footage", "--camera", "found.toml", "-o", "found.h5"]);
         let (a, b) = (read_profiles(&d.join("true.h5")).unwrap(), read_profiles(&d.join("found.h5")).unwrap());
-        let (shape, ra) = &a.arrays["bottom/density"];
-        let rb = &b.arrays["bottom/density"].1;
-        let dx = a.arrays["edges_mm"].1[1] - a.arrays["edges_mm"].1[0];
-        let l1: f64 =
-            ra.iter().zip(rb).map(|(x, y)| (x - y).abs()).filter(|v| v.is_finite()).sum::<f64>() * dx / shape[0] as f64;
+        let ra = &a.arrays["bottom/density"].1;
+        let l1 = density_l1(&a, ra, &b.arrays["bottom/density"].1);
         eprintln!(
             "{mode} {phase}°: phase error {dphi:.3}°, frequency {:.5} Hz, amplitude {:.4} mm, centre {:?}, density L1 {l1:.5}",
             found.frequency_hz.unwrap(), found.amplitude_mm, f.center_px
@@ -147,8 +152,7 @@ fn the_camera_found_in_the_footage_is_the_true_one() {
         let said = vipgran(d, &["density", "footage", "--camera", "nophase.toml", "-o", "nophase.h5"]);
         assert!(said.contains("the camera gives no phase_deg; the pistons in the bottom view give"), "{said}");
         let rc = &read_profiles(&d.join("nophase.h5")).unwrap().arrays["bottom/density"].1;
-        let l1: f64 =
-            ra.iter().zip(rc).map(|(x, y)| (x - y).abs()).filter(|v| v.is_finite()).sum::<f64>() * dx / shape[0] as f64;
+        let l1 = density_l1(&a, ra, rc);
         assert!(l1 < 0.005, "{mode} {phase}: density L1 without the phase {l1}");
 
         // Without the frequency too: both found, the same profiles.
@@ -205,9 +209,6 @@ fn footage_without_whole_frames_per_period_is_binned_by_phase() {
         "{:?}",
         a.attrs["frames_per_bin_min"]
     );
-    let rb = &b.arrays["bottom/density"].1;
-    let dx = a.arrays["edges_mm"].1[1] - a.arrays["edges_mm"].1[0];
-    let l1: f64 =
-        ra.iter().zip(rb).map(|(x, y)| (x - y).abs()).filter(|v| v.is_finite()).sum::<f64>() * dx / shape[0] as f64;
+    let l1 = density_l1(&a, ra, &b.arrays["bottom/density"].1);
     assert!(l1 < 0.005, "density L1 between the cameras {l1}");
 }
