@@ -47,19 +47,21 @@ fn load<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
     read_trajectory(py, &path)
 }
 
-/// simulate(config, out, resume=False, quiet=True) -> dict: runs the simulation into `out`
-/// (trajectory.h5) and returns it as numpy arrays. `config` is a path or TOML text.
+/// simulate(config, out, resume=False, quiet=True, threads=None) -> dict: runs the simulation
+/// into `out` (trajectory.h5) and returns it as numpy arrays. `config` is a path or TOML
+/// text; `threads`: None = all cores from 2,000 rods on, else one (bitwise the same frames).
 #[pyfunction]
-#[pyo3(signature = (config, out, resume=false, quiet=true))]
+#[pyo3(signature = (config, out, resume=false, quiet=true, threads=None))]
 fn simulate<'py>(
     py: Python<'py>,
     config: &str,
     out: PathBuf,
     resume: bool,
     quiet: bool,
+    threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let cfg = config::Config::from_path_or_text(config).map_err(value_error)?;
-    let opt = pipeline::SimulateOptions { resume, force: !resume, quiet, ..Default::default() };
+    let opt = pipeline::SimulateOptions { resume, force: !resume, quiet, threads, ..Default::default() };
     py.detach(|| pipeline::simulate_to_file(&cfg, &out, &opt)).map_err(|e| value_error(format!("{e:#}")))?;
     read_trajectory(py, &out)
 }

@@ -19,10 +19,54 @@ pub struct NeighbourList {
     /// Centres and axes at the last rebuild.
     x0: Vec<Vec3>,
     u0: Vec<Vec3>,
-    /// Scratch of the binning, kept to avoid allocating at each rebuild.
-    cell_of: Vec<usize>,
+    /// The binning of the last rebuild.
+    bins: Bins,
+}
+
+/// Centres binned into cubic cells of the cutoff (or longer, [`NeighbourList::bin`]).
+#[derive(Debug, Clone, Default)]
+pub struct Bins {
+    lo: Vec3,
+    edge: f64,
+    dims: [usize; 3],
+    cutoff2: f64,
+    /// Rods of cell k are `order[cell_start[k]..cell_start[k + 1]]`.
     cell_start: Vec<usize>,
     order: Vec<u32>,
+}
+
+impl Bins {
+    fn cell(&self, p: &Vec3) -> [usize; 3] {
+        std::array::from_fn(|k| (((p[k] - self.lo[k]) / self.edge) as usize).min(self.dims[k] - 1))
+    }
+
+    fn index(&self, q: [usize; 3]) -> usize {
+        q[0] + self.dims[0] * (q[1] + self.dims[1] * q[2])
+    }
+
+    /// Appends the partners j > i closer than the cutoff of each rod i in `rods`, ascending,
+    /// to `partners`, and after each rod the length of `partners` to `ends`.
+    pub fn search(&self, rods: std::ops::Range<usize>, x: &[Vec3], partners: &mut Vec<u32>, ends: &mut Vec<usize>) {
+        let dims = self.dims;
+        for i in rods {
+            let q = self.cell(&x[i]);
+            let from = partners.len();
+            for dz in q[2].saturating_sub(1)..(q[2] + 2).min(dims[2]) {
+                for dy in q[1].saturating_sub(1)..(q[1] + 2).min(dims[1]) {
+                    for dx in q[0].saturating_sub(1)..(q[0] + 2).min(dims[0]) {
+                        let k = self.index([dx, dy, dz]);
+                        for &j in &self.order[self.cell_start[k]..self.cell_start[k + 1]] {
+                            if j as usize > i && (x[j as usize] - x[i]).norm_squared() < self.cutoff2 {
+                                partners.push(j);
+                            }
+                        }
+                    }
+                }
+            }
+            partners[from..].sort_unstable();
+            ends.push(partners.len());
+        }
+    }
 }
 
 impl NeighbourList {
@@ -41,22 +85,36 @@ impl NeighbourList {
     /// |Δx| + h·|Δu| bounds the displacement of every point of a rod of half-length h, and
     /// (a + b)² ≤ 2(a² + b²) tests it without square roots.
     pub fn is_stale(&self, x: &[Vec3], u: &[Vec3], h: f64) -> bool {
-        if self.x0.len() != x.len() {
-            return true;
-        }
+        self.x0.len() != x.len() || self.moved(0, x, u, h)
+    }
+
+    /// [`NeighbourList::is_stale`] for the rods `first..first + x.len()` (their slices).
+    pub fn moved(&self, first: usize, x: &[Vec3], u: &[Vec3], h: f64) -> bool {
+        let (x0, u0) = (&self.x0[first..first + x.len()], &self.u0[first..first + x.len()]);
         let limit2 = self.half_skin * self.half_skin;
         if h == 0.0 {
-            return x.iter().zip(&self.x0).any(|(x, x0)| (x - x0).norm_squared() > limit2);
+            return x.iter().zip(x0).any(|(x, x0)| (x - x0).norm_squared() > limit2);
         }
         let (half_limit2, h2) = (limit2 / 2.0, h * h);
         x.iter()
             .zip(u)
-            .zip(self.x0.iter().zip(&self.u0))
+            .zip(x0.iter().zip(u0))
             .any(|((x, u), (x0, u0))| (x - x0).norm_squared() + h2 * (u - u0).norm_squared() > half_limit2)
     }
 
     /// Rebuilds the list from centres `x` (and records axes `u` for the staleness test).
     pub fn rebuild(&mut self, x: &[Vec3], u: &[Vec3]) {
+        self.bin(x, u);
+        self.start.clear();
+        self.start.push(0);
+        self.partners.clear();
+        self.bins.search(0..x.len(), x, &mut self.partners, &mut self.start);
+    }
+
+    /// The first half of a rebuild: records `x` and `u` and bins the centres into cells.
+    /// [`Bins::search`] over consecutive ranges of rods then finds their pairs, which
+    /// [`NeighbourList::assemble`] makes the list.
+    pub fn bin(&mut self, x: &[Vec3], u: &[Vec3]) {
         let n = x.len();
         self.x0.clear();
         self.x0.extend_from_slice(x);
@@ -69,49 +127,68 @@ impl NeighbourList {
         }
         let c = self.cell_size(&lo, &hi, n);
         let dims: [usize; 3] = std::array::from_fn(|k| (((hi[k] - lo[k]) / c).floor() as usize + 1).max(1));
-        let cell =
-            |p: &Vec3| -> [usize; 3] { std::array::from_fn(|k| (((p[k] - lo[k]) / c) as usize).min(dims[k] - 1)) };
-        let index = |q: [usize; 3]| q[0] + dims[0] * (q[1] + dims[1] * q[2]);
+        let b = &mut self.bins;
+        (b.lo, b.edge, b.dims, b.cutoff2) = (lo, c, dims, self.cutoff * self.cutoff);
         let cells = dims[0] * dims[1] * dims[2];
-        self.cell_of.clear();
-        self.cell_of.extend(x.iter().map(|p| index(cell(p))));
-        self.cell_start.clear();
-        self.cell_start.resize(cells + 1, 0);
-        for &k in &self.cell_of {
-            self.cell_start[k + 1] += 1;
+        let cell_of: Vec<usize> = x.iter().map(|p| b.index(b.cell(p))).collect();
+        b.cell_start.clear();
+        b.cell_start.resize(cells + 1, 0);
+        for &k in &cell_of {
+            b.cell_start[k + 1] += 1;
         }
         for k in 0..cells {
-            self.cell_start[k + 1] += self.cell_start[k];
+            b.cell_start[k + 1] += b.cell_start[k];
         }
-        self.order.clear();
-        self.order.resize(n, 0);
-        let mut fill = self.cell_start.clone();
-        for (i, &k) in self.cell_of.iter().enumerate() {
-            self.order[fill[k]] = i as u32;
+        b.order.clear();
+        b.order.resize(n, 0);
+        let mut fill = b.cell_start.clone();
+        for (i, &k) in cell_of.iter().enumerate() {
+            b.order[fill[k]] = i as u32;
             fill[k] += 1;
         }
+    }
+
+    /// The bins of the last [`NeighbourList::bin`].
+    pub fn bins(&self) -> &Bins {
+        &self.bins
+    }
+
+    /// The rods of the last [`NeighbourList::bin`] cell by cell (cells in index order, each
+    /// cell's rods ascending): the caller's new order when it sorts its rods spatially, after
+    /// which it calls [`NeighbourList::renumbered`].
+    pub fn cell_order(&self) -> &[u32] {
+        &self.bins.order
+    }
+
+    /// The rods have been renumbered in [`NeighbourList::cell_order`]: `x` and `u` are their
+    /// centres and axes (those binned) in the new order.
+    pub fn renumbered(&mut self, x: &[Vec3], u: &[Vec3]) {
+        self.x0.clear();
+        self.x0.extend_from_slice(x);
+        self.u0.clear();
+        self.u0.extend_from_slice(u);
+        for (k, o) in self.bins.order.iter_mut().enumerate() {
+            *o = k as u32;
+        }
+    }
+
+    /// The second half of a rebuild from [`Bins::search`]'s output for consecutive ranges of
+    /// rods from rod 0, in order: the same list as [`NeighbourList::rebuild`].
+    pub fn assemble<'a>(&mut self, parts: impl Iterator<Item = (&'a [u32], &'a [usize])>) {
         self.start.clear();
         self.start.push(0);
         self.partners.clear();
-        let c2 = self.cutoff * self.cutoff;
-        for i in 0..n {
-            let q = cell(&x[i]);
-            let from = self.partners.len();
-            for dz in q[2].saturating_sub(1)..(q[2] + 2).min(dims[2]) {
-                for dy in q[1].saturating_sub(1)..(q[1] + 2).min(dims[1]) {
-                    for dx in q[0].saturating_sub(1)..(q[0] + 2).min(dims[0]) {
-                        let k = index([dx, dy, dz]);
-                        for &j in &self.order[self.cell_start[k]..self.cell_start[k + 1]] {
-                            if j as usize > i && (x[j as usize] - x[i]).norm_squared() < c2 {
-                                self.partners.push(j);
-                            }
-                        }
-                    }
-                }
-            }
-            self.partners[from..].sort_unstable();
-            self.start.push(self.partners.len());
+        for (partners, ends) in parts {
+            let base = self.partners.len();
+            self.partners.extend_from_slice(partners);
+            self.start.extend(ends.iter().map(|e| base + e));
         }
+    }
+
+    /// Listed pairs of the rods before rod i (the list's prefix sums), to split its pairs
+    /// evenly.
+    pub fn pairs_before(&self, i: usize) -> usize {
+        self.start[i]
     }
 
     /// The cell edge: the cutoff, or longer when the rods spread so far (a run blowing up)

@@ -115,69 +115,113 @@ impl Model {
     ) -> f64 {
         f.fill(Vec3::zeros());
         tau.fill(Vec3::zeros());
-        let rod = &self.rod;
-        let (r, h) = (rod.radius, rod.half_length);
-        let reach2 = (2.0 * (h + r)).powi(2);
-        let touch2 = (2.0 * r).powi(2);
+        let reach = self.reach();
+        let h = self.rod.half_length;
         let mut energy = 0.0;
         for i in 0..x.len() {
             for &j in list.partners(i) {
                 let j = j as usize;
-                if (x[j] - x[i]).norm_squared() >= reach2 {
-                    continue;
-                }
-                let (s, q) = if h > 0.0 { closest_axis_points(&x[i], &u[i], h, &x[j], &u[j], h) } else { (0.0, 0.0) };
-                let (pi, pj) = (x[i] + u[i] * s, x[j] + u[j] * q);
-                let d = pj - pi;
-                let dist2 = d.norm_squared();
-                if dist2 >= touch2 {
-                    continue;
-                }
-                let dist = dist2.sqrt();
-                let n = if dist > 0.0 { d / dist } else { any_normal(&u[i], &u[j]) };
-                let delta = 2.0 * r - dist;
-                let c = pi + n * (r - delta / 2.0);
-                let (ai, aj) = (c - x[i], c - x[j]);
-                let (wi, wj) = (rod.omega(&u[i], &l[i]), rod.omega(&u[j], &l[j]));
-                let v_rel = (v[i] + wi.cross(&ai)) - (v[j] + wj.cross(&aj));
-                let v_n = v_rel.dot(&n);
-                let mass = match self.damping {
-                    Damping::Translational => self.rod_rod.m_star,
-                    Damping::Effective => {
-                        let inv = 2.0 / rod.mass
-                            + rod.inverse_inertia_along(&u[i], &ai.cross(&n))
-                            + rod.inverse_inertia_along(&u[j], &aj.cross(&n));
-                        1.0 / inv
-                    }
-                };
-                let f_n = self.rod_rod.force(delta, v_n, mass, self.clamp);
-                let fj = n * f_n;
-                f[i] -= fj;
-                f[j] += fj;
-                if h > 0.0 {
-                    tau[i] -= ai.cross(&fj);
-                    tau[j] += aj.cross(&fj);
-                }
+                let Some(c) = self.pair_contact(&reach, i, j, x, u, v, l) else { continue };
+                c.apply(f, tau, h);
                 let pair = Contact::Pair { i, j };
-                if let Some(ft) = tangential.force(pair, &n, &v_rel, delta, f_n, self.rod_rod.m_star) {
+                if let Some(ft) = tangential.force(pair, &c.n, &c.v_rel, c.delta, c.f_n, self.rod_rod.m_star) {
                     f[i] += ft;
                     f[j] -= ft;
-                    tau[i] += ai.cross(&ft);
-                    tau[j] -= aj.cross(&ft);
+                    tau[i] += c.ai.cross(&ft);
+                    tau[j] -= c.aj.cross(&ft);
                 }
-                energy += self.rod_rod.energy(delta);
+                energy += self.rod_rod.energy(c.delta);
             }
         }
+        self.wall_forces(tangential, 0, t, x, u, v, l, f, tau, energy)
+    }
+
+    /// The squared centre distances beyond which two rods cannot touch and below which
+    /// their axes' closest points are in contact.
+    pub(crate) fn reach(&self) -> Reach {
+        let (r, h) = (self.rod.radius, self.rod.half_length);
+        Reach { centres2: (2.0 * (h + r)).powi(2), axes2: (2.0 * r).powi(2) }
+    }
+
+    /// The Hertz contact of rods i < j, `None` when they do not touch: normal from the
+    /// closest points of their axes (parry's segment distance), contact point midway in the
+    /// overlap, damping with the configured mass.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(crate) fn pair_contact(
+        &self,
+        reach: &Reach,
+        i: usize,
+        j: usize,
+        x: &[Vec3],
+        u: &[Vec3],
+        v: &[Vec3],
+        l: &[Vec3],
+    ) -> Option<PairContact> {
+        let rod = &self.rod;
+        let (r, h) = (rod.radius, rod.half_length);
+        if (x[j] - x[i]).norm_squared() >= reach.centres2 {
+            return None;
+        }
+        let (s, q) = if h > 0.0 { closest_axis_points(&x[i], &u[i], h, &x[j], &u[j], h) } else { (0.0, 0.0) };
+        let (pi, pj) = (x[i] + u[i] * s, x[j] + u[j] * q);
+        let d = pj - pi;
+        let dist2 = d.norm_squared();
+        if dist2 >= reach.axes2 {
+            return None;
+        }
+        let dist = dist2.sqrt();
+        let n = if dist > 0.0 { d / dist } else { any_normal(&u[i], &u[j]) };
+        let delta = 2.0 * r - dist;
+        let c = pi + n * (r - delta / 2.0);
+        let (ai, aj) = (c - x[i], c - x[j]);
+        let (wi, wj) = (rod.omega(&u[i], &l[i]), rod.omega(&u[j], &l[j]));
+        let v_rel = (v[i] + wi.cross(&ai)) - (v[j] + wj.cross(&aj));
+        let v_n = v_rel.dot(&n);
+        let mass = match self.damping {
+            Damping::Translational => self.rod_rod.m_star,
+            Damping::Effective => {
+                let inv = 2.0 / rod.mass
+                    + rod.inverse_inertia_along(&u[i], &ai.cross(&n))
+                    + rod.inverse_inertia_along(&u[j], &aj.cross(&n));
+                1.0 / inv
+            }
+        };
+        let f_n = self.rod_rod.force(delta, v_n, mass, self.clamp);
+        Some(PairContact { i: i as u32, j: j as u32, n, v_rel, delta, f_n, fj: n * f_n, ai, aj })
+    }
+
+    /// Adds the walls' forces and torques on the rods `first..first + x.len()`, whose rows
+    /// `x`, `u`, …, `tau` are, to `f` and `tau` (after their pairs, in `WALL_NAMES` order)
+    /// at time `t`; returns `energy` plus the walls' elastic energy, added in that order.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(crate) fn wall_forces<T: Tangential>(
+        &self,
+        tangential: &mut T,
+        first: usize,
+        t: f64,
+        x: &[Vec3],
+        u: &[Vec3],
+        v: &[Vec3],
+        l: &[Vec3],
+        f: &mut [Vec3],
+        tau: &mut [Vec3],
+        mut energy: f64,
+    ) -> f64 {
+        let rod = &self.rod;
+        let (r, h) = (rod.radius, rod.half_length);
         let planes = walls::planes(&self.geometry, t);
         let (xw, _) = self.geometry.pistons(t);
         let (hy, hz) = (self.geometry.half_y_m, self.geometry.half_z_m);
-        for i in 0..x.len() {
-            let ext = u[i].abs() * h + Vec3::repeat(r);
-            let p = &x[i];
+        for k in 0..x.len() {
+            let i = first + k;
+            let ext = u[k].abs() * h + Vec3::repeat(r);
+            let p = &x[k];
             if p.x - ext.x > xw[0] && p.x + ext.x < xw[1] && p.y.abs() + ext.y < hy && p.z.abs() + ext.z < hz {
                 continue;
             }
-            let w = rod.omega(&u[i], &l[i]);
+            let w = rod.omega(&u[k], &l[k]);
             for (wall, (plane, hertz)) in planes.iter().zip(&self.rod_wall).enumerate() {
                 let contact = |cap| Contact::Wall { i, wall, cap };
                 if let Some((fw, tw, ew)) = wall_contact(
@@ -188,18 +232,58 @@ impl Model {
                     self.clamp,
                     tangential,
                     contact,
-                    &x[i],
-                    &u[i],
-                    &v[i],
+                    &x[k],
+                    &u[k],
+                    &v[k],
                     &w,
                 ) {
-                    f[i] += fw;
-                    tau[i] += tw;
+                    f[k] += fw;
+                    tau[k] += tw;
                     energy += ew;
                 }
             }
         }
         energy
+    }
+}
+
+/// Squared centre distances of [`Model::pair_contact`]'s two tests.
+pub(crate) struct Reach {
+    /// Beyond this the rods cannot touch: (2(h + r))².
+    centres2: f64,
+    /// Below this the axes' closest points are in contact: (2r)².
+    axes2: f64,
+}
+
+/// A touching pair i < j of [`Model::pair_contact`]: the normal force `fj` on j (i feels
+/// −`fj`) along the unit normal `n` from i to j, with overlap `delta`, magnitude `f_n`, the
+/// relative surface velocity `v_rel` of i against j and the lever arms `ai`, `aj` from the
+/// centres to the contact point.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PairContact {
+    pub i: u32,
+    pub j: u32,
+    pub n: Vec3,
+    pub v_rel: Vec3,
+    pub delta: f64,
+    pub f_n: f64,
+    pub fj: Vec3,
+    pub ai: Vec3,
+    pub aj: Vec3,
+}
+
+impl PairContact {
+    /// Adds the normal force and its torques (about the centres; none for spheres, h = 0)
+    /// to both rods.
+    #[inline(always)]
+    pub(crate) fn apply(&self, f: &mut [Vec3], tau: &mut [Vec3], h: f64) {
+        let (i, j) = (self.i as usize, self.j as usize);
+        f[i] -= self.fj;
+        f[j] += self.fj;
+        if h > 0.0 {
+            tau[i] -= self.ai.cross(&self.fj);
+            tau[j] += self.aj.cross(&self.fj);
+        }
     }
 }
 

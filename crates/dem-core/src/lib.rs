@@ -24,6 +24,7 @@ pub mod segment_contact;
 mod simulation;
 pub mod tangential;
 pub mod tangential_history;
+mod threaded_steps;
 mod throughput;
 pub mod timestep;
 pub mod walls;

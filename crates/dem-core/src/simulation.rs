@@ -6,6 +6,7 @@ use crate::inertia::Vec3;
 use crate::integrator::{drift, kick, normalise};
 use crate::placement::initial_state;
 use crate::tangential_history::TangentialHistory;
+use crate::threaded_steps::{self, State};
 use crate::timestep::{contact_time, reference_speed, MIN_STEPS_PER_CONTACT, WARN_STEPS_PER_CONTACT};
 use crate::DemError;
 
@@ -44,6 +45,8 @@ pub struct Simulation {
     history: TangentialHistory,
     /// Elastic energy of the contacts at the last force evaluation.
     elastic: f64,
+    /// Threads that take the frictionless steps ([`Simulation::set_threads`]).
+    threads: usize,
 }
 
 impl Simulation {
@@ -116,6 +119,7 @@ impl Simulation {
             tau: vec![Vec3::zeros(); n],
             history,
             elastic: 0.0,
+            threads: 1,
         };
         sim.refresh();
         sim
@@ -202,6 +206,43 @@ impl Simulation {
         let n = (span / self.dt).ceil().max(1.0) as u64;
         let h = span / n as f64;
         let start = self.time;
+        if self.threads > 1 && self.model.friction.is_none() {
+            let s = &mut *self;
+            let (list, x, u, v, l, f, tau) =
+                (&mut s.list, &mut s.x, &mut s.u, &mut s.v, &mut s.l, &mut s.f, &mut s.tau);
+            let state = State { list, x, u, v, l, f, tau };
+            threaded_steps::steps(&s.model, state, start, h, n, s.threads);
+        } else {
+            self.serial_steps(start, h, n);
+        }
+        self.steps += n;
+        self.time = target;
+        normalise(&mut self.u);
+        self.refresh();
+    }
+
+    /// Rods at or above which [`Simulation::threads_for`] takes more than one thread.
+    pub const THREADED_FROM: usize = 2000;
+
+    /// The threads worth taking for `rods` rods on `cores` cores: one below
+    /// [`Simulation::THREADED_FROM`] rods (where waiting at the barriers costs more than the
+    /// second thread gains), else all of them.
+    pub fn threads_for(rods: usize, cores: usize) -> usize {
+        if rods < Simulation::THREADED_FROM {
+            1
+        } else {
+            cores.max(1)
+        }
+    }
+
+    /// Takes the frictionless steps on `threads` threads (at least 1; friction always steps
+    /// on one): the trajectory is bitwise the same for any number (docs/model.md, "Threads").
+    pub fn set_threads(&mut self, threads: usize) {
+        self.threads = threads.clamp(1, self.x.len().max(1));
+    }
+
+    /// `n` steps of `h` from `start` on this thread.
+    fn serial_steps(&mut self, start: f64, h: f64, n: u64) {
         let m = &self.model;
         let (inv_m, inv_i, g, half_len) = (1.0 / m.rod.mass, 1.0 / m.rod.i_perp, m.gravity, m.rod.half_length);
         for k in 1..=n {
@@ -214,10 +255,6 @@ impl Simulation {
             self.history.commit();
             kick(&mut self.v, &mut self.l, &self.f, &self.tau, inv_m, &g, h / 2.0);
         }
-        self.steps += n;
-        self.time = target;
-        normalise(&mut self.u);
-        self.refresh();
     }
 
     /// The first rod that has left the box (its centre farther outside a wall than its own

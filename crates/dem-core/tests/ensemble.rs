@@ -155,7 +155,7 @@ fn random_placement_is_inside_and_clear() {
 #[test]
 fn throughput_counts_particle_steps() {
     let c = cfg("[particles]\ncount = 100\n[run]\nwarmup_periods = 0\n");
-    let rate = dem_core::throughput(&c, 0.1, 0.3).unwrap();
+    let rate = dem_core::throughput(&c, 0.1, 0.3, 1).unwrap();
     // the same work counted here: steps (of t_c / dt_divisor each) times rods per wall second
     let mut sim = Simulation::new(&c).unwrap();
     assert!((sim.dt() - sim.contact_time() / c.run.dt_divisor).abs() <= 1e-12 * sim.dt());

@@ -4,10 +4,12 @@
 use config::Config;
 use dem_core::Simulation;
 
-/// FNV-1a over the bits of every value of the checkpoint's state and the frame.
-fn run_hash(text: &str, frames: usize) -> u64 {
+/// FNV-1a over the bits of every value of the checkpoint's state and the frame, stepped on
+/// `threads` threads.
+fn run_hash_on(text: &str, frames: usize, threads: usize) -> u64 {
     let c = Config::from_toml(text, "test").unwrap_or_else(|e| panic!("{e}"));
     let mut sim = Simulation::new(&c).unwrap();
+    sim.set_threads(threads);
     for _ in 0..frames {
         sim.advance_frame();
     }
@@ -17,6 +19,10 @@ fn run_hash(text: &str, frames: usize) -> u64 {
     bits.fold(0xcbf2_9ce4_8422_2325, |h, v| {
         v.to_le_bytes().iter().fold(h, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
     })
+}
+
+fn run_hash(text: &str, frames: usize) -> u64 {
+    run_hash_on(text, frames, 1)
 }
 
 #[test]
@@ -34,4 +40,18 @@ fn driven_spheres_without_friction_hash_as_before() {
     let spheres = "seed = 4\n[particles]\ncount = 441\nlength_mm = 1.0\ninitial_speed_m_s = 1.0\n\
                    [run]\nwarmup_periods = 0\ndt_us = 1.0\n";
     assert_eq!(run_hash(spheres, 40), 0xbf2d_5a45_6a1b_f4d1);
+}
+
+/// The threaded steps add each rod's contacts in the one-thread order: the same bits on 2 and
+/// 3 threads (3 blocks of a 367-rod list, rebuilt many times in 40 frames), rods and spheres.
+#[test]
+fn threads_step_to_the_same_bits() {
+    let rods = "seed = 3\n[particles]\ncount = 367\ninitial_speed_m_s = 1.0\n\
+                initial_angular_speed_rad_s = 100.0\n[run]\nwarmup_periods = 0\n";
+    let spheres = "seed = 4\n[particles]\ncount = 441\nlength_mm = 1.0\ninitial_speed_m_s = 1.0\n\
+                   [run]\nwarmup_periods = 0\ndt_us = 1.0\n";
+    for threads in [2, 3] {
+        assert_eq!(run_hash_on(rods, 40, threads), 0x4d8f_c612_1b48_e233, "rods, {threads} threads");
+        assert_eq!(run_hash_on(spheres, 40, threads), 0xbf2d_5a45_6a1b_f4d1, "spheres, {threads} threads");
+    }
 }

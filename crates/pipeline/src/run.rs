@@ -64,7 +64,7 @@ pub fn run_pipeline(cfg: &Config, dir: &Path, opt: &RunOptions) -> Result<serde_
         times.record("render + analyse", t, false);
     } else {
         if !complete {
-            let sim = SimulateOptions { resume: true, force: true, quiet: opt.quiet, bars: None };
+            let sim = SimulateOptions { resume: true, force: true, quiet: opt.quiet, bars: None, threads: None };
             if let Err(e) = simulate_to_file(cfg, &paths.trajectory, &sim) {
                 eprintln!(
                     "warning: cannot resume {} ({e:#}); simulating again from the start",
@@ -129,7 +129,7 @@ const QUEUE_FRAMES: usize = 64;
 /// is reported.
 fn simulate_and_analyse(cfg: &Config, paths: &RunPaths, opt: &RunOptions) -> Result<f64> {
     let bars = (!opt.quiet).then(indicatif::MultiProgress::new);
-    let sim = SimulateOptions { resume: false, force: true, quiet: opt.quiet, bars: bars.clone() };
+    let sim = SimulateOptions { resume: false, force: true, quiet: opt.quiet, bars: bars.clone(), threads: Some(1) };
     let (send, frames) = std::sync::mpsc::sync_channel::<(usize, config::Snapshot)>(QUEUE_FRAMES);
     std::thread::scope(|s| {
         let simulation = s.spawn(move || {

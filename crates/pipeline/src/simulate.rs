@@ -25,6 +25,9 @@ pub struct SimulateOptions {
     pub quiet: bool,
     /// Draw the progress bars among these (when other stages show theirs at the same time).
     pub bars: Option<indicatif::MultiProgress>,
+    /// Threads of the simulation; `None`: [`Simulation::threads_for`] the rods on this
+    /// machine's cores. The frames are bitwise the same for any number.
+    pub threads: Option<usize>,
 }
 
 /// What a finished simulation did.
@@ -128,6 +131,8 @@ pub fn simulate_streaming(
         };
         (TrajectoryWriter::create(out, &info)?, sim)
     };
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    sim.set_threads(opt.threads.unwrap_or_else(|| Simulation::threads_for(sim.len(), cores)));
     let resumed_at = writer.frames();
     let name = out.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
     if !opt.quiet {

@@ -1,4 +1,5 @@
-//! `vipgran bench`: particle-steps per second of the simulation in the driven steady state.
+//! `vipgran bench`: particle-steps per second of the simulation in the driven steady state,
+//! per rod count (boxes scaled to the same filling) and thread count.
 
 use anyhow::Result;
 use std::path::PathBuf;
@@ -20,6 +21,9 @@ pub struct Args {
     /// its filling fraction.
     #[arg(long, value_delimiter = ',')]
     counts: Vec<usize>,
+    /// Thread counts to measure each case on, e.g. 1,2 (the frames are bitwise the same).
+    #[arg(long, value_delimiter = ',', default_value = "1")]
+    threads: Vec<usize>,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -28,11 +32,27 @@ pub fn run(a: Args) -> Result<()> {
         None => config::Config::default(),
     }
     .with_overrides(&a.set)?;
-    if !a.counts.is_empty() {
-        return scaling(&cfg, &a);
+    let counts = if a.counts.is_empty() { vec![cfg.particles.count] } else { a.counts.clone() };
+    let mut first = None;
+    for &n in &counts {
+        let c = dem_core::with_count(&cfg, n);
+        let mut one = None;
+        for &threads in &a.threads {
+            let rate = dem_core::throughput(&c, a.settle_periods, a.seconds, threads)?;
+            let base = *first.get_or_insert(rate);
+            let single = *one.get_or_insert(rate);
+            println!(
+                "{} in {:.1} x {:.1} x {:.1} mm, {threads} thread(s): {rate:.3e} particle-steps/s ({:.2} of the \
+                 first case's, {:.2}x its first thread count's)",
+                describe(&c),
+                c.container.gap_mm,
+                c.container.width_mm,
+                c.container.height_mm,
+                rate / base,
+                rate / single
+            );
+        }
     }
-    let rate = dem_core::throughput(&cfg, a.settle_periods, a.seconds)?;
-    println!("{}, one simulation on one thread: {:.3e} particle-steps/s", describe(&cfg), rate);
     Ok(())
 }
 
@@ -49,24 +69,4 @@ fn describe(cfg: &config::Config) -> String {
         format!("friction μ = {} (walls {walls:?})", p.friction)
     };
     format!("{} {shape} of {} mm, {friction}", p.count, p.length_mm)
-}
-
-/// Particle-steps per second at each of `a.counts` (boxes scaled to the same filling), one
-/// simulation on one thread, with the cost per particle-step against the first count.
-fn scaling(cfg: &config::Config, a: &Args) -> Result<()> {
-    let mut first = None;
-    for &n in &a.counts {
-        let c = dem_core::with_count(cfg, n);
-        let rate = dem_core::throughput(&c, a.settle_periods, a.seconds)?;
-        let base = *first.get_or_insert(rate);
-        println!(
-            "{} in {:.1} x {:.1} x {:.1} mm, one thread: {rate:.3e} particle-steps/s ({:.2} of the first count's)",
-            describe(&c),
-            c.container.gap_mm,
-            c.container.width_mm,
-            c.container.height_mm,
-            rate / base
-        );
-    }
-    Ok(())
 }

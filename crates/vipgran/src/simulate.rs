@@ -30,6 +30,10 @@ pub struct Args {
     /// Override `run.frames`.
     #[arg(long)]
     frames: Option<usize>,
+    /// Threads per simulation (default: all cores from 2,000 rods on, else one; one each
+    /// when several run at once). The frames are bitwise the same for any number.
+    #[arg(long)]
+    threads: Option<usize>,
     /// No progress bars.
     #[arg(short, long)]
     quiet: bool,
@@ -93,11 +97,13 @@ fn run_one(job: &Job, opt: &SimulateOptions) -> Result<()> {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let opt = SimulateOptions { resume: a.resume, force: a.force, quiet: a.quiet, ..Default::default() };
+    let mut opt =
+        SimulateOptions { resume: a.resume, force: a.force, quiet: a.quiet, threads: a.threads, ..Default::default() };
     let jobs = jobs(&a)?;
     if jobs.len() == 1 {
         return run_one(&jobs[0], &opt);
     }
+    opt.threads = Some(a.threads.unwrap_or(1));
     let failures: Vec<String> =
         jobs.par_iter().filter_map(|j| run_one(j, &opt).err().map(|e| format!("{}: {e:#}", display(&j.out)))).collect();
     if !failures.is_empty() {
