@@ -21,6 +21,8 @@ mod good_features;
 mod image;
 mod lk;
 #[cfg(target_arch = "x86_64")]
+mod lk_avx2;
+#[cfg(target_arch = "x86_64")]
 mod lk_sse2;
 mod min_eigen_val;
 mod profiles;

@@ -75,17 +75,21 @@ fn out_of_bounds(ix: i32, iy: i32, win: i32, level: &Level) -> bool {
 }
 
 /// Scratch buffers for one point: the template `I` (grey x 32) and its gradients, row by
-/// row; in each full group of 8 pixels slot `s` holds pixel [`LANE_ORDER`]`[s]` of the group,
-/// the tail of the row is in pixel order.
+/// row, a row every `stride` values; in each full group of 8 pixels slot `s` holds pixel
+/// [`LANE_ORDER`]`[s]` of the group, the tail of the row is in pixel order.
 pub(crate) struct Template {
     pub ival: Vec<i16>,
     pub ix: Vec<i16>,
     pub iy: Vec<i16>,
+    /// The window side rounded up to a multiple of 16 (whole AVX2 steps per row).
+    pub stride: usize,
 }
 
 impl Template {
     fn new(win: usize) -> Template {
-        Template { ival: vec![0; win * win], ix: vec![0; win * win], iy: vec![0; win * win] }
+        let stride = win.div_ceil(16) * 16;
+        let n = win * stride;
+        Template { ival: vec![0; n], ix: vec![0; n], iy: vec![0; n], stride }
     }
 }
 
@@ -183,7 +187,7 @@ pub(crate) fn template_scalar(
         let (r0, r1) = (&prev.img[o0..][..win + 1], &prev.img[o1..][..win + 1]);
         let (x0, x1) = (&prev.dx[o0..][..win + 1], &prev.dx[o1..][..win + 1]);
         let (y0, y1) = (&prev.dy[o0..][..win + 1], &prev.dy[o1..][..win + 1]);
-        let row = y * win;
+        let row = y * t.stride;
         for x in (0..simd).step_by(8) {
             for half in [0, 4] {
                 for k in 0..4 {
@@ -225,7 +229,7 @@ pub(crate) fn mismatch_scalar(
     for y in 0..win {
         let (o0, o1) = (base + y * stride, base + (y + 1) * stride);
         let (r0, r1) = (&next.img[o0..][..win + 1], &next.img[o1..][..win + 1]);
-        let row = y * win;
+        let row = y * t.stride;
         for x in (0..simd).step_by(8) {
             for k in 0..4 {
                 let (mut s1, mut s2) = (0i32, 0i32);
@@ -257,9 +261,15 @@ fn template<const AVX2: bool>(
 ) -> (f32, f32, f32) {
     let base = offset(prev, ix, iy);
     #[cfg(target_arch = "x86_64")]
-    // SAFETY: SSE2 is part of the x86_64 baseline; the rows read are the ones the scalar
-    // kernel bounds-checks (window + 1 samples of window + 1 rows inside the padded level).
-    let (l, tail) = unsafe { crate::lk_sse2::template::<AVX2>(t, prev, base, w, win) };
+    // SAFETY: `AVX2` only from `track_all_avx2`, which checked the CPU; SSE2 is part of the
+    // x86_64 baseline; both kernels check the reads and writes against the buffers.
+    let (l, tail) = unsafe {
+        if AVX2 {
+            crate::lk_avx2::template(t, prev, base, w, win)
+        } else {
+            crate::lk_sse2::template(t, prev, base, w, win)
+        }
+    };
     #[cfg(not(target_arch = "x86_64"))]
     let (l, tail) = template_scalar(t, prev, base, w, win);
     (
@@ -275,8 +285,14 @@ fn template<const AVX2: bool>(
 fn mismatch<const AVX2: bool>(t: &Template, next: &Level, ix: i32, iy: i32, w: [i32; 4], win: usize) -> (f32, f32) {
     let base = offset(next, ix, iy);
     #[cfg(target_arch = "x86_64")]
-    // SAFETY: as in `template`; `AVX2` only from `track_all_avx2`, which checked the CPU.
-    let (l, tail) = unsafe { crate::lk_sse2::mismatch::<AVX2>(t, next, base, w, win) };
+    // SAFETY: as in `template`.
+    let (l, tail) = unsafe {
+        if AVX2 {
+            crate::lk_avx2::mismatch(t, next, base, w, win)
+        } else {
+            crate::lk_sse2::mismatch(t, next, base, w, win)
+        }
+    };
     #[cfg(not(target_arch = "x86_64"))]
     let (l, tail) = mismatch_scalar(t, next, base, w, win);
     // Lanes 0..4 hold OpenCV's (qb0 + qb1) b1 entries in the order [q0, q2 | q0', q2'].
@@ -288,14 +304,21 @@ fn mismatch<const AVX2: bool>(t: &Template, next: &Level, ix: i32, iy: i32, w: [
 /// corner coordinates), or `None` when that window is out of bounds. The sum is of
 /// integers below 2^24, exact in any order.
 #[inline(always)]
-fn window_error(t: &Template, next: &Level, pt: [f32; 2], win: usize) -> Option<f32> {
+fn window_error<const AVX2: bool>(t: &Template, next: &Level, pt: [f32; 2], win: usize) -> Option<f32> {
     let (ix, iy) = (pt[0].floor() as i32, pt[1].floor() as i32);
     if out_of_bounds(ix, iy, win as i32, next) {
         return None;
     }
     let w = weights(pt[0] - ix as f32, pt[1] - iy as f32);
-    let stride = next.stride();
     let base = offset(next, ix, iy);
+    #[cfg(target_arch = "x86_64")]
+    if AVX2 {
+        // SAFETY: `AVX2` only from `track_all_avx2`, which checked the CPU; the kernel
+        // checks its reads against the buffers.
+        let err = unsafe { crate::lk_avx2::abs_diff_sum(t, next, base, w, win) };
+        return Some(err as f32 / (32 * win * win) as f32);
+    }
+    let stride = next.stride();
     let simd = win / 8 * 8;
     let mut err = 0i32;
     for y in 0..win {
@@ -303,7 +326,7 @@ fn window_error(t: &Template, next: &Level, pt: [f32; 2], win: usize) -> Option<
         let r1 = &next.img[base + (y + 1) * stride..][..win + 1];
         for j in 0..win {
             let pixel = if j < simd { j / 8 * 8 + LANE_ORDER[j % 8] } else { j };
-            err += (descale(interp1(r0, r1, pixel, w), W_BITS - 5) - t.ival[y * win + j] as i32).abs();
+            err += (descale(interp1(r0, r1, pixel, w), W_BITS - 5) - t.ival[y * t.stride + j] as i32).abs();
         }
     }
     Some(err as f32 / (32 * win * win) as f32)
@@ -414,7 +437,7 @@ fn track_point<const AVX2: bool>(
             prev_delta = delta;
         }
         if level == 0 && status && with_error {
-            match window_error(t, nl, [next_pt[0] - half, next_pt[1] - half], win) {
+            match window_error::<AVX2>(t, nl, [next_pt[0] - half, next_pt[1] - half], win) {
                 Some(e) => error = e,
                 None => status = false,
             }
@@ -468,9 +491,8 @@ pub(crate) fn track_all(
     track_all_any::<false>(prev, next, levels, points, params, with_error)
 }
 
-/// [`track_all_any`] compiled with AVX2 enabled: the SSE2 kernels get the three-operand
-/// VEX encoding (fewer register copies) and the mismatch takes 16 pixels a step; the
-/// operations and roundings are the same.
+/// [`track_all_any`] compiled with AVX2 enabled, with the AVX2 kernels (16 pixels a step;
+/// the operations and roundings are the same).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn track_all_avx2(
@@ -546,22 +568,31 @@ mod tests {
             let (mut t1, mut t2) = (Template::new(win), Template::new(win));
             let s = template_scalar(&mut t1, level, base, wts, win);
             // SAFETY: SSE2 is in the x86_64 baseline; the window lies inside the padded level.
-            let v = unsafe { crate::lk_sse2::template::<false>(&mut t2, level, base, wts, win) };
+            let v = unsafe { crate::lk_sse2::template(&mut t2, level, base, wts, win) };
             assert_eq!((s, &t1.ival, &t1.ix, &t1.iy), (v, &t2.ival, &t2.ix, &t2.iy));
-            if std::arch::is_x86_feature_detected!("avx2") {
+            let avx2 = std::arch::is_x86_feature_detected!("avx2");
+            if avx2 {
                 let mut t3 = Template::new(win);
                 // SAFETY: AVX2 checked just above.
-                let v = unsafe { crate::lk_sse2::template::<true>(&mut t3, level, base, wts, win) };
-                assert_eq!((s, &t1.ival, &t1.ix, &t1.iy), (v, &t3.ival, &t3.ix, &t3.iy));
+                let v = unsafe { crate::lk_avx2::template(&mut t3, level, base, wts, win) };
+                // The same template inside the window (the AVX2 rows also hold the pixels up to
+                // the padded stride).
+                let inside = |t: &Template, p: &[i16]| -> Vec<i16> {
+                    (0..win * win).map(|i| p[i / win * t.stride + i % win]).collect()
+                };
+                assert_eq!(s, v);
+                for (a, b) in [(&t1.ival, &t3.ival), (&t1.ix, &t3.ix), (&t1.iy, &t3.iy)] {
+                    assert_eq!(inside(&t1, a), inside(&t3, b));
+                }
             }
             let shifted = offset(level, ix + 1, iy + 2);
             let s = mismatch_scalar(&t1, level, shifted, wts, win);
             // SAFETY: as above.
-            let v = unsafe { crate::lk_sse2::mismatch::<false>(&t1, level, shifted, wts, win) };
+            let v = unsafe { crate::lk_sse2::mismatch(&t1, level, shifted, wts, win) };
             assert_eq!(s, v);
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: AVX2 checked just above.
-                assert_eq!(s, unsafe { crate::lk_sse2::mismatch::<true>(&t1, level, shifted, wts, win) });
+            if avx2 {
+                // SAFETY: AVX2 checked above.
+                assert_eq!(s, unsafe { crate::lk_avx2::mismatch(&t1, level, shifted, wts, win) });
             }
             assert!(s.0.iter().flatten().any(|&x| x != 0.0));
         }

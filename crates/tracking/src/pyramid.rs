@@ -5,9 +5,13 @@ use crate::image::{reflect101, GrayImage};
 use crate::pyr_down::pyr_down_into;
 use crate::scharr::scharr_planar;
 
+/// Values after the last padded row of every buffer of a [`Level`]: the AVX2 kernels of
+/// Lucas-Kanade read whole steps of 16 pixels, up to 15 past a window's last row.
+const SLACK: usize = 16;
+
 /// One pyramid level: the image padded by `pad` pixels on every side (reflect-101) and,
 /// when asked for, its Scharr derivatives (x and y planes) padded by `pad` zeros. Same
-/// padded layout for all three: row stride `width + 2 * pad`.
+/// padded layout for all three: row stride `width + 2 * pad`, then [`SLACK`] zeros.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub(crate) struct Level {
     pub width: usize,
@@ -37,7 +41,7 @@ impl Level {
             self.dy.clear();
         }
         (self.width, self.height, self.pad) = (width, height, pad);
-        let n = self.stride() * (height + 2 * pad);
+        let n = self.stride() * (height + 2 * pad) + SLACK;
         self.img.resize(n, 0);
     }
 

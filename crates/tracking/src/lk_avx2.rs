@@ -1,0 +1,378 @@
+//! AVX2 kernels of [`crate::lk`]: the template extraction, the mismatch vector and the
+//! window error of OpenCV's LKTrackerInvoker (lkpyramid.cpp), 16 template pixels per step:
+//! two groups of 8, each with the integer arithmetic of the SSE2 kernels in `lk_sse2.rs`,
+//! the float sums in the same order (lane `k` of a group: pixels `k` and `k + 4`, groups in
+//! turn; the tail pixels one after the other). Template rows are padded to
+//! [`Template::stride`], a multiple of 16, so a row is whole steps; the pixels past the
+//! window in the last step are computed and left out of every sum.
+
+use std::arch::x86_64::*;
+
+use crate::lk::{Template, W_BITS};
+use crate::pyramid::Level;
+
+/// How the steps of 16 pixels cover a window row of `win` pixels.
+#[derive(Clone, Copy)]
+struct Shape {
+    /// Steps whose two groups are both full (OpenCV's SIMD groups, `win / 8` of them).
+    pairs: usize,
+    /// Whether a last step follows (a full group without a partner, or the tail).
+    last: bool,
+    /// The last step's low group is full.
+    low_full: bool,
+    /// Pixels in the tail group (`win % 8`): the high half of the last step when
+    /// `low_full`, else its low half.
+    tail: usize,
+}
+
+impl Shape {
+    fn new(win: usize) -> Shape {
+        let simd = win / 8 * 8;
+        let low_full = simd % 16 == 8;
+        Shape { pairs: simd / 16, last: low_full || simd < win, low_full, tail: win - simd }
+    }
+}
+
+/// Byte shuffle of packed i16 putting each 128-bit half of 8 pixels in
+/// [`crate::lk::LANE_ORDER`] (0 4 1 5 2 6 3 7); `low_only`: only the low half, the high
+/// half left in pixel order.
+#[target_feature(enable = "avx2")]
+#[inline]
+fn lane_order(low_only: bool) -> __m256i {
+    let lane = [0, 1, 8, 9, 2, 3, 10, 11, 4, 5, 12, 13, 6, 7, 14, 15];
+    let pixel = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15];
+    let high = if low_only { pixel } else { lane };
+    let b: [i8; 32] = std::array::from_fn(|i| if i < 16 { lane[i] } else { high[i - 16] });
+    // SAFETY: an unaligned load of 32 bytes from a local array.
+    unsafe { _mm256_loadu_si256(b.as_ptr() as *const __m256i) }
+}
+
+/// The shuffle of the last step: its low group in lane order when full, else pixel order.
+#[target_feature(enable = "avx2")]
+#[inline]
+fn last_order(s: Shape) -> __m256i {
+    if s.low_full {
+        lane_order(true)
+    } else {
+        _mm256_setr_epi8(
+            0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15,
+        )
+    }
+}
+
+/// Weight pairs `(w00, w01)` and `(w10, w11)` for `_mm256_madd_epi16` on zipped neighbours.
+#[target_feature(enable = "avx2")]
+#[inline]
+fn weight_pairs(w: [i32; 4]) -> (__m256i, __m256i) {
+    let pair = |a: i32, b: i32| _mm256_set1_epi32((b << 16) | (a & 0xffff));
+    (pair(w[0], w[1]), pair(w[2], w[3]))
+}
+
+/// Bilinear interpolation of 16 pixels from the i16 rows `v[0]`/`v[1]` (row 0 at x and
+/// x + 1) and `v[2]`/`v[3]` (row 1), descaled by `n` bits: pixels `[0..4 | 8..12]` and
+/// `[4..8 | 12..16]` as i32.
+#[target_feature(enable = "avx2")]
+#[inline]
+fn interp(v: [__m256i; 4], q: (__m256i, __m256i), n: i32) -> (__m256i, __m256i) {
+    let d = _mm256_set1_epi32(1 << (n - 1));
+    let c = _mm_cvtsi32_si128(n);
+    let lo = _mm256_add_epi32(
+        _mm256_madd_epi16(_mm256_unpacklo_epi16(v[0], v[1]), q.0),
+        _mm256_madd_epi16(_mm256_unpacklo_epi16(v[2], v[3]), q.1),
+    );
+    let hi = _mm256_add_epi32(
+        _mm256_madd_epi16(_mm256_unpackhi_epi16(v[0], v[1]), q.0),
+        _mm256_madd_epi16(_mm256_unpackhi_epi16(v[2], v[3]), q.1),
+    );
+    (_mm256_sra_epi32(_mm256_add_epi32(lo, d), c), _mm256_sra_epi32(_mm256_add_epi32(hi, d), c))
+}
+
+/// 16 u8 pixels at `p`, widened to i16.
+///
+/// # Safety
+/// `p .. p + 16` must be readable.
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn load_u8(p: *const u8) -> __m256i {
+    // SAFETY: the caller's guarantee.
+    unsafe { _mm256_cvtepu8_epi16(_mm_loadu_si128(p as *const __m128i)) }
+}
+
+/// 16 i16 at `p`.
+///
+/// # Safety
+/// `p .. p + 16` must be readable.
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn load_i16(p: *const i16) -> __m256i {
+    // SAFETY: the caller's guarantee.
+    unsafe { _mm256_loadu_si256(p as *const __m256i) }
+}
+
+/// The interpolated grey values (x 32) of the 16 pixels of rows `r0`, `r1` at a step,
+/// packed to i16 and shuffled by `order`, minus the template's `ti`: OpenCV's `It`.
+///
+/// # Safety
+/// 17 bytes of both rows and 16 values of `ti` must be readable.
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn diff16(r0: *const u8, r1: *const u8, ti: *const i16, q: (__m256i, __m256i), order: __m256i) -> __m256i {
+    // SAFETY: the caller's guarantee.
+    unsafe {
+        let (lo, hi) = interp([load_u8(r0), load_u8(r0.add(1)), load_u8(r1), load_u8(r1.add(1))], q, W_BITS - 5);
+        _mm256_subs_epi16(_mm256_shuffle_epi8(_mm256_packs_epi32(lo, hi), order), load_i16(ti))
+    }
+}
+
+/// The low or high 128-bit half of `v` as 8 i32 (sign-extended i16).
+#[target_feature(enable = "avx2")]
+#[inline]
+fn half_i32(v: __m256i, high: bool) -> __m256i {
+    _mm256_cvtepi16_epi32(if high { _mm256_extracti128_si256::<1>(v) } else { _mm256_castsi256_si128(v) })
+}
+
+/// `t` plus the first `N` of `a`, one after the other, unrolled.
+#[inline(always)]
+fn add_first<const N: usize>(t: f32, a: &[f32; 8]) -> f32 {
+    a[..N].iter().fold(t, |t, &x| t + x)
+}
+
+/// `t` plus the first `n` (< 8) of the 8 values of `v`, one after the other (OpenCV's
+/// scalar tail loop).
+#[target_feature(enable = "avx2")]
+#[inline]
+fn add_in_order(t: f32, v: __m256, n: usize) -> f32 {
+    let mut a = [0f32; 8];
+    // SAFETY: an unaligned store of 8 floats into a local array.
+    unsafe { _mm256_storeu_ps(a.as_mut_ptr(), v) };
+    match n {
+        1 => add_first::<1>(t, &a),
+        2 => add_first::<2>(t, &a),
+        3 => add_first::<3>(t, &a),
+        4 => add_first::<4>(t, &a),
+        5 => add_first::<5>(t, &a),
+        6 => add_first::<6>(t, &a),
+        _ => add_first::<7>(t, &a),
+    }
+}
+
+#[target_feature(enable = "avx2")]
+#[inline]
+fn lanes(v: __m128) -> [f32; 4] {
+    let mut l = [0f32; 4];
+    // SAFETY: an unaligned store of 4 floats into a local array.
+    unsafe { _mm_storeu_ps(l.as_mut_ptr(), v) };
+    l
+}
+
+/// `l` plus the low then the high 128-bit half of `v`.
+#[target_feature(enable = "avx2")]
+#[inline]
+fn add_halves(l: __m128, v: __m256) -> __m128 {
+    _mm_add_ps(_mm_add_ps(l, _mm256_castps256_ps128(v)), _mm256_extractf128_ps::<1>(v))
+}
+
+/// AVX2 version of `lk::template` (same arguments, same results as the scalar kernel).
+///
+/// # Safety
+/// Reads rows `0..=win` and columns `0..=t.stride` from `base` of the level's buffers and
+/// writes `win` template rows; both are checked against the buffers' lengths.
+#[target_feature(enable = "avx2")]
+#[inline]
+pub(crate) unsafe fn template(
+    t: &mut Template,
+    prev: &Level,
+    base: usize,
+    w: [i32; 4],
+    win: usize,
+) -> ([[f32; 4]; 3], [f32; 3]) {
+    let (stride, ts) = (prev.stride(), t.stride);
+    let end = base + win * stride + ts + 1;
+    assert!(end <= prev.img.len() && end <= prev.dx.len() && end <= prev.dy.len());
+    assert!(t.ival.len() >= win * ts && t.ix.len() >= win * ts && t.iy.len() >= win * ts);
+    let s = Shape::new(win);
+    let q = weight_pairs(w);
+    let (full, last) = (lane_order(false), last_order(s));
+    let mut l = [_mm_setzero_ps(); 3];
+    let mut tail = [0f32; 3];
+    for y in 0..win {
+        // SAFETY: every pointer below stays inside the ranges asserted above.
+        unsafe {
+            let (o0, o1) = (base + y * stride, base + (y + 1) * stride);
+            let (r0, r1) = (prev.img.as_ptr().add(o0), prev.img.as_ptr().add(o1));
+            let (x0, x1) = (prev.dx.as_ptr().add(o0), prev.dx.as_ptr().add(o1));
+            let (y0, y1) = (prev.dy.as_ptr().add(o0), prev.dy.as_ptr().add(o1));
+            let row = y * ts;
+            let (ti, tx, ty) = (t.ival.as_mut_ptr().add(row), t.ix.as_mut_ptr().add(row), t.iy.as_mut_ptr().add(row));
+            // One step at x: stores the template, returns the gradient products
+            // [Ix², IxIy, Iy²] of pixels [0..4 | 8..12] and [4..8 | 12..16].
+            let step = |x: usize, order: __m256i| {
+                let pack = |lo, hi| _mm256_shuffle_epi8(_mm256_packs_epi32(lo, hi), order);
+                let u8s = [load_u8(r0.add(x)), load_u8(r0.add(x + 1)), load_u8(r1.add(x)), load_u8(r1.add(x + 1))];
+                let (il, ih) = interp(u8s, q, W_BITS - 5);
+                let i16s = |a: *const i16, b: *const i16| {
+                    interp(
+                        [load_i16(a.add(x)), load_i16(a.add(x + 1)), load_i16(b.add(x)), load_i16(b.add(x + 1))],
+                        q,
+                        W_BITS,
+                    )
+                };
+                let ((xl, xh), (yl, yh)) = (i16s(x0, x1), i16s(y0, y1));
+                _mm256_storeu_si256(ti.add(x) as *mut __m256i, pack(il, ih));
+                _mm256_storeu_si256(tx.add(x) as *mut __m256i, pack(xl, xh));
+                _mm256_storeu_si256(ty.add(x) as *mut __m256i, pack(yl, yh));
+                let products = |a: __m256i, b: __m256i| {
+                    let (a, b) = (_mm256_cvtepi32_ps(a), _mm256_cvtepi32_ps(b));
+                    [_mm256_mul_ps(a, a), _mm256_mul_ps(a, b), _mm256_mul_ps(b, b)]
+                };
+                (products(xl, yl), products(xh, yh))
+            };
+            let mut x = 0;
+            for _ in 0..s.pairs {
+                let (pl, ph) = step(x, full);
+                for k in 0..3 {
+                    // Group 0: pixels 0..4 then 4..8; then group 1.
+                    let g0 = _mm_add_ps(_mm_add_ps(l[k], _mm256_castps256_ps128(pl[k])), _mm256_castps256_ps128(ph[k]));
+                    l[k] = _mm_add_ps(
+                        _mm_add_ps(g0, _mm256_extractf128_ps::<1>(pl[k])),
+                        _mm256_extractf128_ps::<1>(ph[k]),
+                    );
+                }
+                x += 16;
+            }
+            if s.last {
+                let (pl, ph) = step(x, last);
+                if s.low_full {
+                    for k in 0..3 {
+                        l[k] =
+                            _mm_add_ps(_mm_add_ps(l[k], _mm256_castps256_ps128(pl[k])), _mm256_castps256_ps128(ph[k]));
+                    }
+                }
+                if s.tail > 0 {
+                    for k in 0..3 {
+                        // The tail group's pixels 0..4 and 4..8, in pixel order.
+                        let v = if s.low_full {
+                            _mm256_permute2f128_ps::<0x31>(pl[k], ph[k])
+                        } else {
+                            _mm256_permute2f128_ps::<0x20>(pl[k], ph[k])
+                        };
+                        tail[k] = add_in_order(tail[k], v, s.tail);
+                    }
+                }
+            }
+        }
+    }
+    ([lanes(l[0]), lanes(l[1]), lanes(l[2])], tail)
+}
+
+/// AVX2 version of `lk::mismatch` (same arguments, same results as the scalar kernel).
+///
+/// # Safety
+/// Reads rows `0..=win` and columns `0..=t.stride` from `base` of the level's image,
+/// checked against its length.
+#[target_feature(enable = "avx2")]
+#[inline]
+pub(crate) unsafe fn mismatch(
+    t: &Template,
+    next: &Level,
+    base: usize,
+    w: [i32; 4],
+    win: usize,
+) -> ([[f32; 4]; 2], [f32; 2]) {
+    let (stride, ts) = (next.stride(), t.stride);
+    assert!(base + win * stride + ts < next.img.len());
+    assert!(t.ival.len() >= win * ts && t.ix.len() >= win * ts && t.iy.len() >= win * ts);
+    let s = Shape::new(win);
+    let q = weight_pairs(w);
+    let (full, last) = (lane_order(false), last_order(s));
+    let (mut l1, mut l2) = (_mm_setzero_ps(), _mm_setzero_ps());
+    let mut tail = [0f32; 2];
+    for y in 0..win {
+        // SAFETY: every pointer below stays inside the ranges asserted above.
+        unsafe {
+            let r0 = next.img.as_ptr().add(base + y * stride);
+            let r1 = r0.add(stride);
+            let row = y * ts;
+            let (ti, tx, ty) = (t.ival.as_ptr().add(row), t.ix.as_ptr().add(row), t.iy.as_ptr().add(row));
+            let mut x = 0;
+            for _ in 0..s.pairs {
+                let it = diff16(r0.add(x), r1.add(x), ti.add(x), q, full);
+                // Lane k: It_k * Ix_k + It_{k+4} * Ix_{k+4}, exact in int32.
+                l1 = add_halves(l1, _mm256_cvtepi32_ps(_mm256_madd_epi16(it, load_i16(tx.add(x)))));
+                l2 = add_halves(l2, _mm256_cvtepi32_ps(_mm256_madd_epi16(it, load_i16(ty.add(x)))));
+                x += 16;
+            }
+            if s.last {
+                let it = diff16(r0.add(x), r1.add(x), ti.add(x), q, last);
+                let (gx, gy) = (load_i16(tx.add(x)), load_i16(ty.add(x)));
+                if s.low_full {
+                    let group = |g| _mm256_castps256_ps128(_mm256_cvtepi32_ps(_mm256_madd_epi16(it, g)));
+                    l1 = _mm_add_ps(l1, group(gx));
+                    l2 = _mm_add_ps(l2, group(gy));
+                }
+                if s.tail > 0 {
+                    let it = half_i32(it, s.low_full);
+                    let product = |g| _mm256_cvtepi32_ps(_mm256_mullo_epi32(it, half_i32(g, s.low_full)));
+                    tail[0] = add_in_order(tail[0], product(gx), s.tail);
+                    tail[1] = add_in_order(tail[1], product(gy), s.tail);
+                }
+            }
+        }
+    }
+    ([lanes(l1), lanes(l2)], tail)
+}
+
+/// Sum of `|J - I|` (grey x 32) over the window at `base` of `next` with weights `w`, as
+/// integers (exact in any order): `lk::window_error`'s numerator.
+///
+/// # Safety
+/// As [`mismatch`].
+#[target_feature(enable = "avx2")]
+#[inline]
+pub(crate) unsafe fn abs_diff_sum(t: &Template, next: &Level, base: usize, w: [i32; 4], win: usize) -> i32 {
+    let (stride, ts) = (next.stride(), t.stride);
+    assert!(base + win * stride + ts < next.img.len() && t.ival.len() >= win * ts);
+    let s = Shape::new(win);
+    let q = weight_pairs(w);
+    let (full, last) = (lane_order(false), last_order(s));
+    // The lanes of the last step inside the window: a full low group, the tail's first pixels.
+    let valid: [i16; 16] = std::array::from_fn(|i| {
+        let (group, j) = (i / 8, i % 8);
+        let inside = match (group, s.low_full) {
+            (0, true) => true,
+            (0, false) | (1, true) => j < s.tail,
+            _ => false,
+        };
+        if inside {
+            -1
+        } else {
+            0
+        }
+    });
+    // SAFETY: an unaligned load of 16 i16 from a local array.
+    let valid = unsafe { load_i16(valid.as_ptr()) };
+    let ones = _mm256_set1_epi16(1);
+    let mut acc = _mm256_setzero_si256();
+    for y in 0..win {
+        // SAFETY: as in `mismatch`.
+        unsafe {
+            let r0 = next.img.as_ptr().add(base + y * stride);
+            let r1 = r0.add(stride);
+            let ti = t.ival.as_ptr().add(y * ts);
+            let mut x = 0;
+            for _ in 0..s.pairs {
+                let it = diff16(r0.add(x), r1.add(x), ti.add(x), q, full);
+                acc = _mm256_add_epi32(acc, _mm256_madd_epi16(_mm256_abs_epi16(it), ones));
+                x += 16;
+            }
+            if s.last {
+                let it = _mm256_and_si256(diff16(r0.add(x), r1.add(x), ti.add(x), q, last), valid);
+                acc = _mm256_add_epi32(acc, _mm256_madd_epi16(_mm256_abs_epi16(it), ones));
+            }
+        }
+    }
+    let mut l = [0i32; 8];
+    // SAFETY: an unaligned store of 8 i32 into a local array.
+    unsafe { _mm256_storeu_si256(l.as_mut_ptr() as *mut __m256i, acc) };
+    l.iter().sum()
+}
