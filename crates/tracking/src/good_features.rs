@@ -38,6 +38,24 @@ fn max_f32(v: &[f32]) -> f32 {
     rest.iter().chain(&m).fold(0f32, |a, &b| if b > a { b } else { a })
 }
 
+/// [`max_f32`] of the values where `mask` is not 0.
+fn max_masked(v: &[f32], mask: &[u8]) -> f32 {
+    let mut m = [0f32; 8];
+    let (chunks, masks) = (v.chunks_exact(8), mask.chunks_exact(8));
+    let rest = chunks.remainder().iter().zip(masks.remainder());
+    for (c, k) in chunks.zip(masks) {
+        for i in 0..8 {
+            m[i] = if (k[i] != 0) & (c[i] > m[i]) { c[i] } else { m[i] };
+        }
+    }
+    rest.filter(|(_, &k)| k != 0).map(|(&v, _)| v).chain(m).fold(0f32, |a, b| if b > a { b } else { a })
+}
+
+/// Bit `i` set where `v[i] > t` (16 lanes so that it vectorises to compares and a mask).
+fn above(v: &[f32; 16], t: f32) -> u32 {
+    v.iter().enumerate().fold(0, |bits, (i, &x)| bits | (((x > t) as u32) << i))
+}
+
 /// cv2.goodFeaturesToTrack(img, max_corners, quality, min_distance, mask, block_size,
 /// useHarrisDetector=False): [`min_eigen_val`](fn@crate::min_eigen_val), threshold at `quality` times its maximum
 /// (over the mask), 3x3 dilation non-maximum suppression on the interior pixels, sort by
@@ -77,7 +95,7 @@ pub(crate) fn good_features_with(
     let eig = &eig[..];
     let max_val = match mask {
         None => max_f32(eig),
-        Some(m) => eig.iter().zip(m.data()).filter(|(_, &m)| m != 0).map(|(&v, _)| v).fold(0f32, f32::max),
+        Some(m) => max_masked(eig, m.data()),
     };
     let thresh = (max_val as f64 * params.quality) as f32;
 
@@ -88,23 +106,25 @@ pub(crate) fn good_features_with(
     let mut cand: Vec<(f32, u32)> = Vec::new();
     for y in 1..h.saturating_sub(1) {
         let (up, row, down) = (&eig[(y - 1) * w..y * w], &eig[y * w..(y + 1) * w], &eig[(y + 1) * w..(y + 2) * w]);
-        let mut x = 1;
-        while x + 1 < w {
-            // Most of the response is below the threshold: skip 16 pixels at a time.
-            if x + 17 < w && max_f32(&row[x..x + 16]) <= thresh {
-                x += 16;
-                continue;
-            }
-            let v = row[x];
-            if v > thresh && mask.is_none_or(|m| m.data()[y * w + x] != 0) {
-                let is_max = [&up[x - 1..x + 2], &row[x - 1..x + 2], &down[x - 1..x + 2]]
-                    .iter()
-                    .all(|r| r.iter().all(|&n| n <= v));
-                if is_max {
-                    cand.push((v, (y * w + x) as u32));
+        // Most of the response is below the threshold: the pixels above it, 16 at a time.
+        for x0 in (1..w.saturating_sub(1)).step_by(16) {
+            let mut bits = match row[x0..w - 1].first_chunk::<16>() {
+                Some(c) => above(c, thresh),
+                None => row[x0..w - 1].iter().enumerate().fold(0, |b, (i, &v)| b | (((v > thresh) as u32) << i)),
+            };
+            while bits != 0 {
+                let x = x0 + bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                let v = row[x];
+                if mask.is_none_or(|m| m.data()[y * w + x] != 0) {
+                    let is_max = [&up[x - 1..x + 2], &row[x - 1..x + 2], &down[x - 1..x + 2]]
+                        .iter()
+                        .all(|r| r.iter().all(|&n| n <= v));
+                    if is_max {
+                        cand.push((v, (y * w + x) as u32));
+                    }
                 }
             }
-            x += 1;
         }
     }
     cand.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(b.1.cmp(&a.1)));
