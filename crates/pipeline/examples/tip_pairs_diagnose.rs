@@ -61,44 +61,87 @@ fn main() -> Result<()> {
             }
             dark.value[r as usize * w + c as usize]
         };
-        // Tips: (index, direction into the rod).
-        let n_ring = 72;
-        let mut tips: Vec<(usize, f64)> = Vec::new();
-        for (i, p) in tracks.p0.iter().enumerate() {
-            let (x, y) = (p[0] as f64, p[1] as f64);
-            let dark_at: Vec<bool> = (0..n_ring)
-                .map(|j| {
-                    let phi = j as f64 * std::f64::consts::TAU / n_ring as f64;
-                    at(x + ring * phi.cos(), y + ring * phi.sin()) > dark_level
-                })
-                .collect();
-            let n_dark = dark_at.iter().filter(|&&d| d).count();
-            if n_dark == 0 || n_dark == n_ring {
-                continue;
+        if std::env::var_os("DEBUG").is_some() && k == 0 {
+            let mut img = image::RgbImage::new(w as u32, h as u32);
+            for (i, px) in img.pixels_mut().enumerate() {
+                let g = a.data[i];
+                *px = image::Rgb([g, g, if dark.value[i] > dark_level { 255 } else { g }]);
             }
-            // one contiguous dark arc: exactly one light -> dark transition around the ring
-            let rises = (0..n_ring).filter(|&j| dark_at[j] && !dark_at[(j + n_ring - 1) % n_ring]).count();
-            let width = n_dark as f64 * 360.0 / n_ring as f64;
-            if rises != 1 || !(env("ARCMIN", 25.0)..=env("ARCMAX", 110.0)).contains(&width) {
-                continue;
+            for p in &tracks.p0 {
+                for dy in -2i32..=2 {
+                    for dx in -2i32..=2 {
+                        let (x, y) = (p[0] as i32 + dx, p[1] as i32 + dy);
+                        if x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h {
+                            img.put_pixel(x as u32, y as u32, image::Rgb([255, 0, 0]));
+                        }
+                    }
+                }
             }
-            let (sx, sy) = (0..n_ring).filter(|&j| dark_at[j]).fold((0.0, 0.0), |(sx, sy), j| {
-                let phi = j as f64 * std::f64::consts::TAU / n_ring as f64;
-                (sx + phi.cos(), sy + phi.sin())
-            });
-            tips.push((i, sy.atan2(sx)));
+            img.save("/tmp/tp/debug.png")?;
+            eprintln!("px/mm {} d_px {d_px} ring {ring} shadow {} background {}", cam.px_per_mm, dark.shadow_level, dark.background_level);
         }
+        // Ends: cap centres e with outward direction â, searched around each corner: the
+        // score is the darkness of the body behind e minus that beyond the cap and beside
+        // the body (a free end scores 1).
+        let r = d_px / 2.0;
+        let score_at = |ex: f64, ey: f64, phi: f64| -> f64 {
+            let (ax, ay, nx, ny) = (phi.cos(), phi.sin(), -phi.sin(), phi.cos());
+            let mut body = 0.0;
+            let mut out = 0.0;
+            let mut side = 0.0;
+            for ti in 0..4 {
+                let t = r * (0.3 + 0.4 * ti as f64);
+                for si in [-0.5, 0.0, 0.5] {
+                    let s = r * si;
+                    body += at(ex - t * ax + s * nx, ey - t * ay + s * ny) as f64;
+                }
+                for sgn in [-1.0, 1.0] {
+                    side += at(ex - t * ax + sgn * 1.7 * r * nx, ey - t * ay + sgn * 1.7 * r * ny) as f64;
+                }
+            }
+            for q in 0..7 {
+                let psi = phi + (q as f64 - 3.0) * 0.35;
+                out += at(ex + 1.7 * r * psi.cos(), ey + 1.7 * r * psi.sin()) as f64;
+            }
+            body / 12.0 - out / 7.0 - side / 8.0
+        };
+        let n_dir = 24;
+        let mut ends: Vec<([f64; 2], f64, f64)> = Vec::new();
+        for p in &tracks.p0 {
+            let (x, y) = (p[0] as f64, p[1] as f64);
+            let mut best = (f64::MIN, [0.0; 2], 0.0);
+            for oy in -6..=6 {
+                for ox in -6..=6 {
+                    let (ex, ey) = (x + 2.0 * ox as f64, y + 2.0 * oy as f64);
+                    if (ox * ox + oy * oy) as f64 * 4.0 > (1.5 * r).powi(2) || at(ex, ey) < dark_level {
+                        continue;
+                    }
+                    for q in 0..n_dir {
+                        let phi = q as f64 * std::f64::consts::TAU / n_dir as f64;
+                        let sc = score_at(ex, ey, phi);
+                        if sc > best.0 {
+                            best = (sc, [ex, ey], phi);
+                        }
+                    }
+                }
+            }
+            if best.0 > env("ENDMIN", 0.7) && !ends.iter().any(|e| (e.0[0] - best.1[0]).hypot(e.0[1] - best.1[1]) < r) {
+                ends.push((best.1, best.2, best.0));
+            }
+        }
+        let tips: Vec<(usize, f64)> = (0..ends.len()).map(|i| (i, ends[i].1 + std::f64::consts::PI)).collect();
+        let tip_pos = |i: usize| ends[i].0;
         // Pairs: each tip points at the other within max_turn, distance fits, shadow between.
         let turn = |dir: f64, dx: f64, dy: f64| rods::angle_difference(dir, dy.atan2(dx)).abs();
-        let (s_min, s_max) = (env("SMIN", 0.3) * (l_px - d_px), l_px + env("SPLUS", 4.0));
+        let (s_min, s_max) = (env("SMIN", 0.3) * (l_px - d_px), l_px - d_px + env("SPLUS", 4.0));
         let mut best: Vec<Option<(usize, f64)>> = vec![None; tips.len()];
         for (ta, &(ia, da)) in tips.iter().enumerate() {
             for (tb, &(ib, db)) in tips.iter().enumerate() {
                 if tb == ta {
                     continue;
                 }
-                let (pa, pb) = (tracks.p0[ia], tracks.p0[ib]);
-                let (dx, dy) = ((pb[0] - pa[0]) as f64, (pb[1] - pa[1]) as f64);
+                let (pa, pb) = (tip_pos(ia), tip_pos(ib));
+                let (dx, dy) = (pb[0] - pa[0], pb[1] - pa[1]);
                 let s = dx.hypot(dy);
                 if s < s_min || s > s_max {
                     continue;
@@ -115,7 +158,7 @@ fn main() -> Result<()> {
                 let steps = (s / 2.0).ceil() as usize;
                 let shadow = (1..steps).all(|q| {
                     let t = q as f64 / steps as f64;
-                    at(pa[0] as f64 + t * dx, pa[1] as f64 + t * dy) > dark_level
+                    at(pa[0] + t * dx, pa[1] + t * dy) > dark_level
                 });
                 if !shadow {
                     continue;
@@ -141,10 +184,9 @@ fn main() -> Result<()> {
         let (mut matched, mut err2, mut true2, mut meas2) = (0usize, 0.0, 0.0, 0.0);
         let mut seen = vec![false; t0.len()];
         for &(ta, tb) in &pairs {
-            let (ia, ib) = (tips[ta].0, tips[tb].0);
-            let c0 = [(tracks.p0[ia][0] + tracks.p0[ib][0]) as f64 / 2.0, (tracks.p0[ia][1] + tracks.p0[ib][1]) as f64 / 2.0];
-            let c1 = [(tracks.p1[ia][0] + tracks.p1[ib][0]) as f64 / 2.0, (tracks.p1[ia][1] + tracks.p1[ib][1]) as f64 / 2.0];
-            let th = ((tracks.p0[ib][1] - tracks.p0[ia][1]) as f64).atan2((tracks.p0[ib][0] - tracks.p0[ia][0]) as f64);
+            let (pa, pb) = (tip_pos(tips[ta].0), tip_pos(tips[tb].0));
+            let c0 = [(pa[0] + pb[0]) / 2.0, (pa[1] + pb[1]) / 2.0];
+            let th = (pb[1] - pa[1]).atan2(pb[0] - pa[0]);
             let m = inside.iter().copied().find(|&i| {
                 (t0[i].0[0] - c0[0]).hypot(t0[i].0[1] - c0[1]) < 3.0 && rods::angle_difference(t0[i].1, th).abs() < 0.15
             });
@@ -154,10 +196,9 @@ fn main() -> Result<()> {
                 }
                 seen[i] = true;
                 matched += 1;
-                let (dm, dt) = ([c1[0] - c0[0], c1[1] - c0[1]], [t1[i].0[0] - t0[i].0[0], t1[i].0[1] - t0[i].0[1]]);
-                err2 += (dm[0] - dt[0]).powi(2) + (dm[1] - dt[1]).powi(2);
+                err2 += (t0[i].0[0] - c0[0]).powi(2) + (t0[i].0[1] - c0[1]).powi(2);
                 true2 += d2(i);
-                meas2 += dm[0] * dm[0] + dm[1] * dm[1];
+                meas2 += 0.0;
             }
         }
         let wrong = pairs.len() - matched;
