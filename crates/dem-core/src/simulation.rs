@@ -206,7 +206,8 @@ impl Simulation {
         let n = (span / self.dt).ceil().max(1.0) as u64;
         let h = span / n as f64;
         let start = self.time;
-        if self.threads > 1 && self.model.friction.is_none() {
+        let sorted = self.threads > 1 || self.x.len() >= Simulation::THREADED_FROM;
+        if sorted && self.model.friction.is_none() {
             let s = &mut *self;
             let (list, x, u, v, l, f, tau) =
                 (&mut s.list, &mut s.x, &mut s.u, &mut s.v, &mut s.l, &mut s.f, &mut s.tau);
@@ -221,7 +222,9 @@ impl Simulation {
         self.refresh();
     }
 
-    /// Rods at or above which [`Simulation::threads_for`] takes more than one thread.
+    /// Rods at or above which [`Simulation::threads_for`] takes more than one thread, and
+    /// from which the frictionless steps store the rods in cell order even on one thread
+    /// (the neighbours' state then comes from the cache, not from memory).
     pub const THREADED_FROM: usize = 2000;
 
     /// The threads worth taking for `rods` rods on `cores` cores: one below
@@ -236,7 +239,8 @@ impl Simulation {
     }
 
     /// Takes the frictionless steps on `threads` threads (at least 1; friction always steps
-    /// on one): the trajectory is bitwise the same for any number (docs/model.md, "Threads").
+    /// on one): the trajectory is bitwise the same for any number, and the same as the
+    /// one-thread loop over the rods in their own order (docs/model.md, "Threads").
     pub fn set_threads(&mut self, threads: usize) {
         self.threads = threads.clamp(1, self.x.len().max(1));
     }
