@@ -36,6 +36,14 @@ def test_same_seed_same_trajectory_and_load_round_trips(tmp_path):
     np.testing.assert_array_equal(a.velocity, c.velocity)
 
 
+def test_threads_give_the_same_trajectory_bit_for_bit():
+    gas = "seed = 5\n[particles]\ncount = 300\ninitial_speed_m_s = 1.0\n[run]\nwarmup_periods = 0\nframes = 20\n"
+    one, two = vipgran.simulate(gas, threads=1), vipgran.simulate(gas, threads=2)
+    for name in ("position", "axis", "velocity", "angular_velocity"):
+        np.testing.assert_array_equal(getattr(one, name), getattr(two, name))
+    assert np.abs(one.velocity[-1] - one.velocity[0]).max() > 0.01  # the rods collided meanwhile
+
+
 def test_config_errors_name_the_key():
     with pytest.raises(ValueError, match=r"particles\.restitution"):
         vipgran.simulate("[particles]\nrestitution = 2.0\n")

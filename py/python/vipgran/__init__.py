@@ -89,7 +89,7 @@ def load(path: PathLike) -> Trajectory:
 
 
 def simulate(config: Union[str, PathLike] = DEFAULT_CONFIG, out: PathLike | None = None,
-             resume: bool = False, quiet: bool = True) -> Trajectory:
+             resume: bool = False, quiet: bool = True, threads: int | None = None) -> Trajectory:
     """Runs a DEM simulation and returns its trajectory.
 
     Args:
@@ -97,6 +97,8 @@ def simulate(config: Union[str, PathLike] = DEFAULT_CONFIG, out: PathLike | None
         out: where to write trajectory.h5; by default a temporary file, removed afterwards.
         resume: continue an interrupted ``out`` from its checkpoint instead of replacing it.
         quiet: hide the progress bar.
+        threads: threads of the frictionless steps (default: all cores from 2,000 rods on,
+            else one); the trajectory is bitwise the same for any number.
 
     Raises:
         ValueError: the configuration is invalid (the message names the key and line) or the
@@ -104,9 +106,9 @@ def simulate(config: Union[str, PathLike] = DEFAULT_CONFIG, out: PathLike | None
     """
     config = os.fspath(config)
     if out is not None:
-        return _trajectory(_vipgran.simulate(config, os.fspath(out), resume, quiet))
+        return _trajectory(_vipgran.simulate(config, os.fspath(out), resume, quiet, threads))
     with tempfile.TemporaryDirectory(prefix="vipgran-") as tmp:
-        return _trajectory(_vipgran.simulate(config, os.path.join(tmp, "trajectory.h5"), False, quiet))
+        return _trajectory(_vipgran.simulate(config, os.path.join(tmp, "trajectory.h5"), False, quiet, threads))
 
 
 def export(trajectory: PathLike, out: PathLike, format: str = "xyz", frames: str | None = None) -> int:
