@@ -245,6 +245,15 @@ impl Simulation {
         self.threads = threads.clamp(1, self.x.len().max(1));
     }
 
+    /// The threads that take the steps: those set, or one with friction.
+    pub fn threads(&self) -> usize {
+        if self.model.friction.is_some() {
+            1
+        } else {
+            self.threads
+        }
+    }
+
     /// `n` steps of `h` from `start` on this thread.
     fn serial_steps(&mut self, start: f64, h: f64, n: u64) {
         let m = &self.model;

@@ -132,18 +132,24 @@ pub fn simulate_streaming(
         (TrajectoryWriter::create(out, &info)?, sim)
     };
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    sim.set_threads(opt.threads.unwrap_or_else(|| Simulation::threads_for(sim.len(), cores)));
+    let threads = opt.threads.unwrap_or_else(|| Simulation::threads_for(sim.len(), cores));
+    sim.set_threads(threads);
     let resumed_at = writer.frames();
     let name = out.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
     if !opt.quiet {
         eprintln!(
-            "{name}: {} rods, dt = {:.3} µs (Hertz contact time {:.1} µs / {}), {} frames at {} fps{}",
+            "{name}: {} rods, dt = {:.3} µs (Hertz contact time {:.1} µs / {}), {} frames at {} fps, {}{}",
             sim.len(),
             sim.dt() * 1e6,
             sim.contact_time() * 1e6,
             cfg.run.dt_divisor,
             cfg.run.frames,
             cfg.run.fps,
+            match (threads, sim.threads()) {
+                (1, _) => "one thread".to_string(),
+                (_, 1) => "one thread (with friction the steps run on one)".to_string(),
+                (_, n) => format!("{n} threads"),
+            },
             if resumed_at > 0 { format!(", resuming at frame {resumed_at}") } else { String::new() }
         );
     }
