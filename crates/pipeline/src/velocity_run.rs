@@ -109,7 +109,9 @@ pub fn velocity_scale(camera: &CameraFile, view: View, v: &formats::ViewCamera) 
     tracking::VelocityScale { view, px_per_mm: v.px_per_mm, center_col: v.center_px[0], fps: camera.fps }
 }
 
-/// The container interior at time `t` minus the pistons, as a tracking mask (255 inside).
+/// The container interior at time `t` minus the pistons, as a tracking mask (255 inside):
+/// the pixels whose column lies strictly between the two piston faces and whose row lies
+/// between the walls (inclusive), filled row span by row span.
 pub fn container_mask(camera: &CameraFile, v: &formats::ViewCamera, view: View, t: f64) -> Vec<u8> {
     let g = camera.geometry();
     let faces = g.pistons(t).0;
@@ -117,15 +119,15 @@ pub fn container_mask(camera: &CameraFile, v: &formats::ViewCamera, view: View, 
     let col = |x_m: f64| v.center_px[0] + x_m * 1e3 * v.px_per_mm;
     let (c0, c1) = (col(faces[0]), col(faces[1]));
     let (r0, r1) = (v.center_px[1] - half, v.center_px[1] + half);
-    let mut mask = vec![0u8; v.width_px * v.height_px];
-    for (r, row) in mask.chunks_exact_mut(v.width_px).enumerate() {
-        if (r as f64) < r0 || (r as f64) > r1 {
-            continue;
-        }
-        for (c, m) in row.iter_mut().enumerate() {
-            if (c as f64) > c0 && (c as f64) < c1 {
-                *m = 255;
-            }
+    let (w, h) = (v.width_px, v.height_px);
+    // c > c0 and c < c1 for integer c: c in floor(c0) + 1 ..= ceil(c1) - 1
+    let clip = |x: f64, n: usize| x.clamp(0.0, n as f64) as usize;
+    let cols = clip(c0.floor() + 1.0, w)..clip(c1.ceil(), w);
+    let rows = clip(r0.ceil(), h)..clip(r1.floor() + 1.0, h);
+    let mut mask = vec![0u8; w * h];
+    if !cols.is_empty() {
+        for row in mask.chunks_exact_mut(w).take(rows.end).skip(rows.start) {
+            row[cols.clone()].fill(255);
         }
     }
     mask
@@ -628,6 +630,38 @@ mod tests {
             };
             assert!(!e.p0.is_empty(), "pair {k} view {v}");
             assert_eq!(t, &e, "pair {k} view {v}");
+        }
+    }
+
+    /// The mask is the per-pixel rule (columns strictly between the faces, rows between the
+    /// walls inclusive) at faces and walls on and between pixel centres, both views, a whole
+    /// period: its piston columns move by the drive's 4 mm = 80 px.
+    #[test]
+    fn container_mask_is_the_per_pixel_rule() {
+        let cfg = Config::embedded_default();
+        let camera = CameraFile::from_config(&cfg, &View::ALL);
+        for view in View::ALL {
+            let mut cam = camera.view(view).unwrap().clone();
+            for centre in [[512.0, 450.0], [512.25, 450.5], [511.5, 449.75]] {
+                cam.center_px = centre;
+                let g = camera.geometry();
+                let half = view.wall_half_extent(&g) * 1e3 * cam.px_per_mm;
+                let (mut inside, mut total) = (0, 0);
+                for k in 0..60 {
+                    let t = k as f64 / camera.fps;
+                    let mask = container_mask(&camera, &cam, view, t);
+                    let faces = g.pistons(t).0.map(|x| cam.center_px[0] + x * 1e3 * cam.px_per_mm);
+                    for (i, &m) in mask.iter().enumerate() {
+                        let (r, c) = ((i / cam.width_px) as f64, (i % cam.width_px) as f64);
+                        let rule = c > faces[0] && c < faces[1] && r >= centre[1] - half && r <= centre[1] + half;
+                        assert_eq!(m == 255, rule, "{view:?} centre {centre:?} frame {k} pixel ({c}, {r})");
+                        assert!(m == 0 || m == 255);
+                        inside += rule as usize;
+                        total += 1;
+                    }
+                }
+                assert!(inside > total / 3, "the container covers much of the view: {inside} of {total}");
+            }
         }
     }
 }
