@@ -25,8 +25,9 @@ pub struct SimulateOptions {
     pub quiet: bool,
     /// Draw the progress bars among these (when other stages show theirs at the same time).
     pub bars: Option<indicatif::MultiProgress>,
-    /// Threads of the simulation; `None`: [`Simulation::threads_for`] the rods on this
-    /// machine's cores. The frames are bitwise the same for any number.
+    /// Threads of the simulation; `None`: [`Simulation::threads_for`] the rods on rayon's
+    /// threads (the cores, or `RAYON_NUM_THREADS`). The frames are bitwise the same for any
+    /// number.
     pub threads: Option<usize>,
 }
 
@@ -131,8 +132,8 @@ pub fn simulate_streaming(
         };
         (TrajectoryWriter::create(out, &info)?, sim)
     };
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let threads = opt.threads.unwrap_or_else(|| Simulation::threads_for(sim.len(), cores));
+    // the threads rayon would use: all cores, or what RAYON_NUM_THREADS grants (a sweep's case)
+    let threads = opt.threads.unwrap_or_else(|| Simulation::threads_for(sim.len(), rayon::current_num_threads()));
     sim.set_threads(threads);
     let resumed_at = writer.frames();
     let name = out.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
