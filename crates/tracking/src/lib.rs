@@ -25,6 +25,8 @@ mod lk_avx2;
 #[cfg(target_arch = "x86_64")]
 mod lk_sse2;
 mod min_eigen_val;
+#[cfg(target_arch = "x86_64")]
+mod min_eigen_val_avx2;
 mod profiles;
 mod pyr_down;
 mod pyramid;

@@ -4,7 +4,8 @@
 use crate::image::{reflect101, GrayImage};
 
 /// `fma(a, b, c)` rounded once to f32 through an exact f64 product, the way OpenCV's
-/// vectorised Sobel filters (built with FMA) round.
+/// vectorised Sobel filters (built with FMA) round. On Sobel's inputs the f64 sum is exact
+/// too, so this is the hardware f32 FMA (`fma32_is_one_rounding_on_sobel_inputs`).
 #[inline(always)]
 fn fma32(a: f32, b: f32, c: f32) -> f32 {
     (a as f64 * b as f64 + c as f64) as f32
@@ -29,17 +30,18 @@ fn row_pass(src: &[u8], k: (f32, f32), padded: &mut [f32], diff: &mut [f32], smo
 
 /// Rows computed in increasing order into a ring of `slots` buffers of `len` values each,
 /// as far as the rows asked for need.
-struct RowRing<T> {
-    rows: Vec<Vec<T>>,
-    done: usize,
+pub(crate) struct RowRing<T> {
+    pub(crate) rows: Vec<Vec<T>>,
+    /// Rows computed so far.
+    pub(crate) done: usize,
 }
 
 impl<T: Copy + Default> RowRing<T> {
-    fn new(slots: usize, len: usize) -> Self {
+    pub(crate) fn new(slots: usize, len: usize) -> Self {
         RowRing { rows: vec![vec![T::default(); len]; slots], done: 0 }
     }
 
-    fn row(&self, r: usize) -> &[T] {
+    pub(crate) fn row(&self, r: usize) -> &[T] {
         &self.rows[r % self.rows.len()]
     }
 }
@@ -64,23 +66,18 @@ pub(crate) fn min_eigen_val_into(img: GrayImage, block_size: usize, eig: &mut Ve
     assert!(block_size >= 1, "block_size must be at least 1");
     eig.resize(img.width() * img.height(), 0.0);
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe { min_eigen_val_avx2(img, block_size, eig) };
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU supports AVX2 and FMA, checked just above.
+        return unsafe { crate::min_eigen_val_avx2::min_eigen_val(img, block_size, eig) };
     }
-    min_eigen_val_any(img, block_size, eig)
+    min_eigen_val_scalar(img, block_size, eig)
 }
 
-/// [`min_eigen_val_any`] compiled with AVX2: wider vectors, the same operations and
-/// roundings (Rust never contracts a multiply and an add into an FMA).
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn min_eigen_val_avx2(img: GrayImage, block_size: usize, eig: &mut [f32]) {
-    min_eigen_val_any(img, block_size, eig)
-}
-
+/// cornerMinEigenVal one pixel at a time (vectorised by the compiler where it can): the
+/// reference of the AVX2 kernel (`min_eigen_val_avx2.rs`), and the code for CPUs without
+/// AVX2 and FMA and for blocks larger than 7.
 #[inline(always)]
-fn min_eigen_val_any(img: GrayImage, block_size: usize, eig: &mut [f32]) {
+pub(crate) fn min_eigen_val_scalar(img: GrayImage, block_size: usize, eig: &mut [f32]) {
     let (w, h) = (img.width(), img.height());
     let scale = 1.0 / (4.0 * block_size as f64 * 255.0);
     let k = (scale as f32, (2.0 * scale) as f32);
@@ -155,6 +152,87 @@ fn min_eigen_val_any(img: GrayImage, block_size: usize, eig: &mut [f32]) {
         for (o, ((&s0, &s1), &s2)) in out.iter_mut().zip(acc[0].iter().zip(&acc[1]).zip(&acc[2])) {
             let (a, b, c) = (s0 as f32 * 0.5, s1 as f32, s2 as f32 * 0.5);
             *o = (a + c) - ((a - c) * (a - c) + b * b).sqrt();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The kernel weights for `block_size`, as `min_eigen_val_scalar` computes them.
+    fn weights(block_size: usize) -> (f32, f32) {
+        let scale = 1.0 / (4.0 * block_size as f64 * 255.0);
+        (scale as f32, (2.0 * scale) as f32)
+    }
+
+    /// Every FMA Sobel evaluates (row pass: pixels 0..=255; column pass of `dx`: sums of two
+    /// differences and a difference) rounds once, as a hardware f32 FMA does, so that the
+    /// AVX2 kernel may use one.
+    #[test]
+    fn fma32_is_one_rounding_on_sobel_inputs() {
+        for block_size in 1..=7 {
+            let k = weights(block_size);
+            let same = |a: f32, b: f32, c: f32| assert_eq!(fma32(a, b, c).to_bits(), a.mul_add(b, c).to_bits());
+            for a in 0..=255 {
+                for b in 0..=255 {
+                    let (a, b) = (a as f32, b as f32);
+                    let inner = fma32(b, k.1, a * k.0);
+                    same(b, k.1, a * k.0);
+                    for c in 0..=255 {
+                        same(c as f32, k.0, inner);
+                    }
+                }
+            }
+            for s in -510..=510 {
+                for m in -255..=255 {
+                    same(s as f32, k.0, m as f32 * k.1);
+                }
+            }
+        }
+    }
+
+    /// Pseudo-random bytes (xorshift64*), smooth or noisy.
+    fn image(w: usize, h: usize, seed: u64, smooth: bool) -> Vec<u8> {
+        let mut s = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+        let mut next = move || {
+            s ^= s >> 12;
+            s ^= s << 25;
+            s ^= s >> 27;
+            (s.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 56) as u8
+        };
+        if !smooth {
+            return (0..w * h).map(|_| next()).collect();
+        }
+        let (fx, fy, p) = (0.05 + next() as f64 / 900.0, 0.05 + next() as f64 / 700.0, next() as f64);
+        (0..w * h)
+            .map(|i| {
+                let (x, y) = ((i % w) as f64, (i / w) as f64);
+                let v = 127.5 + 100.0 * (x * fx + p).sin() * (y * fy).cos() + (next() % 8) as f64;
+                v.clamp(0.0, 255.0) as u8
+            })
+            .collect()
+    }
+
+    #[test]
+    fn avx2_kernel_matches_scalar_bit_for_bit() {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            let sizes = [(1, 1), (1, 9), (9, 1), (2, 3), (7, 5), (8, 8), (13, 17), (16, 4), (33, 31), (100, 61)];
+            for (n, &(w, h)) in sizes.iter().enumerate() {
+                for smooth in [false, true] {
+                    let data = image(w, h, n as u64 + 1, smooth);
+                    let img = GrayImage::new(&data, w, h).unwrap();
+                    for block_size in 1..=8 {
+                        let (mut simd, mut scalar) = (vec![0f32; w * h], vec![0f32; w * h]);
+                        // SAFETY: the CPU supports AVX2 and FMA, checked above.
+                        unsafe { crate::min_eigen_val_avx2::min_eigen_val(img, block_size, &mut simd) };
+                        min_eigen_val_scalar(img, block_size, &mut scalar);
+                        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                        assert_eq!(bits(&simd), bits(&scalar), "{w} x {h}, smooth {smooth}, block {block_size}");
+                    }
+                }
+            }
         }
     }
 }
