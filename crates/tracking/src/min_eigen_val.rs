@@ -218,7 +218,22 @@ mod tests {
     fn avx2_kernel_matches_scalar_bit_for_bit() {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-            let sizes = [(1, 1), (1, 9), (9, 1), (2, 3), (7, 5), (8, 8), (13, 17), (16, 4), (33, 31), (100, 61)];
+            // Widths across the AVX2 kernel's strips of 128 columns too.
+            let sizes = [
+                (1, 1),
+                (1, 9),
+                (9, 1),
+                (2, 3),
+                (7, 5),
+                (8, 8),
+                (13, 17),
+                (16, 4),
+                (33, 31),
+                (100, 61),
+                (129, 12),
+                (131, 7),
+                (300, 20),
+            ];
             for (n, &(w, h)) in sizes.iter().enumerate() {
                 for smooth in [false, true] {
                     let data = image(w, h, n as u64 + 1, smooth);
