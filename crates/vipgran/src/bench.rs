@@ -41,15 +41,20 @@ pub fn run(a: Args) -> Result<()> {
             let rate = dem_core::throughput(&c, a.settle_periods, a.seconds, threads)?;
             let base = *first.get_or_insert(rate);
             let single = *one.get_or_insert(rate);
+            let mut ratios = Vec::new();
+            if counts.len() > 1 {
+                ratios.push(format!("{:.2} of the first count's", rate / base));
+            }
+            if a.threads.len() > 1 {
+                ratios.push(format!("{:.2}x its first thread count's", rate / single));
+            }
+            let ratios = if ratios.is_empty() { String::new() } else { format!(" ({})", ratios.join(", ")) };
             println!(
-                "{} in {:.1} x {:.1} x {:.1} mm, {threads} thread(s): {rate:.3e} particle-steps/s ({:.2} of the \
-                 first case's, {:.2}x its first thread count's)",
+                "{} in {:.1} x {:.1} x {:.1} mm, {threads} thread(s): {rate:.3e} particle-steps/s{ratios}",
                 describe(&c),
                 c.container.gap_mm,
                 c.container.width_mm,
                 c.container.height_mm,
-                rate / base,
-                rate / single
             );
         }
     }
