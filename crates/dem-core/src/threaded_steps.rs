@@ -200,11 +200,14 @@ impl Shared<'_> {
             for k in 1..=n {
                 // Phase 1: each thread writes only its rods' rows, and reads the list.
                 let set = self.set();
-                let (x, u, v, l) = (set.x.block(&rods), set.u.block(&rods), set.v.block(&rods), set.l.block(&rods));
-                let (f, tau) = (set.f.block(&rods), set.tau.block(&rods));
-                kick(v, l, f, tau, inv_m, &g, h / 2.0);
-                drift(x, u, v, l, inv_i, h);
-                let moved = self.list.get().moved(rods.start, x, u, half_len);
+                let mut moved = false;
+                for c in chunks(&rods) {
+                    let (x, u, v, l) = (set.x.block(&c), set.u.block(&c), set.v.block(&c), set.l.block(&c));
+                    let (f, tau) = (set.f.block(&c), set.tau.block(&c));
+                    kick(v, l, f, tau, inv_m, &g, h / 2.0);
+                    drift(x, u, v, l, inv_i, h);
+                    moved = moved || self.list.get().moved(c.start, x, u, half_len);
+                }
                 self.stale[t].store(moved, Ordering::Relaxed);
                 self.barrier.wait();
                 // Phase 2: the rows are only read, each thread writes its contacts.
@@ -235,7 +238,6 @@ impl Shared<'_> {
                     own.extend(c.get().iter().filter(touches));
                 }
                 own.sort_unstable_by_key(|c| c.0);
-                let (x, u, v, l) = (set.x.block(&rods), set.u.block(&rods), set.v.block(&rods), set.l.block(&rods));
                 let (f, tau) = (set.f.block(&rods), set.tau.block(&rods));
                 f.fill(Vec3::zeros());
                 tau.fill(Vec3::zeros());
@@ -243,8 +245,12 @@ impl Shared<'_> {
                     add_own(c, &rods, f, tau, half_len);
                 }
                 let time = start + k as f64 * h;
-                model.wall_forces(&mut Frictionless, rods.start, time, x, u, v, l, f, tau, 0.0);
-                kick(v, l, f, tau, inv_m, &g, h / 2.0);
+                for c in chunks(&rods) {
+                    let (x, u, v, l) = (set.x.block(&c), set.u.block(&c), set.v.block(&c), set.l.block(&c));
+                    let (f, tau) = (set.f.block(&c), set.tau.block(&c));
+                    model.wall_forces(&mut Frictionless, c.start, time, x, u, v, l, f, tau, 0.0);
+                    kick(v, l, f, tau, inv_m, &g, h / 2.0);
+                }
             }
         }
     }
@@ -322,6 +328,16 @@ impl Shared<'_> {
         }
         blocks.push(rods);
     }
+}
+
+/// Rods per chunk of the per-rod passes (kick, drift, staleness; walls, kick): a chunk's six
+/// rows (18 kB) stay in the L1 cache from one pass to the next, instead of each pass
+/// streaming a whole block from memory.
+const CHUNK: usize = 128;
+
+/// `rods` in consecutive chunks of [`CHUNK`].
+fn chunks(rods: &Range<usize>) -> impl Iterator<Item = Range<usize>> + '_ {
+    rods.clone().step_by(CHUNK).map(|c| c..(c + CHUNK).min(rods.end))
 }
 
 /// Adds contact `c`'s normal force and torques to whichever of its two rods lie in `rods`
