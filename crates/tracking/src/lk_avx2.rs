@@ -137,23 +137,40 @@ fn add_first<const N: usize>(t: f32, a: &[f32; 8]) -> f32 {
     a[..N].iter().fold(t, |t, &x| t + x)
 }
 
-/// `t` plus the first `n` (< 8) of the 8 values of `v`, one after the other (OpenCV's
+/// `t` plus the first `N` (< 8) of the 8 values of `v`, one after the other (OpenCV's
 /// scalar tail loop).
 #[target_feature(enable = "avx2")]
 #[inline]
-fn add_in_order(t: f32, v: __m256, n: usize) -> f32 {
+fn add_in_order<const N: usize>(t: f32, v: __m256) -> f32 {
     let mut a = [0f32; 8];
     // SAFETY: an unaligned store of 8 floats into a local array.
     unsafe { _mm256_storeu_ps(a.as_mut_ptr(), v) };
-    match n {
-        1 => add_first::<1>(t, &a),
-        2 => add_first::<2>(t, &a),
-        3 => add_first::<3>(t, &a),
-        4 => add_first::<4>(t, &a),
-        5 => add_first::<5>(t, &a),
-        6 => add_first::<6>(t, &a),
-        _ => add_first::<7>(t, &a),
-    }
+    add_first::<N>(t, &a)
+}
+
+/// Calls `$f::<LOW_FULL, TAIL>($args)` with the const parameters of the [`Shape`] `$s`,
+/// so that the kernels' row loops carry no test of the window's shape.
+macro_rules! by_shape {
+    ($s:expr, $f:ident($($a:expr),*)) => {
+        match ($s.low_full, $s.tail) {
+            (false, 0) => $f::<false, 0>($($a),*),
+            (false, 1) => $f::<false, 1>($($a),*),
+            (false, 2) => $f::<false, 2>($($a),*),
+            (false, 3) => $f::<false, 3>($($a),*),
+            (false, 4) => $f::<false, 4>($($a),*),
+            (false, 5) => $f::<false, 5>($($a),*),
+            (false, 6) => $f::<false, 6>($($a),*),
+            (false, _) => $f::<false, 7>($($a),*),
+            (true, 0) => $f::<true, 0>($($a),*),
+            (true, 1) => $f::<true, 1>($($a),*),
+            (true, 2) => $f::<true, 2>($($a),*),
+            (true, 3) => $f::<true, 3>($($a),*),
+            (true, 4) => $f::<true, 4>($($a),*),
+            (true, 5) => $f::<true, 5>($($a),*),
+            (true, 6) => $f::<true, 6>($($a),*),
+            (true, _) => $f::<true, 7>($($a),*),
+        }
+    };
 }
 
 #[target_feature(enable = "avx2")]
@@ -191,6 +208,25 @@ pub(crate) unsafe fn template(
     assert!(end <= prev.img.len() && end <= prev.dx.len() && end <= prev.dy.len());
     assert!(t.ival.len() >= win * ts && t.ix.len() >= win * ts && t.iy.len() >= win * ts);
     let s = Shape::new(win);
+    // SAFETY: the reads and writes checked above.
+    unsafe { by_shape!(s, template_shape(t, prev, base, w, win)) }
+}
+
+/// [`template`] for a window of [`Shape`] `LOW_FULL`, `TAIL`.
+///
+/// # Safety
+/// As [`template`], whose checks cover the reads and writes.
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn template_shape<const LOW_FULL: bool, const TAIL: usize>(
+    t: &mut Template,
+    prev: &Level,
+    base: usize,
+    w: [i32; 4],
+    win: usize,
+) -> ([[f32; 4]; 3], [f32; 3]) {
+    let (stride, ts) = (prev.stride(), t.stride);
+    let s = Shape { low_full: LOW_FULL, tail: TAIL, last: LOW_FULL || TAIL > 0, ..Shape::new(win) };
     let q = weight_pairs(w);
     let (full, last) = (lane_order(false), last_order(s));
     let mut l = [_mm_setzero_ps(); 3];
@@ -256,7 +292,7 @@ pub(crate) unsafe fn template(
                         } else {
                             _mm256_permute2f128_ps::<0x20>(pl[k], ph[k])
                         };
-                        tail[k] = add_in_order(tail[k], v, s.tail);
+                        tail[k] = add_in_order::<TAIL>(tail[k], v);
                     }
                 }
             }
@@ -283,6 +319,25 @@ pub(crate) unsafe fn mismatch(
     assert!(base + win * stride + ts < next.img.len());
     assert!(t.ival.len() >= win * ts && t.ix.len() >= win * ts && t.iy.len() >= win * ts);
     let s = Shape::new(win);
+    // SAFETY: the reads checked above.
+    unsafe { by_shape!(s, mismatch_shape(t, next, base, w, win)) }
+}
+
+/// [`mismatch`] for a window of [`Shape`] `LOW_FULL`, `TAIL`.
+///
+/// # Safety
+/// As [`mismatch`], whose checks cover the reads and writes.
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn mismatch_shape<const LOW_FULL: bool, const TAIL: usize>(
+    t: &Template,
+    next: &Level,
+    base: usize,
+    w: [i32; 4],
+    win: usize,
+) -> ([[f32; 4]; 2], [f32; 2]) {
+    let (stride, ts) = (next.stride(), t.stride);
+    let s = Shape { low_full: LOW_FULL, tail: TAIL, last: LOW_FULL || TAIL > 0, ..Shape::new(win) };
     let q = weight_pairs(w);
     let (full, last) = (lane_order(false), last_order(s));
     let (mut l1, mut l2) = (_mm_setzero_ps(), _mm_setzero_ps());
@@ -313,8 +368,8 @@ pub(crate) unsafe fn mismatch(
                 if s.tail > 0 {
                     let it = half_i32(it, s.low_full);
                     let product = |g| _mm256_cvtepi32_ps(_mm256_mullo_epi32(it, half_i32(g, s.low_full)));
-                    tail[0] = add_in_order(tail[0], product(gx), s.tail);
-                    tail[1] = add_in_order(tail[1], product(gy), s.tail);
+                    tail[0] = add_in_order::<TAIL>(tail[0], product(gx));
+                    tail[1] = add_in_order::<TAIL>(tail[1], product(gy));
                 }
             }
         }
