@@ -148,6 +148,26 @@ fn add_in_order<const N: usize>(t: f32, v: __m256) -> f32 {
     add_first::<N>(t, &a)
 }
 
+/// Two of OpenCV's scalar tail sums at once: lanes 0 and 1 of `t` plus the first `N`
+/// (< 8) pairs `(a[j], b[j])`, one pair after the other (lanes 2 and 3 are not used).
+#[target_feature(enable = "avx2")]
+#[inline]
+fn add_pairs_in_order<const N: usize>(mut t: __m128, a: __m256, b: __m256) -> __m128 {
+    let (lo, hi) = (_mm256_unpacklo_ps(a, b), _mm256_unpackhi_ps(a, b));
+    // The pairs 0 1, 2 3, 4 5 and 6 7, two per vector.
+    let quads = [
+        _mm256_castps256_ps128(lo),
+        _mm256_castps256_ps128(hi),
+        _mm256_extractf128_ps::<1>(lo),
+        _mm256_extractf128_ps::<1>(hi),
+    ];
+    for j in 0..N {
+        let v = quads[j / 2];
+        t = _mm_add_ps(t, if j % 2 == 0 { v } else { _mm_movehl_ps(v, v) });
+    }
+    t
+}
+
 /// Calls `$f::<LOW_FULL, TAIL>($args)` with the const parameters of the [`Shape`] `$s`,
 /// so that the kernels' row loops carry no test of the window's shape.
 macro_rules! by_shape {
@@ -341,14 +361,16 @@ unsafe fn mismatch_shape<const LOW_FULL: bool, const TAIL: usize>(
     let q = weight_pairs(w);
     let (full, last) = (lane_order(false), last_order(s));
     let (mut l1, mut l2) = (_mm_setzero_ps(), _mm_setzero_ps());
-    let mut tail = [0f32; 2];
-    for y in 0..win {
+    // The two tail sums in lanes 0 and 1.
+    let mut tail = _mm_setzero_ps();
+    // Row pointers, moved on a row at a time (at most one past the end after the last).
+    // SAFETY: inside the ranges asserted by `mismatch`.
+    let mut r0 = unsafe { next.img.as_ptr().add(base) };
+    let (mut ti, mut tx, mut ty) = (t.ival.as_ptr(), t.ix.as_ptr(), t.iy.as_ptr());
+    for _ in 0..win {
         // SAFETY: every pointer below stays inside the ranges asserted above.
         unsafe {
-            let r0 = next.img.as_ptr().add(base + y * stride);
             let r1 = r0.add(stride);
-            let row = y * ts;
-            let (ti, tx, ty) = (t.ival.as_ptr().add(row), t.ix.as_ptr().add(row), t.iy.as_ptr().add(row));
             let mut x = 0;
             for _ in 0..s.pairs {
                 let it = diff16(r0.add(x), r1.add(x), ti.add(x), q, full);
@@ -368,13 +390,14 @@ unsafe fn mismatch_shape<const LOW_FULL: bool, const TAIL: usize>(
                 if s.tail > 0 {
                     let it = half_i32(it, s.low_full);
                     let product = |g| _mm256_cvtepi32_ps(_mm256_mullo_epi32(it, half_i32(g, s.low_full)));
-                    tail[0] = add_in_order::<TAIL>(tail[0], product(gx));
-                    tail[1] = add_in_order::<TAIL>(tail[1], product(gy));
+                    tail = add_pairs_in_order::<TAIL>(tail, product(gx), product(gy));
                 }
             }
+            (r0, ti, tx, ty) = (r1, ti.add(ts), tx.add(ts), ty.add(ts));
         }
     }
-    ([lanes(l1), lanes(l2)], tail)
+    let tail = lanes(tail);
+    ([lanes(l1), lanes(l2)], [tail[0], tail[1]])
 }
 
 /// Sum of `|J - I|` (grey x 32) over the window at `base` of `next` with weights `w`, as
