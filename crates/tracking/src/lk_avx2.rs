@@ -251,15 +251,15 @@ unsafe fn template_shape<const LOW_FULL: bool, const TAIL: usize>(
     let (full, last) = (lane_order(false), last_order(s));
     let mut l = [_mm_setzero_ps(); 3];
     let mut tail = [0f32; 3];
-    for y in 0..win {
+    // Row pointers, moved on a row at a time (at most one past the end after the last).
+    // SAFETY: inside the ranges asserted by `template`.
+    let (mut r0, mut x0, mut y0) =
+        unsafe { (prev.img.as_ptr().add(base), prev.dx.as_ptr().add(base), prev.dy.as_ptr().add(base)) };
+    let (mut ti, mut tx, mut ty) = (t.ival.as_mut_ptr(), t.ix.as_mut_ptr(), t.iy.as_mut_ptr());
+    for _ in 0..win {
         // SAFETY: every pointer below stays inside the ranges asserted above.
         unsafe {
-            let (o0, o1) = (base + y * stride, base + (y + 1) * stride);
-            let (r0, r1) = (prev.img.as_ptr().add(o0), prev.img.as_ptr().add(o1));
-            let (x0, x1) = (prev.dx.as_ptr().add(o0), prev.dx.as_ptr().add(o1));
-            let (y0, y1) = (prev.dy.as_ptr().add(o0), prev.dy.as_ptr().add(o1));
-            let row = y * ts;
-            let (ti, tx, ty) = (t.ival.as_mut_ptr().add(row), t.ix.as_mut_ptr().add(row), t.iy.as_mut_ptr().add(row));
+            let (r1, x1, y1) = (r0.add(stride), x0.add(stride), y0.add(stride));
             // One step at x: stores the template, returns the gradient products
             // [Ix², IxIy, Iy²] of pixels [0..4 | 8..12] and [4..8 | 12..16].
             let step = |x: usize, order: __m256i| {
@@ -316,6 +316,8 @@ unsafe fn template_shape<const LOW_FULL: bool, const TAIL: usize>(
                     }
                 }
             }
+            (r0, x0, y0) = (r1, x1, y1);
+            (ti, tx, ty) = (ti.add(ts), tx.add(ts), ty.add(ts));
         }
     }
     ([lanes(l[0]), lanes(l[1]), lanes(l[2])], tail)
