@@ -131,21 +131,25 @@ fn half_i32(v: __m256i, high: bool) -> __m256i {
     _mm256_cvtepi16_epi32(if high { _mm256_extracti128_si256::<1>(v) } else { _mm256_castsi256_si128(v) })
 }
 
-/// `t` plus the first `N` of `a`, one after the other, unrolled.
-#[inline(always)]
-fn add_first<const N: usize>(t: f32, a: &[f32; 8]) -> f32 {
-    a[..N].iter().fold(t, |t, &x| t + x)
-}
-
-/// `t` plus the first `N` (< 8) of the 8 values of `v`, one after the other (OpenCV's
-/// scalar tail loop).
+/// Three of OpenCV's scalar tail sums at once: lanes 0, 1 and 2 of `t` plus the first `N`
+/// (< 8) triples `(a[j], b[j], c[j])`, one triple after the other (lane 3 adds zeros).
 #[target_feature(enable = "avx2")]
 #[inline]
-fn add_in_order<const N: usize>(t: f32, v: __m256) -> f32 {
-    let mut a = [0f32; 8];
-    // SAFETY: an unaligned store of 8 floats into a local array.
-    unsafe { _mm256_storeu_ps(a.as_mut_ptr(), v) };
-    add_first::<N>(t, &a)
+fn add_triples_in_order<const N: usize>(mut t: __m128, a: __m256, b: __m256, c: __m256) -> __m128 {
+    let z = _mm256_setzero_ps();
+    let (ab_lo, ab_hi) = (_mm256_unpacklo_ps(a, b), _mm256_unpackhi_ps(a, b));
+    let (c_lo, c_hi) = (_mm256_unpacklo_ps(c, z), _mm256_unpackhi_ps(c, z));
+    // Triple j in the low half of `triples[j]`, triple j + 4 in its high half.
+    let triples = [
+        _mm256_shuffle_ps::<0x44>(ab_lo, c_lo),
+        _mm256_shuffle_ps::<0xEE>(ab_lo, c_lo),
+        _mm256_shuffle_ps::<0x44>(ab_hi, c_hi),
+        _mm256_shuffle_ps::<0xEE>(ab_hi, c_hi),
+    ];
+    for (j, &v) in triples.iter().cycle().take(N).enumerate() {
+        t = _mm_add_ps(t, if j < 4 { _mm256_castps256_ps128(v) } else { _mm256_extractf128_ps::<1>(v) });
+    }
+    t
 }
 
 /// Two of OpenCV's scalar tail sums at once: lanes 0 and 1 of `t` plus the first `N`
@@ -250,7 +254,8 @@ unsafe fn template_shape<const LOW_FULL: bool, const TAIL: usize>(
     let q = weight_pairs(w);
     let (full, last) = (lane_order(false), last_order(s));
     let mut l = [_mm_setzero_ps(); 3];
-    let mut tail = [0f32; 3];
+    // The three tail sums in lanes 0, 1 and 2.
+    let mut tail = _mm_setzero_ps();
     // Row pointers, moved on a row at a time (at most one past the end after the last).
     // SAFETY: inside the ranges asserted by `template`.
     let (mut r0, mut x0, mut y0) =
@@ -305,22 +310,23 @@ unsafe fn template_shape<const LOW_FULL: bool, const TAIL: usize>(
                     }
                 }
                 if s.tail > 0 {
-                    for k in 0..3 {
-                        // The tail group's pixels 0..4 and 4..8, in pixel order.
-                        let v = if s.low_full {
+                    // The tail group's pixels 0..4 and 4..8, in pixel order.
+                    let v: [__m256; 3] = std::array::from_fn(|k| {
+                        if s.low_full {
                             _mm256_permute2f128_ps::<0x31>(pl[k], ph[k])
                         } else {
                             _mm256_permute2f128_ps::<0x20>(pl[k], ph[k])
-                        };
-                        tail[k] = add_in_order::<TAIL>(tail[k], v);
-                    }
+                        }
+                    });
+                    tail = add_triples_in_order::<TAIL>(tail, v[0], v[1], v[2]);
                 }
             }
             (r0, x0, y0) = (r1, x1, y1);
             (ti, tx, ty) = (ti.add(ts), tx.add(ts), ty.add(ts));
         }
     }
-    ([lanes(l[0]), lanes(l[1]), lanes(l[2])], tail)
+    let tail = lanes(tail);
+    ([lanes(l[0]), lanes(l[1]), lanes(l[2])], [tail[0], tail[1], tail[2]])
 }
 
 /// AVX2 version of `lk::mismatch` (same arguments, same results as the scalar kernel).
