@@ -74,17 +74,32 @@ fn weight_pairs(w: [i32; 4]) -> (__m256i, __m256i) {
 #[target_feature(enable = "avx2")]
 #[inline]
 fn interp(v: [__m256i; 4], q: (__m256i, __m256i), n: i32) -> (__m256i, __m256i) {
+    let zip = |a, b| (_mm256_unpacklo_epi16(a, b), _mm256_unpackhi_epi16(a, b));
+    interp_zipped(zip(v[0], v[1]), zip(v[2], v[3]), q, n)
+}
+
+/// [`interp`] on rows already zipped into neighbour pairs (as [`zip_u8`] gives them).
+#[target_feature(enable = "avx2")]
+#[inline]
+fn interp_zipped(r0: (__m256i, __m256i), r1: (__m256i, __m256i), q: (__m256i, __m256i), n: i32) -> (__m256i, __m256i) {
     let d = _mm256_set1_epi32(1 << (n - 1));
     let c = _mm_cvtsi32_si128(n);
-    let lo = _mm256_add_epi32(
-        _mm256_madd_epi16(_mm256_unpacklo_epi16(v[0], v[1]), q.0),
-        _mm256_madd_epi16(_mm256_unpacklo_epi16(v[2], v[3]), q.1),
-    );
-    let hi = _mm256_add_epi32(
-        _mm256_madd_epi16(_mm256_unpackhi_epi16(v[0], v[1]), q.0),
-        _mm256_madd_epi16(_mm256_unpackhi_epi16(v[2], v[3]), q.1),
-    );
+    let lo = _mm256_add_epi32(_mm256_madd_epi16(r0.0, q.0), _mm256_madd_epi16(r1.0, q.1));
+    let hi = _mm256_add_epi32(_mm256_madd_epi16(r0.1, q.0), _mm256_madd_epi16(r1.1, q.1));
     (_mm256_sra_epi32(_mm256_add_epi32(lo, d), c), _mm256_sra_epi32(_mm256_add_epi32(hi, d), c))
+}
+
+/// The neighbour pairs `(p[x], p[x + 1])` of the 16 u8 pixels at `p`, widened to i16 and
+/// zipped for [`interp_zipped`]: pixels `[0..4 | 8..12]` and `[4..8 | 12..16]`.
+///
+/// # Safety
+/// `p .. p + 17` must be readable.
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn zip_u8(p: *const u8) -> (__m256i, __m256i) {
+    // SAFETY: the caller's guarantee.
+    let (a, b) = unsafe { (load_u8(p), load_u8(p.add(1))) };
+    (_mm256_unpacklo_epi16(a, b), _mm256_unpackhi_epi16(a, b))
 }
 
 /// 16 u8 pixels at `p`, widened to i16.
@@ -118,10 +133,25 @@ unsafe fn load_i16(p: *const i16) -> __m256i {
 #[inline]
 unsafe fn diff16(r0: *const u8, r1: *const u8, ti: *const i16, q: (__m256i, __m256i), order: __m256i) -> __m256i {
     // SAFETY: the caller's guarantee.
-    unsafe {
-        let (lo, hi) = interp([load_u8(r0), load_u8(r0.add(1)), load_u8(r1), load_u8(r1.add(1))], q, W_BITS - 5);
-        _mm256_subs_epi16(_mm256_shuffle_epi8(_mm256_packs_epi32(lo, hi), order), load_i16(ti))
-    }
+    unsafe { diff16_zipped(zip_u8(r0), zip_u8(r1), ti, q, order) }
+}
+
+/// [`diff16`] on rows already zipped by [`zip_u8`].
+///
+/// # Safety
+/// 16 values of `ti` must be readable.
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn diff16_zipped(
+    r0: (__m256i, __m256i),
+    r1: (__m256i, __m256i),
+    ti: *const i16,
+    q: (__m256i, __m256i),
+    order: __m256i,
+) -> __m256i {
+    let (lo, hi) = interp_zipped(r0, r1, q, W_BITS - 5);
+    // SAFETY: the caller's guarantee.
+    _mm256_subs_epi16(_mm256_shuffle_epi8(_mm256_packs_epi32(lo, hi), order), unsafe { load_i16(ti) })
 }
 
 /// The low or high 128-bit half of `v` as 8 i32 (sign-extended i16).
@@ -375,6 +405,11 @@ unsafe fn mismatch_shape<const LOW_FULL: bool, const TAIL: usize>(
     // SAFETY: inside the ranges asserted by `mismatch`.
     let mut r0 = unsafe { next.img.as_ptr().add(base) };
     let (mut ti, mut tx, mut ty) = (t.ival.as_ptr(), t.ix.as_ptr(), t.iy.as_ptr());
+    // The last step's upper source row, zipped: the lower one of the row before.
+    let xl = s.pairs * 16;
+    // SAFETY: row 0 of the window, inside the ranges asserted by `mismatch`.
+    let mut upper =
+        if s.last { unsafe { zip_u8(r0.add(xl)) } } else { (_mm256_setzero_si256(), _mm256_setzero_si256()) };
     for _ in 0..win {
         // SAFETY: every pointer below stays inside the ranges asserted above.
         unsafe {
@@ -388,8 +423,10 @@ unsafe fn mismatch_shape<const LOW_FULL: bool, const TAIL: usize>(
                 x += 16;
             }
             if s.last {
-                let it = diff16(r0.add(x), r1.add(x), ti.add(x), q, last);
-                let (gx, gy) = (load_i16(tx.add(x)), load_i16(ty.add(x)));
+                let lower = zip_u8(r1.add(xl));
+                let it = diff16_zipped(upper, lower, ti.add(xl), q, last);
+                upper = lower;
+                let (gx, gy) = (load_i16(tx.add(xl)), load_i16(ty.add(xl)));
                 if s.low_full {
                     let group = |g| _mm256_castps256_ps128(_mm256_cvtepi32_ps(_mm256_madd_epi16(it, g)));
                     l1 = _mm_add_ps(l1, group(gx));
