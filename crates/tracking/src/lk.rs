@@ -553,16 +553,22 @@ mod tests {
     use super::*;
 
     /// The SSE2 kernels give bit for bit what the scalar ones give, on a textured level
-    /// with odd window sizes, fractional weights and both tails.
+    /// with odd window sizes, fractional weights, both tails and zero to two 16-pixel steps
+    /// before the last.
     #[test]
     fn sse2_kernels_equal_the_scalar_ones() {
         let (w, h) = (97, 83);
         let data: Vec<u8> = (0..w * h).map(|i| ((i * 7919 + (i / w) * 104_729) % 251) as u8).collect();
         let pyr = Pyramid::new(GrayImage::new(&data, w, h).unwrap(), 21, 0, true);
         let level = &pyr.levels[0];
-        for (win, ix, iy, a, b) in
-            [(21, 10, 12, 0.3f32, 0.71f32), (16, -5, 40, 0.0, 0.5), (13, 60, -3, 0.99, 0.01), (30, 20, 20, 0.6, 0.2)]
-        {
+        for (win, ix, iy, a, b) in [
+            (21, 10, 12, 0.3f32, 0.71f32),
+            (16, -5, 40, 0.0, 0.5),
+            (13, 60, -3, 0.99, 0.01),
+            (30, 20, 20, 0.6, 0.2),
+            (35, 5, 8, 0.45, 0.8),
+            (41, 20, 20, 0.1, 0.3),
+        ] {
             let wts = weights(a, b);
             let base = offset(level, ix, iy);
             let (mut t1, mut t2) = (Template::new(win), Template::new(win));

@@ -405,22 +405,29 @@ unsafe fn mismatch_shape<const LOW_FULL: bool, const TAIL: usize>(
     // SAFETY: inside the ranges asserted by `mismatch`.
     let mut r0 = unsafe { next.img.as_ptr().add(base) };
     let (mut ti, mut tx, mut ty) = (t.ival.as_ptr(), t.ix.as_ptr(), t.iy.as_ptr());
-    // The last step's upper source row, zipped: the lower one of the row before.
+    // The upper source rows of the first and the last step, zipped: the lower ones of the
+    // row before.
     let xl = s.pairs * 16;
+    let zeros = (_mm256_setzero_si256(), _mm256_setzero_si256());
     // SAFETY: row 0 of the window, inside the ranges asserted by `mismatch`.
-    let mut upper =
-        if s.last { unsafe { zip_u8(r0.add(xl)) } } else { (_mm256_setzero_si256(), _mm256_setzero_si256()) };
+    let (mut upper_first, mut upper) =
+        unsafe { (if s.pairs > 0 { zip_u8(r0) } else { zeros }, if s.last { zip_u8(r0.add(xl)) } else { zeros }) };
     for _ in 0..win {
         // SAFETY: every pointer below stays inside the ranges asserted above.
         unsafe {
             let r1 = r0.add(stride);
-            let mut x = 0;
-            for _ in 0..s.pairs {
-                let it = diff16(r0.add(x), r1.add(x), ti.add(x), q, full);
-                // Lane k: It_k * Ix_k + It_{k+4} * Ix_{k+4}, exact in int32.
+            // Lane k: It_k * Ix_k + It_{k+4} * Ix_{k+4}, exact in int32.
+            let mut pair_sums = |it, x: usize| {
                 l1 = add_halves(l1, _mm256_cvtepi32_ps(_mm256_madd_epi16(it, load_i16(tx.add(x)))));
                 l2 = add_halves(l2, _mm256_cvtepi32_ps(_mm256_madd_epi16(it, load_i16(ty.add(x)))));
-                x += 16;
+            };
+            if s.pairs > 0 {
+                let lower = zip_u8(r1);
+                pair_sums(diff16_zipped(upper_first, lower, ti, q, full), 0);
+                upper_first = lower;
+            }
+            for x in (16..xl).step_by(16) {
+                pair_sums(diff16(r0.add(x), r1.add(x), ti.add(x), q, full), x);
             }
             if s.last {
                 let lower = zip_u8(r1.add(xl));
