@@ -74,17 +74,32 @@ fn weight_pairs(w: [i32; 4]) -> (__m256i, __m256i) {
 #[target_feature(enable = "avx2")]
 #[inline]
 fn interp(v: [__m256i; 4], q: (__m256i, __m256i), n: i32) -> (__m256i, __m256i) {
+    let zip = |a, b| (_mm256_unpacklo_epi16(a, b), _mm256_unpackhi_epi16(a, b));
+    interp_zipped(zip(v[0], v[1]), zip(v[2], v[3]), q, n)
+}
+
+/// [`interp`] on rows already zipped into neighbour pairs (as [`zip_u8`] gives them).
+#[target_feature(enable = "avx2")]
+#[inline]
+fn interp_zipped(r0: (__m256i, __m256i), r1: (__m256i, __m256i), q: (__m256i, __m256i), n: i32) -> (__m256i, __m256i) {
     let d = _mm256_set1_epi32(1 << (n - 1));
     let c = _mm_cvtsi32_si128(n);
-    let lo = _mm256_add_epi32(
-        _mm256_madd_epi16(_mm256_unpacklo_epi16(v[0], v[1]), q.0),
-        _mm256_madd_epi16(_mm256_unpacklo_epi16(v[2], v[3]), q.1),
-    );
-    let hi = _mm256_add_epi32(
-        _mm256_madd_epi16(_mm256_unpackhi_epi16(v[0], v[1]), q.0),
-        _mm256_madd_epi16(_mm256_unpackhi_epi16(v[2], v[3]), q.1),
-    );
+    let lo = _mm256_add_epi32(_mm256_madd_epi16(r0.0, q.0), _mm256_madd_epi16(r1.0, q.1));
+    let hi = _mm256_add_epi32(_mm256_madd_epi16(r0.1, q.0), _mm256_madd_epi16(r1.1, q.1));
     (_mm256_sra_epi32(_mm256_add_epi32(lo, d), c), _mm256_sra_epi32(_mm256_add_epi32(hi, d), c))
+}
+
+/// The neighbour pairs `(p[x], p[x + 1])` of the 16 u8 pixels at `p`, widened to i16 and
+/// zipped for [`interp_zipped`]: pixels `[0..4 | 8..12]` and `[4..8 | 12..16]`.
+///
+/// # Safety
+/// `p .. p + 17` must be readable.
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn zip_u8(p: *const u8) -> (__m256i, __m256i) {
+    // SAFETY: the caller's guarantee.
+    let (a, b) = unsafe { (load_u8(p), load_u8(p.add(1))) };
+    (_mm256_unpacklo_epi16(a, b), _mm256_unpackhi_epi16(a, b))
 }
 
 /// 16 u8 pixels at `p`, widened to i16.
@@ -118,10 +133,25 @@ unsafe fn load_i16(p: *const i16) -> __m256i {
 #[inline]
 unsafe fn diff16(r0: *const u8, r1: *const u8, ti: *const i16, q: (__m256i, __m256i), order: __m256i) -> __m256i {
     // SAFETY: the caller's guarantee.
-    unsafe {
-        let (lo, hi) = interp([load_u8(r0), load_u8(r0.add(1)), load_u8(r1), load_u8(r1.add(1))], q, W_BITS - 5);
-        _mm256_subs_epi16(_mm256_shuffle_epi8(_mm256_packs_epi32(lo, hi), order), load_i16(ti))
-    }
+    unsafe { diff16_zipped(zip_u8(r0), zip_u8(r1), ti, q, order) }
+}
+
+/// [`diff16`] on rows already zipped by [`zip_u8`].
+///
+/// # Safety
+/// 16 values of `ti` must be readable.
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn diff16_zipped(
+    r0: (__m256i, __m256i),
+    r1: (__m256i, __m256i),
+    ti: *const i16,
+    q: (__m256i, __m256i),
+    order: __m256i,
+) -> __m256i {
+    let (lo, hi) = interp_zipped(r0, r1, q, W_BITS - 5);
+    // SAFETY: the caller's guarantee.
+    _mm256_subs_epi16(_mm256_shuffle_epi8(_mm256_packs_epi32(lo, hi), order), unsafe { load_i16(ti) })
 }
 
 /// The low or high 128-bit half of `v` as 8 i32 (sign-extended i16).
@@ -131,29 +161,70 @@ fn half_i32(v: __m256i, high: bool) -> __m256i {
     _mm256_cvtepi16_epi32(if high { _mm256_extracti128_si256::<1>(v) } else { _mm256_castsi256_si128(v) })
 }
 
-/// `t` plus the first `N` of `a`, one after the other, unrolled.
-#[inline(always)]
-fn add_first<const N: usize>(t: f32, a: &[f32; 8]) -> f32 {
-    a[..N].iter().fold(t, |t, &x| t + x)
-}
-
-/// `t` plus the first `n` (< 8) of the 8 values of `v`, one after the other (OpenCV's
-/// scalar tail loop).
+/// Three of OpenCV's scalar tail sums at once: lanes 0, 1 and 2 of `t` plus the first `N`
+/// (< 8) triples `(a[j], b[j], c[j])`, one triple after the other (lane 3 adds zeros).
 #[target_feature(enable = "avx2")]
 #[inline]
-fn add_in_order(t: f32, v: __m256, n: usize) -> f32 {
-    let mut a = [0f32; 8];
-    // SAFETY: an unaligned store of 8 floats into a local array.
-    unsafe { _mm256_storeu_ps(a.as_mut_ptr(), v) };
-    match n {
-        1 => add_first::<1>(t, &a),
-        2 => add_first::<2>(t, &a),
-        3 => add_first::<3>(t, &a),
-        4 => add_first::<4>(t, &a),
-        5 => add_first::<5>(t, &a),
-        6 => add_first::<6>(t, &a),
-        _ => add_first::<7>(t, &a),
+fn add_triples_in_order<const N: usize>(mut t: __m128, a: __m256, b: __m256, c: __m256) -> __m128 {
+    let z = _mm256_setzero_ps();
+    let (ab_lo, ab_hi) = (_mm256_unpacklo_ps(a, b), _mm256_unpackhi_ps(a, b));
+    let (c_lo, c_hi) = (_mm256_unpacklo_ps(c, z), _mm256_unpackhi_ps(c, z));
+    // Triple j in the low half of `triples[j]`, triple j + 4 in its high half.
+    let triples = [
+        _mm256_shuffle_ps::<0x44>(ab_lo, c_lo),
+        _mm256_shuffle_ps::<0xEE>(ab_lo, c_lo),
+        _mm256_shuffle_ps::<0x44>(ab_hi, c_hi),
+        _mm256_shuffle_ps::<0xEE>(ab_hi, c_hi),
+    ];
+    for (j, &v) in triples.iter().cycle().take(N).enumerate() {
+        t = _mm_add_ps(t, if j < 4 { _mm256_castps256_ps128(v) } else { _mm256_extractf128_ps::<1>(v) });
     }
+    t
+}
+
+/// Two of OpenCV's scalar tail sums at once: lanes 0 and 1 of `t` plus the first `N`
+/// (< 8) pairs `(a[j], b[j])`, one pair after the other (lanes 2 and 3 are not used).
+#[target_feature(enable = "avx2")]
+#[inline]
+fn add_pairs_in_order<const N: usize>(mut t: __m128, a: __m256, b: __m256) -> __m128 {
+    let (lo, hi) = (_mm256_unpacklo_ps(a, b), _mm256_unpackhi_ps(a, b));
+    // The pairs 0 1, 2 3, 4 5 and 6 7, two per vector.
+    let quads = [
+        _mm256_castps256_ps128(lo),
+        _mm256_castps256_ps128(hi),
+        _mm256_extractf128_ps::<1>(lo),
+        _mm256_extractf128_ps::<1>(hi),
+    ];
+    for j in 0..N {
+        let v = quads[j / 2];
+        t = _mm_add_ps(t, if j % 2 == 0 { v } else { _mm_movehl_ps(v, v) });
+    }
+    t
+}
+
+/// Calls `$f::<LOW_FULL, TAIL>($args)` with the const parameters of the [`Shape`] `$s`,
+/// so that the kernels' row loops carry no test of the window's shape.
+macro_rules! by_shape {
+    ($s:expr, $f:ident($($a:expr),*)) => {
+        match ($s.low_full, $s.tail) {
+            (false, 0) => $f::<false, 0>($($a),*),
+            (false, 1) => $f::<false, 1>($($a),*),
+            (false, 2) => $f::<false, 2>($($a),*),
+            (false, 3) => $f::<false, 3>($($a),*),
+            (false, 4) => $f::<false, 4>($($a),*),
+            (false, 5) => $f::<false, 5>($($a),*),
+            (false, 6) => $f::<false, 6>($($a),*),
+            (false, _) => $f::<false, 7>($($a),*),
+            (true, 0) => $f::<true, 0>($($a),*),
+            (true, 1) => $f::<true, 1>($($a),*),
+            (true, 2) => $f::<true, 2>($($a),*),
+            (true, 3) => $f::<true, 3>($($a),*),
+            (true, 4) => $f::<true, 4>($($a),*),
+            (true, 5) => $f::<true, 5>($($a),*),
+            (true, 6) => $f::<true, 6>($($a),*),
+            (true, _) => $f::<true, 7>($($a),*),
+        }
+    };
 }
 
 #[target_feature(enable = "avx2")]
@@ -191,19 +262,39 @@ pub(crate) unsafe fn template(
     assert!(end <= prev.img.len() && end <= prev.dx.len() && end <= prev.dy.len());
     assert!(t.ival.len() >= win * ts && t.ix.len() >= win * ts && t.iy.len() >= win * ts);
     let s = Shape::new(win);
+    // SAFETY: the reads and writes checked above.
+    unsafe { by_shape!(s, template_shape(t, prev, base, w, win)) }
+}
+
+/// [`template`] for a window of [`Shape`] `LOW_FULL`, `TAIL`.
+///
+/// # Safety
+/// As [`template`], whose checks cover the reads and writes.
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn template_shape<const LOW_FULL: bool, const TAIL: usize>(
+    t: &mut Template,
+    prev: &Level,
+    base: usize,
+    w: [i32; 4],
+    win: usize,
+) -> ([[f32; 4]; 3], [f32; 3]) {
+    let (stride, ts) = (prev.stride(), t.stride);
+    let s = Shape { low_full: LOW_FULL, tail: TAIL, last: LOW_FULL || TAIL > 0, ..Shape::new(win) };
     let q = weight_pairs(w);
     let (full, last) = (lane_order(false), last_order(s));
     let mut l = [_mm_setzero_ps(); 3];
-    let mut tail = [0f32; 3];
-    for y in 0..win {
+    // The three tail sums in lanes 0, 1 and 2.
+    let mut tail = _mm_setzero_ps();
+    // Row pointers, moved on a row at a time (at most one past the end after the last).
+    // SAFETY: inside the ranges asserted by `template`.
+    let (mut r0, mut x0, mut y0) =
+        unsafe { (prev.img.as_ptr().add(base), prev.dx.as_ptr().add(base), prev.dy.as_ptr().add(base)) };
+    let (mut ti, mut tx, mut ty) = (t.ival.as_mut_ptr(), t.ix.as_mut_ptr(), t.iy.as_mut_ptr());
+    for _ in 0..win {
         // SAFETY: every pointer below stays inside the ranges asserted above.
         unsafe {
-            let (o0, o1) = (base + y * stride, base + (y + 1) * stride);
-            let (r0, r1) = (prev.img.as_ptr().add(o0), prev.img.as_ptr().add(o1));
-            let (x0, x1) = (prev.dx.as_ptr().add(o0), prev.dx.as_ptr().add(o1));
-            let (y0, y1) = (prev.dy.as_ptr().add(o0), prev.dy.as_ptr().add(o1));
-            let row = y * ts;
-            let (ti, tx, ty) = (t.ival.as_mut_ptr().add(row), t.ix.as_mut_ptr().add(row), t.iy.as_mut_ptr().add(row));
+            let (r1, x1, y1) = (r0.add(stride), x0.add(stride), y0.add(stride));
             // One step at x: stores the template, returns the gradient products
             // [Ix², IxIy, Iy²] of pixels [0..4 | 8..12] and [4..8 | 12..16].
             let step = |x: usize, order: __m256i| {
@@ -249,20 +340,23 @@ pub(crate) unsafe fn template(
                     }
                 }
                 if s.tail > 0 {
-                    for k in 0..3 {
-                        // The tail group's pixels 0..4 and 4..8, in pixel order.
-                        let v = if s.low_full {
+                    // The tail group's pixels 0..4 and 4..8, in pixel order.
+                    let v: [__m256; 3] = std::array::from_fn(|k| {
+                        if s.low_full {
                             _mm256_permute2f128_ps::<0x31>(pl[k], ph[k])
                         } else {
                             _mm256_permute2f128_ps::<0x20>(pl[k], ph[k])
-                        };
-                        tail[k] = add_in_order(tail[k], v, s.tail);
-                    }
+                        }
+                    });
+                    tail = add_triples_in_order::<TAIL>(tail, v[0], v[1], v[2]);
                 }
             }
+            (r0, x0, y0) = (r1, x1, y1);
+            (ti, tx, ty) = (ti.add(ts), tx.add(ts), ty.add(ts));
         }
     }
-    ([lanes(l[0]), lanes(l[1]), lanes(l[2])], tail)
+    let tail = lanes(tail);
+    ([lanes(l[0]), lanes(l[1]), lanes(l[2])], [tail[0], tail[1], tail[2]])
 }
 
 /// AVX2 version of `lk::mismatch` (same arguments, same results as the scalar kernel).
@@ -283,28 +377,63 @@ pub(crate) unsafe fn mismatch(
     assert!(base + win * stride + ts < next.img.len());
     assert!(t.ival.len() >= win * ts && t.ix.len() >= win * ts && t.iy.len() >= win * ts);
     let s = Shape::new(win);
+    // SAFETY: the reads checked above.
+    unsafe { by_shape!(s, mismatch_shape(t, next, base, w, win)) }
+}
+
+/// [`mismatch`] for a window of [`Shape`] `LOW_FULL`, `TAIL`.
+///
+/// # Safety
+/// As [`mismatch`], whose checks cover the reads and writes.
+#[target_feature(enable = "avx2")]
+#[inline]
+unsafe fn mismatch_shape<const LOW_FULL: bool, const TAIL: usize>(
+    t: &Template,
+    next: &Level,
+    base: usize,
+    w: [i32; 4],
+    win: usize,
+) -> ([[f32; 4]; 2], [f32; 2]) {
+    let (stride, ts) = (next.stride(), t.stride);
+    let s = Shape { low_full: LOW_FULL, tail: TAIL, last: LOW_FULL || TAIL > 0, ..Shape::new(win) };
     let q = weight_pairs(w);
     let (full, last) = (lane_order(false), last_order(s));
     let (mut l1, mut l2) = (_mm_setzero_ps(), _mm_setzero_ps());
-    let mut tail = [0f32; 2];
-    for y in 0..win {
+    // The two tail sums in lanes 0 and 1.
+    let mut tail = _mm_setzero_ps();
+    // Row pointers, moved on a row at a time (at most one past the end after the last).
+    // SAFETY: inside the ranges asserted by `mismatch`.
+    let mut r0 = unsafe { next.img.as_ptr().add(base) };
+    let (mut ti, mut tx, mut ty) = (t.ival.as_ptr(), t.ix.as_ptr(), t.iy.as_ptr());
+    // The upper source rows of the first and the last step, zipped: the lower ones of the
+    // row before.
+    let xl = s.pairs * 16;
+    let zeros = (_mm256_setzero_si256(), _mm256_setzero_si256());
+    // SAFETY: row 0 of the window, inside the ranges asserted by `mismatch`.
+    let (mut upper_first, mut upper) =
+        unsafe { (if s.pairs > 0 { zip_u8(r0) } else { zeros }, if s.last { zip_u8(r0.add(xl)) } else { zeros }) };
+    for _ in 0..win {
         // SAFETY: every pointer below stays inside the ranges asserted above.
         unsafe {
-            let r0 = next.img.as_ptr().add(base + y * stride);
             let r1 = r0.add(stride);
-            let row = y * ts;
-            let (ti, tx, ty) = (t.ival.as_ptr().add(row), t.ix.as_ptr().add(row), t.iy.as_ptr().add(row));
-            let mut x = 0;
-            for _ in 0..s.pairs {
-                let it = diff16(r0.add(x), r1.add(x), ti.add(x), q, full);
-                // Lane k: It_k * Ix_k + It_{k+4} * Ix_{k+4}, exact in int32.
+            // Lane k: It_k * Ix_k + It_{k+4} * Ix_{k+4}, exact in int32.
+            let mut pair_sums = |it, x: usize| {
                 l1 = add_halves(l1, _mm256_cvtepi32_ps(_mm256_madd_epi16(it, load_i16(tx.add(x)))));
                 l2 = add_halves(l2, _mm256_cvtepi32_ps(_mm256_madd_epi16(it, load_i16(ty.add(x)))));
-                x += 16;
+            };
+            if s.pairs > 0 {
+                let lower = zip_u8(r1);
+                pair_sums(diff16_zipped(upper_first, lower, ti, q, full), 0);
+                upper_first = lower;
+            }
+            for x in (16..xl).step_by(16) {
+                pair_sums(diff16(r0.add(x), r1.add(x), ti.add(x), q, full), x);
             }
             if s.last {
-                let it = diff16(r0.add(x), r1.add(x), ti.add(x), q, last);
-                let (gx, gy) = (load_i16(tx.add(x)), load_i16(ty.add(x)));
+                let lower = zip_u8(r1.add(xl));
+                let it = diff16_zipped(upper, lower, ti.add(xl), q, last);
+                upper = lower;
+                let (gx, gy) = (load_i16(tx.add(xl)), load_i16(ty.add(xl)));
                 if s.low_full {
                     let group = |g| _mm256_castps256_ps128(_mm256_cvtepi32_ps(_mm256_madd_epi16(it, g)));
                     l1 = _mm_add_ps(l1, group(gx));
@@ -313,13 +442,14 @@ pub(crate) unsafe fn mismatch(
                 if s.tail > 0 {
                     let it = half_i32(it, s.low_full);
                     let product = |g| _mm256_cvtepi32_ps(_mm256_mullo_epi32(it, half_i32(g, s.low_full)));
-                    tail[0] = add_in_order(tail[0], product(gx), s.tail);
-                    tail[1] = add_in_order(tail[1], product(gy), s.tail);
+                    tail = add_pairs_in_order::<TAIL>(tail, product(gx), product(gy));
                 }
             }
+            (r0, ti, tx, ty) = (r1, ti.add(ts), tx.add(ts), ty.add(ts));
         }
     }
-    ([lanes(l1), lanes(l2)], tail)
+    let tail = lanes(tail);
+    ([lanes(l1), lanes(l2)], [tail[0], tail[1]])
 }
 
 /// Sum of `|J - I|` (grey x 32) over the window at `base` of `next` with weights `w`, as
