@@ -33,6 +33,8 @@ pub struct Bins {
     /// Rods of cell k are `order[cell_start[k]..cell_start[k + 1]]`.
     cell_start: Vec<usize>,
     order: Vec<u32>,
+    /// Scratch of the binning (each rod's cell), kept to avoid allocating at each rebuild.
+    cell_of: Vec<usize>,
 }
 
 impl Bins {
@@ -104,22 +106,28 @@ impl NeighbourList {
 
     /// Rebuilds the list from centres `x` (and records axes `u` for the staleness test).
     pub fn rebuild(&mut self, x: &[Vec3], u: &[Vec3]) {
-        self.bin(x, u);
+        self.record(x, u);
+        self.bin(x);
         self.start.clear();
         self.start.push(0);
         self.partners.clear();
         self.bins.search(0..x.len(), x, &mut self.partners, &mut self.start);
     }
 
-    /// The first half of a rebuild: records `x` and `u` and bins the centres into cells.
-    /// [`Bins::search`] over consecutive ranges of rods then finds their pairs, which
-    /// [`NeighbourList::assemble`] makes the list.
-    pub fn bin(&mut self, x: &[Vec3], u: &[Vec3]) {
-        let n = x.len();
+    /// Records the centres and axes of a rebuild, from which [`NeighbourList::moved`] measures.
+    fn record(&mut self, x: &[Vec3], u: &[Vec3]) {
         self.x0.clear();
         self.x0.extend_from_slice(x);
         self.u0.clear();
         self.u0.extend_from_slice(u);
+    }
+
+    /// The first half of a rebuild in parts: bins the centres `x` into cells. The caller
+    /// renumbers its rods in [`NeighbourList::cell_order`] and says so with
+    /// [`NeighbourList::renumbered`]; [`Bins::search`] over consecutive ranges of rods then
+    /// finds their pairs, which [`NeighbourList::assemble`] makes the list.
+    pub fn bin(&mut self, x: &[Vec3]) {
+        let n = x.len();
         let (mut lo, mut hi) = (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY));
         for p in x {
             lo = lo.inf(p);
@@ -130,7 +138,9 @@ impl NeighbourList {
         let b = &mut self.bins;
         (b.lo, b.edge, b.dims, b.cutoff2) = (lo, c, dims, self.cutoff * self.cutoff);
         let cells = dims[0] * dims[1] * dims[2];
-        let cell_of: Vec<usize> = x.iter().map(|p| b.index(b.cell(p))).collect();
+        let mut cell_of = std::mem::take(&mut b.cell_of);
+        cell_of.clear();
+        cell_of.extend(x.iter().map(|p| b.index(b.cell(p))));
         b.cell_start.clear();
         b.cell_start.resize(cells + 1, 0);
         for &k in &cell_of {
@@ -146,6 +156,7 @@ impl NeighbourList {
             b.order[fill[k]] = i as u32;
             fill[k] += 1;
         }
+        b.cell_of = cell_of;
     }
 
     /// The bins of the last [`NeighbourList::bin`].
@@ -163,10 +174,7 @@ impl NeighbourList {
     /// The rods have been renumbered in [`NeighbourList::cell_order`]: `x` and `u` are their
     /// centres and axes (those binned) in the new order.
     pub fn renumbered(&mut self, x: &[Vec3], u: &[Vec3]) {
-        self.x0.clear();
-        self.x0.extend_from_slice(x);
-        self.u0.clear();
-        self.u0.extend_from_slice(u);
+        self.record(x, u);
         for (k, o) in self.bins.order.iter_mut().enumerate() {
             *o = k as u32;
         }

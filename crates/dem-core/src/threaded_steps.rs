@@ -272,7 +272,7 @@ impl Shared<'_> {
         let (from, to) = (*self.current.get(), 1 - *self.current.get());
         if t == 0 {
             let set = &self.sets[from];
-            self.list.get_mut().bin(set.x.all(), set.u.all());
+            self.list.get_mut().bin(set.x.all());
         }
         self.barrier.wait();
         let order = &self.list.get().cell_order()[rods.clone()];
