@@ -64,7 +64,14 @@ pub fn run_pipeline(cfg: &Config, dir: &Path, opt: &RunOptions) -> Result<serde_
         times.record("render + analyse", t, false);
     } else {
         if !complete {
-            let sim = SimulateOptions { resume: true, force: true, quiet: opt.quiet, bars: None, threads: None };
+            let sim = SimulateOptions {
+                resume: true,
+                force: true,
+                quiet: opt.quiet,
+                bars: None,
+                threads: None,
+                warm_up_threads: None,
+            };
             if let Err(e) = simulate_to_file(cfg, &paths.trajectory, &sim) {
                 eprintln!(
                     "warning: cannot resume {} ({e:#}); simulating again from the start",
@@ -129,7 +136,16 @@ const QUEUE_FRAMES: usize = 64;
 /// is reported.
 fn simulate_and_analyse(cfg: &Config, paths: &RunPaths, opt: &RunOptions) -> Result<f64> {
     let bars = (!opt.quiet).then(indicatif::MultiProgress::new);
-    let sim = SimulateOptions { resume: false, force: true, quiet: opt.quiet, bars: bars.clone(), threads: Some(1) };
+    // the warm-up has no frames for the analysis: it takes every core (bitwise the same frames)
+    let warm_up_threads = Some(rayon::current_num_threads());
+    let sim = SimulateOptions {
+        resume: false,
+        force: true,
+        quiet: opt.quiet,
+        bars: bars.clone(),
+        threads: Some(1),
+        warm_up_threads,
+    };
     let (send, frames) = std::sync::mpsc::sync_channel::<(usize, config::Snapshot)>(QUEUE_FRAMES);
     std::thread::scope(|s| {
         let simulation = s.spawn(move || {

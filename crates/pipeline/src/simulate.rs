@@ -29,6 +29,9 @@ pub struct SimulateOptions {
     /// threads (the cores, or `RAYON_NUM_THREADS`). The frames are bitwise the same for any
     /// number.
     pub threads: Option<usize>,
+    /// Threads of the warm-up, if other than `threads` (`vipgran run` warms up on every core,
+    /// while nothing else has frames to work on, then steps on one beside its analysis).
+    pub warm_up_threads: Option<usize>,
 }
 
 /// What a finished simulation did.
@@ -52,6 +55,15 @@ pub fn config_warnings(cfg: &Config) -> Result<Vec<String>> {
     let mut out: Vec<String> = cfg.warnings().iter().map(|w| w.to_string()).collect();
     out.extend(dem_core::check_time_step(cfg)?);
     Ok(out)
+}
+
+/// How `n` threads set on `sim` step it.
+fn say_threads(n: usize, sim: &Simulation) -> String {
+    match (n, sim.threads()) {
+        (1, _) => "one thread".to_string(),
+        (_, 1) => "one thread (with friction the steps run on one)".to_string(),
+        _ => format!("{n} threads"),
+    }
 }
 
 /// A simulation stopped because the consumer of its frames went away; its file ends at a
@@ -134,7 +146,8 @@ pub fn simulate_streaming(
     };
     // the threads rayon would use: all cores, or what RAYON_NUM_THREADS grants (a sweep's case)
     let threads = opt.threads.unwrap_or_else(|| Simulation::threads_for(sim.len(), rayon::current_num_threads()));
-    sim.set_threads(threads);
+    let warm_up_threads = opt.warm_up_threads.filter(|_| sim.frames_done() == 0);
+    sim.set_threads(warm_up_threads.unwrap_or(threads));
     let resumed_at = writer.frames();
     let name = out.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
     if !opt.quiet {
@@ -146,10 +159,10 @@ pub fn simulate_streaming(
             cfg.run.dt_divisor,
             cfg.run.frames,
             cfg.run.fps,
-            match (threads, sim.threads()) {
-                (1, _) => "one thread".to_string(),
-                (_, 1) => "one thread (with friction the steps run on one)".to_string(),
-                (_, n) => format!("{n} threads"),
+            match warm_up_threads {
+                Some(w) if w != threads =>
+                    format!("warm-up on {}, frames on {}", say_threads(w, &sim), say_threads(threads, &sim)),
+                _ => say_threads(threads, &sim),
             },
             if resumed_at > 0 { format!(", resuming at frame {resumed_at}") } else { String::new() }
         );
@@ -165,6 +178,7 @@ pub fn simulate_streaming(
         }
         pb.finish_and_clear();
         sim.warm_up();
+        sim.set_threads(threads);
         let first = sim.snapshot();
         writer.append(&first)?;
         writer.checkpoint(&sim.checkpoint())?;
@@ -207,4 +221,34 @@ pub fn simulate_streaming(
         resumed_at,
         wall_seconds: started.elapsed().as_secs_f64(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The frames of a run simulated with `opt`.
+    fn frames(cfg: &Config, opt: &SimulateOptions) -> Vec<Snapshot> {
+        let dir = tempfile::tempdir().unwrap();
+        let mut got = Vec::new();
+        simulate_streaming(cfg, &dir.path().join("trajectory.h5"), opt, &mut |_, s| {
+            got.push(s.clone());
+            true
+        })
+        .unwrap();
+        got
+    }
+
+    #[test]
+    fn a_warm_up_on_two_threads_gives_the_frames_of_one() {
+        let toml = "[particles]\ncount = 60\n[run]\nwarmup_periods = 2\nframes = 3\n";
+        let cfg = Config::from_toml(toml, "test").unwrap();
+        let one = SimulateOptions { quiet: true, threads: Some(1), ..Default::default() };
+        let two = SimulateOptions { warm_up_threads: Some(2), ..one.clone() };
+        let (a, b) = (frames(&cfg, &one), frames(&cfg, &two));
+        assert_eq!(a.len(), 3);
+        assert!(a[0].time > 0.13, "frame 0 comes after two periods of warm-up");
+        assert_eq!(a, b, "the frames do not depend on the warm-up's threads");
+        assert_ne!(a[1].position, a[0].position, "the rods move");
+    }
 }
