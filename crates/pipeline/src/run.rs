@@ -136,15 +136,16 @@ const QUEUE_FRAMES: usize = 64;
 /// is reported.
 fn simulate_and_analyse(cfg: &Config, paths: &RunPaths, opt: &RunOptions) -> Result<f64> {
     let bars = (!opt.quiet).then(indicatif::MultiProgress::new);
-    // the warm-up has no frames for the analysis: it takes every core (bitwise the same frames)
-    let warm_up_threads = Some(rayon::current_num_threads());
+    // The warm-up has no frames for the analysis: it takes every core. The frames step on
+    // one thread beside the analysis below `Simulation::THREADED_FROM` rods, on all above
+    // (where the simulation is the slower side). Bitwise the same frames either way.
     let sim = SimulateOptions {
         resume: false,
         force: true,
         quiet: opt.quiet,
         bars: bars.clone(),
-        threads: Some(1),
-        warm_up_threads,
+        threads: None,
+        warm_up_threads: Some(rayon::current_num_threads()),
     };
     let (send, frames) = std::sync::mpsc::sync_channel::<(usize, config::Snapshot)>(QUEUE_FRAMES);
     std::thread::scope(|s| {
