@@ -197,17 +197,17 @@ impl Shared<'_> {
         // SAFETY: every phase below touches what its comment says, between barriers.
         unsafe {
             self.rebuild(t, &rods);
+            // Phase 1 of step 1 (then each step's phase 3 is fused with the next one's phase
+            // 1, chunk by chunk): each thread writes only its rods' rows, and reads the list.
+            let set = self.set();
+            let mut moved = false;
+            for c in chunks(&rods) {
+                let (x, u, v, l) = (set.x.block(&c), set.u.block(&c), set.v.block(&c), set.l.block(&c));
+                kick(v, l, set.f.block(&c), set.tau.block(&c), inv_m, &g, h / 2.0);
+                drift(x, u, v, l, inv_i, h);
+                moved = moved || self.list.get().moved(c.start, x, u, half_len);
+            }
             for k in 1..=n {
-                // Phase 1: each thread writes only its rods' rows, and reads the list.
-                let set = self.set();
-                let mut moved = false;
-                for c in chunks(&rods) {
-                    let (x, u, v, l) = (set.x.block(&c), set.u.block(&c), set.v.block(&c), set.l.block(&c));
-                    let (f, tau) = (set.f.block(&c), set.tau.block(&c));
-                    kick(v, l, f, tau, inv_m, &g, h / 2.0);
-                    drift(x, u, v, l, inv_i, h);
-                    moved = moved || self.list.get().moved(c.start, x, u, half_len);
-                }
                 self.stale[t].store(moved, Ordering::Relaxed);
                 self.barrier.wait();
                 // Phase 2: the rows are only read, each thread writes its contacts.
@@ -229,27 +229,33 @@ impl Shared<'_> {
                     }
                 }
                 self.barrier.wait();
-                // Phase 3, until phase 1 of the next step (which touches the same rows):
-                // each thread writes only its rods' rows and reads every thread's contacts,
-                // which no thread writes before the next phase 2.
+                // Phase 3 and the next step's phase 1, chunk by chunk: each thread writes only
+                // its rods' rows and reads every thread's contacts, which no thread writes
+                // before the next phase 2. A rod's contacts are added in the order of their
+                // pairs, then its walls'.
                 own.clear();
                 for c in &self.contacts {
                     let touches = |c: &&Keyed| rods.contains(&(c.1.i as usize)) || rods.contains(&(c.1.j as usize));
                     own.extend(c.get().iter().filter(touches));
                 }
                 own.sort_unstable_by_key(|c| c.0);
-                let (f, tau) = (set.f.block(&rods), set.tau.block(&rods));
-                f.fill(Vec3::zeros());
-                tau.fill(Vec3::zeros());
-                for (_, c) in &own {
-                    add_own(c, &rods, f, tau, half_len);
-                }
                 let time = start + k as f64 * h;
+                moved = false;
                 for c in chunks(&rods) {
                     let (x, u, v, l) = (set.x.block(&c), set.u.block(&c), set.v.block(&c), set.l.block(&c));
                     let (f, tau) = (set.f.block(&c), set.tau.block(&c));
+                    f.fill(Vec3::zeros());
+                    tau.fill(Vec3::zeros());
+                    for (_, contact) in &own {
+                        add_own(contact, &c, f, tau, half_len);
+                    }
                     model.wall_forces(&mut Frictionless, c.start, time, x, u, v, l, f, tau, 0.0);
                     kick(v, l, f, tau, inv_m, &g, h / 2.0);
+                    if k < n {
+                        kick(v, l, f, tau, inv_m, &g, h / 2.0);
+                        drift(x, u, v, l, inv_i, h);
+                        moved = moved || self.list.get().moved(c.start, x, u, half_len);
+                    }
                 }
             }
         }
@@ -330,9 +336,9 @@ impl Shared<'_> {
     }
 }
 
-/// Rods per chunk of the per-rod passes (kick, drift, staleness; walls, kick): a chunk's six
-/// rows (18 kB) stay in the L1 cache from one pass to the next, instead of each pass
-/// streaming a whole block from memory.
+/// Rods per chunk of the per-rod passes (a step's contacts, walls and half kick, and the next
+/// step's half kick, drift and staleness): a chunk's six rows (18 kB) stay in the L1 cache
+/// from one pass to the next, instead of each pass streaming a whole block from memory.
 const CHUNK: usize = 128;
 
 /// `rods` in consecutive chunks of [`CHUNK`].
