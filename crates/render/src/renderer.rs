@@ -145,7 +145,7 @@ impl Renderer {
         let mut s = Scratch::default();
         self.prepare(snapshot, &mut s);
         let mut coverage = vec![0.0; self.width() * self.height()];
-        dispatch!(draw_all_avx2, draw_all, self, &mut s, &mut coverage);
+        dispatch!(draw_all_avx512, draw_all_avx2, draw_all, self, &mut s, &mut coverage);
         coverage
     }
 
@@ -174,7 +174,8 @@ impl Renderer {
         s.clean = false;
         s.coverage.resize(BAND_ROWS.min(self.height()) * self.width(), 0.0);
         self.prepare(snapshot, s);
-        let frame = dispatch!(compose_rows_avx2::<P>, compose_rows::<P>, self, s, frame_index);
+        let frame =
+            dispatch!(compose_rows_avx512::<P>, compose_rows_avx2::<P>, compose_rows::<P>, self, s, frame_index);
         s.clean = true;
         frame
     }
@@ -381,6 +382,12 @@ unsafe fn compose_rows_avx2<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index
     compose_rows(r, s, frame_index)
 }
 
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl")]
+unsafe fn compose_rows_avx512<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Frame<P> {
+    compose_rows(r, s, frame_index)
+}
+
 /// [`Renderer::draw_band`] of the whole image.
 #[inline(always)]
 fn draw_all(r: &Renderer, s: &mut Scratch, coverage: &mut [f32]) {
@@ -391,4 +398,47 @@ fn draw_all(r: &Renderer, s: &mut Scratch, coverage: &mut [f32]) {
 #[target_feature(enable = "avx2")]
 unsafe fn draw_all_avx2(r: &Renderer, s: &mut Scratch, coverage: &mut [f32]) {
     draw_all(r, s, coverage)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512bw,avx512dq,avx512vl")]
+unsafe fn draw_all_avx512(r: &Renderer, s: &mut Scratch, coverage: &mut [f32]) {
+    draw_all(r, s, coverage)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use config::Config;
+
+    /// Every dispatch path the CPU can run (generic, AVX2, AVX-512) gives the same frame,
+    /// with blur, noise and shot noise, for rods spread over the image.
+    #[test]
+    fn dispatch_paths_give_the_same_pixels() {
+        let camera = Camera { shot_noise: 0.5, ..Camera::default() };
+        let r = Renderer::new(&camera, View::Bottom, 3e-3, 1e-3, Config::embedded_default().geometry(), 3);
+        let mut snap = Snapshot { piston_x: r.geometry.pistons(0.0).0, ..Snapshot::default() };
+        for i in 0..200 {
+            let t = i as f64 * 0.61;
+            snap.position.push([0.018 * t.sin(), 0.014 * (1.7 * t).cos(), 0.0]);
+            snap.axis.push([t.cos(), t.sin(), 0.3]);
+        }
+        let frame = |path: fn(&Renderer, &mut Scratch, u64) -> Frame<u8>| {
+            let mut s = Scratch::default();
+            s.coverage.resize(BAND_ROWS * r.width(), 0.0);
+            r.prepare(&snap, &mut s);
+            path(&r, &mut s, 5)
+        };
+        let generic = frame(compose_rows::<u8>);
+        assert!(generic.data.iter().any(|&v| v < 100), "the rods' shadows are drawn");
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") {
+                assert!(frame(|r, s, k| unsafe { compose_rows_avx2(r, s, k) }) == generic, "AVX2");
+            }
+            if crate::dispatch::has_avx512() {
+                assert!(frame(|r, s, k| unsafe { compose_rows_avx512(r, s, k) }) == generic, "AVX-512");
+            }
+        }
+    }
 }
