@@ -174,7 +174,12 @@ impl Edge {
         let (half, flat) = (0.5 * (a + b), 0.5 * (a - b));
         let at = t.abs();
         let corner = (half - at).max(0.0);
-        let inside = if at <= flat { 0.5 + at / a } else { 1.0 - corner * corner / (2.0 * a * b).max(1e-12) };
+        // 0.5 + at/a on the trapezoid's flank, 1 − corner²/2ab in its corner: one division
+        // of the selected operands (the divider is what limits these loops).
+        let flank = at <= flat;
+        let (num, den) = if flank { (at, a) } else { (corner * corner, (2.0 * a * b).max(1e-12)) };
+        let q = num / den;
+        let inside = if flank { 0.5 + q } else { 1.0 - q };
         let c = if t >= 0.0 { inside } else { 1.0 - inside };
         c.max(0.0).min(1.0)
     }
@@ -198,4 +203,54 @@ fn clip(span: (f64, f64), coef: f64, inv: f64, k: f64, lo: f64, hi: f64) -> Opti
     };
     let (s0, s1) = (span.0.max(a), span.1.min(b));
     (s0 <= s1).then_some((s0, s1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::noise::mix64;
+
+    /// [`Edge::coverage`] as first written, with a division in each branch.
+    #[allow(clippy::manual_clamp)]
+    fn coverage_two_divisions(e: &Edge, qx: f32, along0: f32, across0: f32) -> f32 {
+        let along = qx * e.ux + along0;
+        let across = qx * -e.uy + across0;
+        let beyond = along - along.max(0.0).min(e.len);
+        let d = (across * across + beyond * beyond).sqrt();
+        let t = e.radius - d;
+        let inv_d = 1.0 / d.max(1e-6);
+        let gx = ((beyond * e.ux - across * e.uy) * inv_d).abs();
+        let gy = ((beyond * e.uy + across * e.ux) * inv_d).abs();
+        let (a, b) = (gx.max(gy), gx.min(gy));
+        let (half, flat) = (0.5 * (a + b), 0.5 * (a - b));
+        let at = t.abs();
+        let corner = (half - at).max(0.0);
+        let inside = if at <= flat { 0.5 + at / a } else { 1.0 - corner * corner / (2.0 * a * b).max(1e-12) };
+        let c = if t >= 0.0 { inside } else { 1.0 - inside };
+        c.max(0.0).min(1.0)
+    }
+
+    /// The one-division coverage is bit for bit the two-division one, over pixels around
+    /// capsules of every orientation (axis-aligned ones included).
+    #[test]
+    fn coverage_matches_the_two_division_form() {
+        let mut state = 1u64;
+        let mut unit = || {
+            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            (mix64(state) >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let mut partial = 0;
+        for i in 0..2000 {
+            let angle = if i % 10 == 0 { (i / 10 % 4) as f32 * std::f32::consts::FRAC_PI_2 } else { 6.3 * unit() };
+            let e = Edge { len: 40.0 * unit(), radius: 1.0 + 10.0 * unit(), ux: angle.cos(), uy: angle.sin() };
+            let (along0, across0) = (30.0 * unit() - 15.0, 30.0 * unit() - 15.0);
+            for k in 0..64 {
+                let qx = k as f32 - 32.0 + unit();
+                let c = e.coverage(qx, along0, across0);
+                assert_eq!(c.to_bits(), coverage_two_divisions(&e, qx, along0, across0).to_bits());
+                partial += (c > 0.0 && c < 1.0) as usize;
+            }
+        }
+        assert!(partial > 2000, "partly covered pixels are exercised ({partial})");
+    }
 }
