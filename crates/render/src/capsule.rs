@@ -150,7 +150,7 @@ impl Edge {
                 *v = self.coverage(first + j as f32, along0, across0);
             }
             for (dst, &v) in chunk.iter_mut().zip(&c) {
-                *dst = dst.max(v);
+                *dst = larger(*dst, v);
             }
         }
     }
@@ -158,30 +158,52 @@ impl Edge {
     /// The coverage of the pixel at `qx` columns from a, on the row with offsets `along0`
     /// and `across0`.
     #[inline(always)]
-    #[allow(clippy::manual_clamp)] // max/min: the form that vectorises
     fn coverage(&self, qx: f32, along0: f32, across0: f32) -> f32 {
         let (ux, uy) = (self.ux, self.uy);
         let along = qx * ux + along0;
         let across = qx * -uy + across0;
-        let beyond = along - along.max(0.0).min(self.len);
+        let beyond = along - smaller(larger(along, 0.0), self.len);
         let d = (across * across + beyond * beyond).sqrt();
         let t = self.radius - d;
         // The boundary normal in image axes, |components| sorted: a ≥ b, a² + b² = 1.
-        let inv_d = 1.0 / d.max(1e-6);
+        let inv_d = 1.0 / larger(d, 1e-6);
         let gx = ((beyond * ux - across * uy) * inv_d).abs();
         let gy = ((beyond * uy + across * ux) * inv_d).abs();
-        let (a, b) = (gx.max(gy), gx.min(gy));
+        let (a, b) = (larger(gx, gy), smaller(gx, gy));
         let (half, flat) = (0.5 * (a + b), 0.5 * (a - b));
         let at = t.abs();
-        let corner = (half - at).max(0.0);
+        let corner = larger(half - at, 0.0);
         // 0.5 + at/a on the trapezoid's flank, 1 − corner²/2ab in its corner: one division
         // of the selected operands (the divider is what limits these loops).
         let flank = at <= flat;
-        let (num, den) = if flank { (at, a) } else { (corner * corner, (2.0 * a * b).max(1e-12)) };
+        let (num, den) = if flank { (at, a) } else { (corner * corner, larger(2.0 * a * b, 1e-12)) };
         let q = num / den;
         let inside = if flank { 0.5 + q } else { 1.0 - q };
         let c = if t >= 0.0 { inside } else { 1.0 - inside };
-        c.max(0.0).min(1.0)
+        smaller(larger(c, 0.0), 1.0)
+    }
+}
+
+/// The larger of `x` and `y` as one compare-and-select (`maxps`), where `f32::max` adds NaN
+/// handling: the values here are never NaN (a NaN `x` gives `y`), and the sign of a zero
+/// result does not reach the pixels (coverage multiplies a level difference that is added
+/// to a positive level, and enters the edge normal only squared or under `abs`).
+#[inline(always)]
+fn larger(x: f32, y: f32) -> f32 {
+    if x > y {
+        x
+    } else {
+        y
+    }
+}
+
+/// The smaller of `x` and `y`, as [`larger`].
+#[inline(always)]
+fn smaller(x: f32, y: f32) -> f32 {
+    if x < y {
+        x
+    } else {
+        y
     }
 }
 
@@ -218,13 +240,13 @@ mod tests {
         let beyond = along - along.max(0.0).min(e.len);
         let d = (across * across + beyond * beyond).sqrt();
         let t = e.radius - d;
-        let inv_d = 1.0 / d.max(1e-6);
+        let inv_d = 1.0 / larger(d, 1e-6);
         let gx = ((beyond * e.ux - across * e.uy) * inv_d).abs();
         let gy = ((beyond * e.uy + across * e.ux) * inv_d).abs();
-        let (a, b) = (gx.max(gy), gx.min(gy));
+        let (a, b) = (larger(gx, gy), smaller(gx, gy));
         let (half, flat) = (0.5 * (a + b), 0.5 * (a - b));
         let at = t.abs();
-        let corner = (half - at).max(0.0);
+        let corner = larger(half - at, 0.0);
         let inside = if at <= flat { 0.5 + at / a } else { 1.0 - corner * corner / (2.0 * a * b).max(1e-12) };
         let c = if t >= 0.0 { inside } else { 1.0 - inside };
         c.max(0.0).min(1.0)
