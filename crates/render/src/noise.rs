@@ -105,28 +105,32 @@ impl Noise {
         self.read_sigma == 0.0 && self.shot == 0.0
     }
 
-    /// Adds noise to row `row` of the frame with key `key`: signal s becomes
-    /// s + g·sqrt(σ² + shot·max(s, 0)), g standard normal.
+    /// Row `row` of the frame with key `key` made noisy and mapped by `f` (the response and
+    /// quantisation) onto the end of `out`, in one pass: signal s becomes
+    /// f(s + g·sqrt(σ² + shot·max(s, 0))), g standard normal.
     #[inline(always)]
-    pub fn add_to_row(&self, key: u64, row: usize, line: &mut [f32]) {
+    pub fn extend_noisy<T>(&self, key: u64, row: usize, line: &[f32], out: &mut Vec<T>, f: impl Fn(f32) -> T) {
+        if self.is_off() {
+            out.extend(line.iter().map(|&v| f(v)));
+            return;
+        }
         let table = gaussian_table();
         let var = self.read_sigma * self.read_sigma;
         let base = key.wrapping_add((row as u64) << 24);
-        for (run, chunk) in line.chunks_mut(RUN).enumerate() {
+        for (run, chunk) in line.chunks(RUN).enumerate() {
             let h = mix64(base.wrapping_add(run as u64).wrapping_mul(GOLDEN));
             let span = (TABLE_LEN - chunk.len() + 1) as u64;
             let (o1, o2) = (((h & 0xFFFF_FFFF) % span) as usize, ((h >> 32) % span) as usize);
             let (t1, t2) = (&table[o1..o1 + chunk.len()], &table[o2..o2 + chunk.len()]);
+            let samples = chunk.iter().zip(t1).zip(t2);
             if self.shot == 0.0 {
                 let k = self.read_sigma * std::f32::consts::FRAC_1_SQRT_2;
-                for ((v, &a), &b) in chunk.iter_mut().zip(t1).zip(t2) {
-                    *v += k * (a + b);
-                }
+                out.extend(samples.map(|((&v, &a), &b)| f(v + k * (a + b))));
             } else {
-                for ((v, &a), &b) in chunk.iter_mut().zip(t1).zip(t2) {
+                out.extend(samples.map(|((&v, &a), &b)| {
                     let sigma = (0.5 * (var + self.shot * v.max(0.0))).sqrt();
-                    *v += sigma * (a + b);
-                }
+                    f(v + sigma * (a + b))
+                }));
             }
         }
     }

@@ -339,13 +339,10 @@ fn compose_rows<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Fr
                 g.horizontal(&s.padded, run.clone(), line);
             }
         }
-        if !noise.is_off() {
-            noise.add_to_row(key, row, line);
-        }
         if response.gamma == 1.0 {
-            data.extend(line.iter().map(|&v| P::quantise(v)));
+            noise.extend_noisy(key, row, line, &mut data, P::quantise);
         } else {
-            data.extend(line.iter().map(|&v| P::quantise(response.apply(v))));
+            noise.extend_noisy(key, row, line, &mut data, |v| P::quantise(response.apply(v)));
         }
     }
     Frame { width: w, height: h, data }
