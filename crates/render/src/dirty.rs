@@ -9,13 +9,14 @@ use std::ops::Range;
 /// Columns per block.
 pub const BLOCK: usize = 64;
 
-/// Per row, which blocks hold something sharp.
+/// Per row, which blocks hold something sharp: a bit per block, `words` 64-bit words per row.
 #[derive(Debug, Default)]
 pub struct Dirty {
     blocks: usize,
     rows: usize,
-    flags: Vec<bool>,
-    any: Vec<bool>,
+    words: usize,
+    bits: Vec<u64>,
+    any: Vec<u64>,
 }
 
 impl Dirty {
@@ -23,13 +24,16 @@ impl Dirty {
     pub fn reset(&mut self, width: usize, height: usize) {
         self.blocks = width.div_ceil(BLOCK);
         self.rows = height;
-        self.flags.clear();
-        self.flags.resize(self.blocks * height, false);
+        self.words = self.blocks.div_ceil(64);
+        self.bits.clear();
+        self.bits.resize(self.words * height, 0);
     }
 
     /// Marks every block.
     pub fn mark_all(&mut self) {
-        self.flags.fill(true);
+        for row in 0..self.rows {
+            self.mark_blocks(row, 0, self.blocks - 1);
+        }
     }
 
     /// Marks the blocks meeting the pixel rectangle cols [c0, c1] x rows [r0, r1] (clipped).
@@ -40,26 +44,75 @@ impl Dirty {
         }
         let (b0, b1) = (clamp(c0, self.blocks * BLOCK) / BLOCK, clamp(c1, self.blocks * BLOCK) / BLOCK);
         for row in clamp(r0, self.rows)..=clamp(r1, self.rows) {
-            self.flags[row * self.blocks + b0..=row * self.blocks + b1].fill(true);
+            self.mark_blocks(row, b0, b1);
+        }
+    }
+
+    /// Sets the bits of blocks b0..=b1 of `row`.
+    #[inline]
+    fn mark_blocks(&mut self, row: usize, b0: usize, b1: usize) {
+        let words = &mut self.bits[row * self.words..(row + 1) * self.words];
+        let first = b0 / 64;
+        for (w, word) in (first..).zip(&mut words[first..=b1 / 64]) {
+            let (lo, hi) = (b0.max(w * 64) - w * 64, b1.min(w * 64 + 63) - w * 64);
+            *word |= (u64::MAX >> (63 - hi)) & (u64::MAX << lo);
         }
     }
 
     /// The runs of columns of `row` where a kernel of `radius` reaches a mark, as ranges
-    /// clipped to `width`.
+    /// clipped to `width`: the union of each marked block of the rows within `radius`,
+    /// widened by the blocks the kernel reaches, in column order.
     pub fn runs(&mut self, row: usize, radius: usize, width: usize, out: &mut Vec<Range<usize>>) {
         out.clear();
-        let nb = self.blocks;
+        let nw = self.words;
         self.any.clear();
-        self.any.resize(nb, false);
+        self.any.resize(nw, 0);
         let (r0, r1) = (row.saturating_sub(radius), (row + radius).min(self.rows - 1));
         for rr in r0..=r1 {
-            for (a, &f) in self.any.iter_mut().zip(&self.flags[rr * nb..(rr + 1) * nb]) {
+            for (a, &f) in self.any.iter_mut().zip(&self.bits[rr * nw..(rr + 1) * nw]) {
                 *a |= f;
             }
         }
         let reach = radius.div_ceil(BLOCK);
-        let any = &self.any;
+        let mut run: Option<(usize, usize)> = None;
+        for (w, &word) in self.any.iter().enumerate() {
+            let mut bits = word;
+            while bits != 0 {
+                let b = w * 64 + bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                let (lo, hi) = (b.saturating_sub(reach), (b + reach + 1).min(self.blocks));
+                run = match run {
+                    Some((start, end)) if lo <= end => Some((start, end.max(hi))),
+                    Some((start, end)) => {
+                        out.push(start * BLOCK..(end * BLOCK).min(width));
+                        Some((lo, hi))
+                    }
+                    None => Some((lo, hi)),
+                };
+            }
+        }
+        if let Some((start, end)) = run {
+            out.push(start * BLOCK..(end * BLOCK).min(width));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::noise::mix64;
+
+    /// [`Dirty::runs`] as first written: a flag per block, OR-ed over the kernel's rows, and
+    /// the maximal runs of blocks within reach of a flag.
+    fn runs_by_flags(flags: &[Vec<bool>], row: usize, radius: usize, width: usize) -> Vec<Range<usize>> {
+        let nb = flags[0].len();
+        let mut any = vec![false; nb];
+        for f in &flags[row.saturating_sub(radius)..=(row + radius).min(flags.len() - 1)] {
+            any.iter_mut().zip(f).for_each(|(a, &f)| *a |= f);
+        }
+        let reach = radius.div_ceil(BLOCK);
         let need = |b: usize| any[b.saturating_sub(reach)..(b + reach + 1).min(nb)].contains(&true);
+        let mut out = Vec::new();
         let mut b = 0;
         while b < nb {
             if !need(b) {
@@ -71,6 +124,45 @@ impl Dirty {
                 b += 1;
             }
             out.push(start * BLOCK..(b * BLOCK).min(width));
+        }
+        out
+    }
+
+    /// The bit-word runs are the flag runs, for widths of one to three words of blocks,
+    /// kernels reaching one to three blocks, and random rectangles.
+    #[test]
+    fn runs_match_the_flag_scan() {
+        let mut state = 5u64;
+        let mut next = |n: usize| {
+            state = state.wrapping_add(1);
+            (mix64(state) % n as u64) as usize
+        };
+        for (width, height) in [(1024, 60), (64 * 64, 30), (64 * 150 + 17, 40), (10, 5)] {
+            for radius in [3, 64, 150] {
+                let mut dirty = Dirty::default();
+                dirty.reset(width, height);
+                let mut flags = vec![vec![false; width.div_ceil(BLOCK)]; height];
+                for _ in 0..12 {
+                    let (c0, r0) = (next(width + 40) as f64 - 20.0, next(height) as f64);
+                    let (c1, r1) = (c0 + next(300) as f64, r0 + next(10) as f64);
+                    dirty.mark_rect(c0, c1, r0, r1);
+                    if c1 >= 0.0 && c0 <= (flags[0].len() * BLOCK) as f64 {
+                        let clamp = |v: f64, n: usize| v.max(0.0).min(n as f64 - 1.0) as usize;
+                        let n = flags[0].len() * BLOCK;
+                        for f in &mut flags[clamp(r0, height)..=clamp(r1, height)] {
+                            f[clamp(c0, n) / BLOCK..=clamp(c1, n) / BLOCK].fill(true);
+                        }
+                    }
+                }
+                let mut out = Vec::new();
+                for row in 0..height {
+                    dirty.runs(row, radius, width, &mut out);
+                    assert_eq!(out, runs_by_flags(&flags, row, radius, width), "{width} x {height}, r {radius}");
+                }
+                dirty.mark_all();
+                dirty.runs(0, radius, width, &mut out);
+                assert_eq!(out, vec![0..width]);
+            }
         }
     }
 }
