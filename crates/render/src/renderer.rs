@@ -326,19 +326,24 @@ fn compose_rows<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Fr
             irradiance_row(slot, cover, &open, &piston_part, [light, wall, piston, shadow]);
             next += 1;
         }
+        // The blurred runs, and the sharp irradiance between them.
         let line = &mut s.line;
         let here = (row % ring_rows) * w;
-        line.copy_from_slice(&s.ring[here..here + w]);
+        let sharp = &s.ring[here..here + w];
+        let mut done = 0;
         if let Some(g) = &r.blur {
             s.slots.clear();
             s.slots.extend((0..ring_rows).map(|k| (row + k).saturating_sub(radius).min(h - 1) % ring_rows));
             s.dirty.runs(row, radius, w, &mut s.runs);
             for run in &s.runs {
+                line[done..run.start].copy_from_slice(&sharp[done..run.start]);
                 let wide = run.start.saturating_sub(radius)..(run.end + radius).min(w);
                 g.vertical(&s.ring, w, &s.slots, wide, &mut s.padded);
                 g.horizontal(&s.padded, run.clone(), line);
+                done = run.end;
             }
         }
+        line[done..].copy_from_slice(&sharp[done..]);
         if response.gamma == 1.0 {
             noise.extend_noisy(key, row, line, &mut data, P::quantise);
         } else {
