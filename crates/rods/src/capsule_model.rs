@@ -91,12 +91,15 @@ impl Evaluator {
         let t = along.clamp(-self.h, self.h);
         let (qx, qy) = (px - t * self.u[0], py - t * self.u[1]);
         let d = (qx * qx + qy * qy).sqrt();
-        let (nx, ny) = if d > 1e-6 { (qx / d, qy / d) } else { (0.0, 0.0) };
+        // Both branches are computed and one is selected, so that lanes of pixels vectorise.
+        let (nx, ny) = (qx / d, qy / d);
+        let (nx, ny) = if d > 1e-6 { (nx, ny) } else { (0.0, 0.0) };
         let n_perp = -nx * self.u[1] + ny * self.u[0];
+        let n_along = nx * self.u[0] + ny * self.u[1];
         let dh = if along > self.h {
-            -(nx * self.u[0] + ny * self.u[1])
+            -n_along
         } else if along < -self.h {
-            nx * self.u[0] + ny * self.u[1]
+            n_along
         } else {
             0.0
         };

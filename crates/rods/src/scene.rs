@@ -8,6 +8,52 @@
 use crate::capsule_model::{EdgeModel, Evaluator, RodShape, RowSpans};
 use std::ops::Range;
 
+/// Pixels per step of the band loops: the band pixels of a rod, row after row, are taken
+/// [`LANES`] at a time and the per-pixel arithmetic of a step is written lane by lane so
+/// that the compiler runs it in SIMD; sums still take the pixels one after the other in
+/// that order, so the fits are the same as pixel by pixel.
+const LANES: usize = 8;
+
+/// One step of band pixels: columns and rows of `len` pixels; the lanes past them repeat
+/// pixels of the rod (their results are not used).
+struct Lanes {
+    col: [usize; LANES],
+    row: [usize; LANES],
+    len: usize,
+}
+
+impl Lanes {
+    /// The lanes' pixel centres, (col, row) px.
+    fn centres(&self) -> ([f32; LANES], [f32; LANES]) {
+        (self.col.map(|c| c as f32), self.row.map(|r| r as f32))
+    }
+}
+
+/// Calls `step` on the band pixels of `parts` (one per row from `row0`), row after row and
+/// left to right, [`LANES`] at a time.
+#[inline(always)]
+fn band_lanes(row0: usize, parts: &[RowParts], mut step: impl FnMut(&Lanes)) {
+    let mut lanes = Lanes { col: [0; LANES], row: [0; LANES], len: 0 };
+    for (row, parts) in (row0..).zip(parts) {
+        for span in &parts.band {
+            for col in span.clone() {
+                (lanes.col[lanes.len], lanes.row[lanes.len]) = (col, row);
+                lanes.len += 1;
+                if lanes.len == LANES {
+                    step(&lanes);
+                    lanes.len = 0;
+                }
+            }
+        }
+    }
+    if lanes.len > 0 {
+        for l in lanes.len..LANES {
+            (lanes.col[l], lanes.row[l]) = (lanes.col[0], lanes.row[0]);
+        }
+        step(&lanes);
+    }
+}
+
 /// Coverage is clamped below 1 so that the product can be divided by (1 − m_i).
 const MAX_COVERAGE: f32 = 1.0 - 1e-3;
 
@@ -30,10 +76,6 @@ impl RowParts {
     /// The columns where the rod has some coverage: its band and core.
     fn covered(&self) -> Range<usize> {
         self.band[0].start..self.band[1].end
-    }
-
-    fn band(&self) -> impl Iterator<Item = usize> {
-        self.band[0].clone().chain(self.band[1].clone())
     }
 }
 
@@ -152,14 +194,22 @@ impl<'a> Scene<'a> {
         let mut clear = vec![1.0; n * (rows[1] - rows[0])];
         let spans = RowSpans::new(&shape);
         let parts: Vec<RowParts> = (rows[0]..rows[1]).map(|row| row_parts(&spans, &self.edge, cols, row)).collect();
+        let width = self.width;
+        band_lanes(rows[0], &parts, |lanes| {
+            let (x, y) = lanes.centres();
+            let mut lane_clear = [0f32; LANES];
+            for l in 0..LANES {
+                lane_clear[l] = 1.0 - self.edge.step(ev.sd(x[l], y[l])).0.min(MAX_COVERAGE);
+            }
+            for l in 0..lanes.len {
+                let (col, row) = (lanes.col[l], lanes.row[l]);
+                self.clear[row * width + col] *= lane_clear[l];
+                clear[(row - rows[0]) * n + col - cols[0]] = lane_clear[l];
+            }
+        });
         for (k, (row, parts)) in (rows[0]..rows[1]).zip(&parts).enumerate() {
             let line = &mut self.clear[row * self.width..(row + 1) * self.width];
             let own = &mut clear[k * n..(k + 1) * n];
-            for col in parts.band() {
-                let m = self.edge.step(ev.sd(col as f32, row as f32)).0.min(MAX_COVERAGE);
-                line[col] *= 1.0 - m;
-                own[col - cols[0]] = 1.0 - m;
-            }
             for col in parts.inside.clone() {
                 line[col] *= 1.0 - MAX_COVERAGE;
                 own[col - cols[0]] = 1.0 - MAX_COVERAGE;
@@ -228,20 +278,51 @@ impl<'a> Scene<'a> {
         let mut a = [[0f64; 4]; 4];
         let mut b = [0f64; 4];
         let (mut ssr, mut count) = (0f64, 0usize);
-        for (k, (row, parts)) in (p.rows[0]..p.rows[1]).zip(&p.parts).enumerate() {
-            let mut acc = [0f32; 14];
-            for col in parts.band() {
-                let i = row * self.width + col;
-                let d = ev.sd_grad(col as f32, row as f32);
-                if d.sd.abs() >= w || !self.inside(i) {
+        // Each row's sums are kept in f32 and added to the f64 totals at the end of the row.
+        let mut acc = [0f32; 14];
+        let mut acc_row = p.rows[0];
+        let flush = |acc: &mut [f32; 14], a: &mut [[f64; 4]; 4], b: &mut [f64; 4]| {
+            let mut q = 0;
+            for r in 0..4 {
+                for c in r..4 {
+                    a[r][c] += acc[q] as f64;
+                    q += 1;
+                }
+                b[r] += acc[10 + r] as f64;
+            }
+            *acc = [0f32; 14];
+        };
+        band_lanes(p.rows[0], &p.parts, |lanes| {
+            let (x, y) = lanes.centres();
+            let (mut inside, mut dark, mut clear, mut own) =
+                ([false; LANES], [0f32; LANES], [0f32; LANES], [0f32; LANES]);
+            for l in 0..LANES {
+                let i = lanes.row[l] * self.width + lanes.col[l];
+                (inside[l], dark[l], clear[l]) = (self.inside(i), self.dark[i], self.clear[i]);
+                own[l] = p.clear[(lanes.row[l] - p.rows[0]) * n + lanes.col[l] - p.cols[0]];
+            }
+            // Per lane: whether the pixel counts, its residual and Jacobian row.
+            let mut valid = [false; LANES];
+            let mut e = [0f32; LANES];
+            let mut jv = [[0f32; 4]; LANES];
+            for l in 0..LANES {
+                let d = ev.sd_grad(x[l], y[l]);
+                valid[l] = !(d.sd.abs() >= w) && inside[l];
+                let others = clear[l] / own[l];
+                let (m, slope) = self.edge.step(d.sd);
+                e[l] = dark[l] - (1.0 - others * (1.0 - m));
+                let g = others * slope;
+                jv[l] = d.grad.map(|dg| g * dg);
+            }
+            for l in 0..lanes.len {
+                if lanes.row[l] != acc_row {
+                    flush(&mut acc, &mut a, &mut b);
+                    acc_row = lanes.row[l];
+                }
+                if !valid[l] {
                     continue;
                 }
-                let own = p.clear[k * n + col - p.cols[0]];
-                let others = self.clear[i] / own;
-                let (m, slope) = self.edge.step(d.sd);
-                let e = self.dark[i] - (1.0 - others * (1.0 - m));
-                let g = others * slope;
-                let jv = [g * d.grad[0], g * d.grad[1], g * d.grad[2], g * d.grad[3]];
+                let (jv, e) = (jv[l], e[l]);
                 let mut q = 0;
                 for r in 0..4 {
                     for c in r..4 {
@@ -255,15 +336,8 @@ impl<'a> Scene<'a> {
                 ssr += (e * e) as f64;
                 count += 1;
             }
-            let mut q = 0;
-            for r in 0..4 {
-                for c in r..4 {
-                    a[r][c] += acc[q] as f64;
-                    q += 1;
-                }
-                b[r] += acc[10 + r] as f64;
-            }
-        }
+        });
+        flush(&mut acc, &mut a, &mut b);
         for r in 0..4 {
             for c in 0..r {
                 a[r][c] = a[c][r];
