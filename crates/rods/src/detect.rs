@@ -74,7 +74,11 @@ pub fn seeds(distance: &[f32], width: usize, height: usize, min_distance: f32, s
     cand.sort_by(|a, b| b.0.total_cmp(&a.0).then((a.2, a.1).cmp(&(b.2, b.1))));
     let mut out: Vec<[usize; 2]> = Vec::new();
     for (_, col, row) in cand {
-        let far = out.iter().all(|s| ((s[0] as f64 - col as f64).hypot(s[1] as f64 - row as f64)) >= spacing);
+        // A seed `spacing` or more away along a row or column is far without the hypotenuse.
+        let far = out.iter().all(|s| {
+            let (dx, dy) = (s[0] as f64 - col as f64, s[1] as f64 - row as f64);
+            dx.abs() >= spacing || dy.abs() >= spacing || dx.hypot(dy) >= spacing
+        });
         if far {
             out.push([col, row]);
         }
