@@ -116,13 +116,22 @@ pub fn darkness(image: &[u8], width: usize, height: usize, mask: Option<&[u8]>) 
             .collect()
     };
     let (wx, wy) = (weights(width, gw), weights(height, gh));
+    // Interpolated along the rows of cell centres first: one pair of lines per pair of cells.
+    let along = |g: usize| -> Vec<f32> {
+        wx.iter().map(|&(x0, x1, fx)| cell[g * gw + x0] * (1.0 - fx) + cell[g * gw + x1] * fx).collect()
+    };
+    let (mut pair, mut top, mut bottom) = ((usize::MAX, usize::MAX), Vec::new(), Vec::new());
     for (row, &(y0, y1, fy)) in wy.iter().enumerate() {
-        for (col, &(x0, x1, fx)) in wx.iter().enumerate() {
-            let top = cell[y0 * gw + x0] * (1.0 - fx) + cell[y0 * gw + x1] * fx;
-            let bottom = cell[y1 * gw + x0] * (1.0 - fx) + cell[y1 * gw + x1] * fx;
+        if pair != (y0, y1) {
+            (pair, top, bottom) = ((y0, y1), along(y0), along(y1));
+        }
+        let line = &image[row * width..(row + 1) * width];
+        for (((v, &px), &top), &bottom) in
+            value[row * width..(row + 1) * width].iter_mut().zip(line).zip(&top).zip(&bottom)
+        {
             let b = top * (1.0 - fy) + bottom * fy;
             let contrast = (b - shadow).max(1.0);
-            value[row * width + col] = ((b - image[row * width + col] as f32) / contrast).clamp(-1.0, 2.0);
+            *v = ((b - px as f32) / contrast).clamp(-1.0, 2.0);
         }
     }
     let mut quiet: Vec<f32> =

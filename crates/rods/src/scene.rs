@@ -388,9 +388,12 @@ impl<'a> Scene<'a> {
     /// Pixels inside the mask whose darkness the placed rods do not explain by more than
     /// `threshold` (255), as a mask for detection.
     pub fn unexplained(&self, threshold: f32) -> Vec<u8> {
-        (0..self.width * self.height)
-            .map(|i| if self.inside(i) && self.dark[i] - self.model(i) > threshold { 255 } else { 0 })
-            .collect()
+        let unexplained = |(&dark, &clear): (&f32, &f32)| dark - (1.0 - clear) > threshold;
+        let pixels = self.dark.iter().zip(&self.clear);
+        match self.mask {
+            None => pixels.map(|p| if unexplained(p) { 255 } else { 0 }).collect(),
+            Some(mask) => pixels.zip(mask).map(|(p, &m)| if m != 0 && unexplained(p) { 255 } else { 0 }).collect(),
+        }
     }
 
     /// Frame width, px.
