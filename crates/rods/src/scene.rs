@@ -83,8 +83,13 @@ impl RowParts {
 fn row_parts(spans: &RowSpans, edge: &EdgeModel, cols: [usize; 2], row: usize) -> RowParts {
     let clip = |span: Option<[f64; 2]>, within: [usize; 2]| -> Range<usize> {
         let Some([lo, hi]) = span else { return within[1]..within[1] };
-        let a = lo.ceil().clamp(within[0] as f64, within[1] as f64) as usize;
-        let b = (hi.floor() + 1.0).clamp(a as f64, within[1] as f64) as usize;
+        // Clamped to the (integer) bounds before rounding, which gives the same columns, and
+        // rounded by truncation: without SSE4.1, ceil and floor are calls into libm.
+        let lo = lo.clamp(within[0] as f64, within[1] as f64);
+        let a = lo as usize + usize::from((lo as usize as f64) < lo);
+        let hi = hi.clamp(a as f64 - 1.0, within[1] as f64);
+        let floor = hi as i64 - i64::from((hi as i64 as f64) > hi);
+        let b = (floor + 1).clamp(a as i64, within[1] as i64) as usize;
         a..b
     };
     let (r, w) = (edge.radius, edge.half_width);
