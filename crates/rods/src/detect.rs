@@ -10,44 +10,47 @@ pub fn chamfer_distance(mask: &[u8], width: usize, height: usize) -> Vec<f32> {
     const BIG: f32 = 1e9;
     let mut d: Vec<f32> = mask.iter().map(|&m| if m != 0 { BIG } else { 0.0 }).collect();
     let (a, b) = (1.0f32, 4.0 / 3.0);
+    // Row by row with the finished neighbour row as a slice; the same minima in the same order.
     for row in 0..height {
+        let (done, rest) = d.split_at_mut(row * width);
+        let up = if row > 0 { Some(&done[(row - 1) * width..]) } else { None };
+        let cur = &mut rest[..width];
         for col in 0..width {
-            let i = row * width + col;
-            if d[i] == 0.0 {
+            if cur[col] == 0.0 {
                 continue;
             }
-            let mut v = d[i];
-            if col > 0 {
-                v = v.min(d[i - 1] + a);
-            } else {
-                v = v.min(a);
+            let mut v = cur[col];
+            v = v.min(if col > 0 { cur[col - 1] + a } else { a });
+            match up {
+                Some(up) => {
+                    v = v.min(up[col] + a);
+                    v = v.min(if col > 0 { up[col - 1] + b } else { b });
+                    v = v.min(if col + 1 < width { up[col + 1] + b } else { b });
+                }
+                None => v = v.min(a),
             }
-            if row > 0 {
-                v = v.min(d[i - width] + a);
-                v = v.min(if col > 0 { d[i - width - 1] + b } else { b });
-                v = v.min(if col + 1 < width { d[i - width + 1] + b } else { b });
-            } else {
-                v = v.min(a);
-            }
-            d[i] = v;
+            cur[col] = v;
         }
     }
     for row in (0..height).rev() {
+        let (rest, done) = d.split_at_mut((row + 1) * width);
+        let down = if row + 1 < height { Some(&done[..width]) } else { None };
+        let cur = &mut rest[row * width..];
         for col in (0..width).rev() {
-            let i = row * width + col;
-            if d[i] == 0.0 {
+            if cur[col] == 0.0 {
                 continue;
             }
-            let mut v = d[i];
-            v = v.min(if col + 1 < width { d[i + 1] + a } else { a });
-            if row + 1 < height {
-                v = v.min(d[i + width] + a);
-                v = v.min(if col + 1 < width { d[i + width + 1] + b } else { b });
-                v = v.min(if col > 0 { d[i + width - 1] + b } else { b });
-            } else {
-                v = v.min(a);
+            let mut v = cur[col];
+            v = v.min(if col + 1 < width { cur[col + 1] + a } else { a });
+            match down {
+                Some(down) => {
+                    v = v.min(down[col] + a);
+                    v = v.min(if col + 1 < width { down[col + 1] + b } else { b });
+                    v = v.min(if col > 0 { down[col - 1] + b } else { b });
+                }
+                None => v = v.min(a),
             }
-            d[i] = v;
+            cur[col] = v;
         }
     }
     d
