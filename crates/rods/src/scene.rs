@@ -215,9 +215,11 @@ impl<'a> Scene<'a> {
         for (k, (row, parts)) in (rows[0]..rows[1]).zip(&parts).enumerate() {
             let line = &mut self.clear[row * self.width..(row + 1) * self.width];
             let own = &mut clear[k * n..(k + 1) * n];
-            for col in parts.inside.clone() {
-                line[col] *= 1.0 - MAX_COVERAGE;
-                own[col - cols[0]] = 1.0 - MAX_COVERAGE;
+            let core = parts.inside.clone();
+            let own = &mut own[core.start - cols[0]..core.end - cols[0]];
+            for (c, o) in line[core].iter_mut().zip(own) {
+                *c *= 1.0 - MAX_COVERAGE;
+                *o = 1.0 - MAX_COVERAGE;
             }
         }
         Placed { shape, cols, rows, clear, parts }
