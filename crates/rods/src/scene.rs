@@ -206,10 +206,9 @@ impl<'a> Scene<'a> {
             for l in 0..LANES {
                 lane_clear[l] = 1.0 - self.edge.step(ev.sd(x[l], y[l])).0.min(MAX_COVERAGE);
             }
-            for l in 0..lanes.len {
-                let (col, row) = (lanes.col[l], lanes.row[l]);
-                self.clear[row * width + col] *= lane_clear[l];
-                clear[(row - rows[0]) * n + col - cols[0]] = lane_clear[l];
+            for ((&col, &row), &lane_clear) in lanes.col.iter().zip(&lanes.row).zip(&lane_clear).take(lanes.len) {
+                self.clear[row * width + col] *= lane_clear;
+                clear[(row - rows[0]) * n + col - cols[0]] = lane_clear;
             }
         });
         for (k, (row, parts)) in (rows[0]..rows[1]).zip(&parts).enumerate() {
@@ -314,7 +313,10 @@ impl<'a> Scene<'a> {
             let mut jv = [[0f32; 4]; LANES];
             for l in 0..LANES {
                 let d = ev.sd_grad(x[l], y[l]);
-                valid[l] = !(d.sd.abs() >= w) && inside[l];
+                // The negation of the skip test `|sd| >= w`, which a NaN distance does not pass.
+                #[allow(clippy::neg_cmp_op_on_partial_ord)]
+                let on_edge = !(d.sd.abs() >= w);
+                valid[l] = on_edge && inside[l];
                 let others = clear[l] / own[l];
                 let (m, slope) = self.edge.step(d.sd);
                 e[l] = dark[l] - (1.0 - others * (1.0 - m));
