@@ -135,13 +135,17 @@ pub struct RowSpans {
     ends: [[f64; 2]; 2],
     centre: [f64; 2],
     u: [f64; 2],
+    /// 1 / u, for the slabs' bounds (a product instead of a quotient: the bounds move by
+    /// rounding only, far less than the band's margin).
+    inv_u: [f64; 2],
     half_length: f64,
 }
 
 impl RowSpans {
     /// The segment ends, centre and axis direction of `s`, precomputed.
     pub fn new(s: &RodShape) -> RowSpans {
-        RowSpans { ends: s.ends(), centre: s.centre, u: [s.theta.cos(), s.theta.sin()], half_length: s.half_length }
+        let u = [s.theta.cos(), s.theta.sin()];
+        RowSpans { ends: s.ends(), centre: s.centre, u, inv_u: u.map(|v| 1.0 / v), half_length: s.half_length }
     }
 
     /// The columns `x` at which pixel centre (x, `y`) lies within `rho` of the axis segment,
@@ -160,16 +164,16 @@ impl RowSpans {
             }
         }
         // The rectangle: |(p − c)·u| ≤ h and |(p − c)·u⊥| ≤ rho, each a slab in x.
-        let [ux, uy] = self.u;
+        let ([ux, uy], [inv_ux, inv_uy]) = (self.u, self.inv_u);
         let dy = y - self.centre[1];
-        let slab = |a: f64, b: f64, half: f64| -> Option<[f64; 2]> {
+        let slab = |a: f64, inv_a: f64, b: f64, half: f64| -> Option<[f64; 2]> {
             if a.abs() < 1e-12 {
                 return (b.abs() <= half).then_some([f64::NEG_INFINITY, f64::INFINITY]);
             }
-            let (x0, x1) = ((-half - b) / a, (half - b) / a);
+            let (x0, x1) = ((-half - b) * inv_a, (half - b) * inv_a);
             Some([x0.min(x1), x0.max(x1)])
         };
-        if let (Some(a), Some(b)) = (slab(ux, dy * uy, self.half_length), slab(-uy, dy * ux, rho)) {
+        if let (Some(a), Some(b)) = (slab(ux, inv_ux, dy * uy, self.half_length), slab(-uy, -inv_uy, dy * ux, rho)) {
             let (l, r) = (a[0].max(b[0]), a[1].min(b[1]));
             if l <= r {
                 (lo, hi) = (lo.min(self.centre[0] + l), hi.max(self.centre[0] + r));
