@@ -86,7 +86,7 @@ fn row_parts(spans: &RowSpans, edge: &EdgeModel, cols: [usize; 2], row: usize) -
         // Clamped to the (integer) bounds before rounding, which gives the same columns, and
         // rounded by truncation: without SSE4.1, ceil and floor are calls into libm.
         let lo = lo.clamp(within[0] as f64, within[1] as f64);
-        let a = lo as usize + usize::from((lo as usize as f64) < lo);
+        let a = (lo as i64 + i64::from((lo as i64 as f64) < lo)) as usize;
         let hi = hi.clamp(a as f64 - 1.0, within[1] as f64);
         let floor = hi as i64 - i64::from((hi as i64 as f64) > hi);
         let b = (floor + 1).clamp(a as i64, within[1] as i64) as usize;
