@@ -8,6 +8,52 @@
 use crate::capsule_model::{EdgeModel, Evaluator, RodShape, RowSpans};
 use std::ops::Range;
 
+/// Pixels per step of the band loops: the band pixels of a rod, row after row, are taken
+/// [`LANES`] at a time and the per-pixel arithmetic of a step is written lane by lane so
+/// that the compiler runs it in SIMD; sums still take the pixels one after the other in
+/// that order, so the fits are the same as pixel by pixel.
+const LANES: usize = 8;
+
+/// One step of band pixels: columns and rows of `len` pixels; the lanes past them repeat
+/// pixels of the rod (their results are not used).
+struct Lanes {
+    col: [usize; LANES],
+    row: [usize; LANES],
+    len: usize,
+}
+
+impl Lanes {
+    /// The lanes' pixel centres, (col, row) px.
+    fn centres(&self) -> ([f32; LANES], [f32; LANES]) {
+        (self.col.map(|c| c as f32), self.row.map(|r| r as f32))
+    }
+}
+
+/// Calls `step` on the band pixels of `parts` (one per row from `row0`), row after row and
+/// left to right, [`LANES`] at a time.
+#[inline(always)]
+fn band_lanes(row0: usize, parts: &[RowParts], mut step: impl FnMut(&Lanes)) {
+    let mut lanes = Lanes { col: [0; LANES], row: [0; LANES], len: 0 };
+    for (row, parts) in (row0..).zip(parts) {
+        for span in &parts.band {
+            for col in span.clone() {
+                (lanes.col[lanes.len], lanes.row[lanes.len]) = (col, row);
+                lanes.len += 1;
+                if lanes.len == LANES {
+                    step(&lanes);
+                    lanes.len = 0;
+                }
+            }
+        }
+    }
+    if lanes.len > 0 {
+        for l in lanes.len..LANES {
+            (lanes.col[l], lanes.row[l]) = (lanes.col[0], lanes.row[0]);
+        }
+        step(&lanes);
+    }
+}
+
 /// Coverage is clamped below 1 so that the product can be divided by (1 − m_i).
 const MAX_COVERAGE: f32 = 1.0 - 1e-3;
 
@@ -31,18 +77,19 @@ impl RowParts {
     fn covered(&self) -> Range<usize> {
         self.band[0].start..self.band[1].end
     }
-
-    fn band(&self) -> impl Iterator<Item = usize> {
-        self.band[0].clone().chain(self.band[1].clone())
-    }
 }
 
 /// Columns `cols` of pixel row `row` split by the rod's exact row spans at distances r ± w.
 fn row_parts(spans: &RowSpans, edge: &EdgeModel, cols: [usize; 2], row: usize) -> RowParts {
     let clip = |span: Option<[f64; 2]>, within: [usize; 2]| -> Range<usize> {
         let Some([lo, hi]) = span else { return within[1]..within[1] };
-        let a = lo.ceil().clamp(within[0] as f64, within[1] as f64) as usize;
-        let b = (hi.floor() + 1.0).clamp(a as f64, within[1] as f64) as usize;
+        // Clamped to the (integer) bounds before rounding, which gives the same columns, and
+        // rounded by truncation: without SSE4.1, ceil and floor are calls into libm.
+        let lo = lo.clamp(within[0] as f64, within[1] as f64);
+        let a = (lo as i64 + i64::from((lo as i64 as f64) < lo)) as usize;
+        let hi = hi.clamp(a as f64 - 1.0, within[1] as f64);
+        let floor = hi as i64 - i64::from((hi as i64 as f64) > hi);
+        let b = (floor + 1).clamp(a as i64, within[1] as i64) as usize;
         a..b
     };
     let (r, w) = (edge.radius, edge.half_width);
@@ -152,17 +199,26 @@ impl<'a> Scene<'a> {
         let mut clear = vec![1.0; n * (rows[1] - rows[0])];
         let spans = RowSpans::new(&shape);
         let parts: Vec<RowParts> = (rows[0]..rows[1]).map(|row| row_parts(&spans, &self.edge, cols, row)).collect();
+        let width = self.width;
+        band_lanes(rows[0], &parts, |lanes| {
+            let (x, y) = lanes.centres();
+            let mut lane_clear = [0f32; LANES];
+            for l in 0..LANES {
+                lane_clear[l] = 1.0 - self.edge.step(ev.sd(x[l], y[l])).0.min(MAX_COVERAGE);
+            }
+            for ((&col, &row), &lane_clear) in lanes.col.iter().zip(&lanes.row).zip(&lane_clear).take(lanes.len) {
+                self.clear[row * width + col] *= lane_clear;
+                clear[(row - rows[0]) * n + col - cols[0]] = lane_clear;
+            }
+        });
         for (k, (row, parts)) in (rows[0]..rows[1]).zip(&parts).enumerate() {
             let line = &mut self.clear[row * self.width..(row + 1) * self.width];
             let own = &mut clear[k * n..(k + 1) * n];
-            for col in parts.band() {
-                let m = self.edge.step(ev.sd(col as f32, row as f32)).0.min(MAX_COVERAGE);
-                line[col] *= 1.0 - m;
-                own[col - cols[0]] = 1.0 - m;
-            }
-            for col in parts.inside.clone() {
-                line[col] *= 1.0 - MAX_COVERAGE;
-                own[col - cols[0]] = 1.0 - MAX_COVERAGE;
+            let core = parts.inside.clone();
+            let own = &mut own[core.start - cols[0]..core.end - cols[0]];
+            for (c, o) in line[core].iter_mut().zip(own) {
+                *c *= 1.0 - MAX_COVERAGE;
+                *o = 1.0 - MAX_COVERAGE;
             }
         }
         Placed { shape, cols, rows, clear, parts }
@@ -228,20 +284,54 @@ impl<'a> Scene<'a> {
         let mut a = [[0f64; 4]; 4];
         let mut b = [0f64; 4];
         let (mut ssr, mut count) = (0f64, 0usize);
-        for (k, (row, parts)) in (p.rows[0]..p.rows[1]).zip(&p.parts).enumerate() {
-            let mut acc = [0f32; 14];
-            for col in parts.band() {
-                let i = row * self.width + col;
-                let d = ev.sd_grad(col as f32, row as f32);
-                if d.sd.abs() >= w || !self.inside(i) {
+        // Each row's sums are kept in f32 and added to the f64 totals at the end of the row.
+        let mut acc = [0f32; 14];
+        let mut acc_row = p.rows[0];
+        let flush = |acc: &mut [f32; 14], a: &mut [[f64; 4]; 4], b: &mut [f64; 4]| {
+            let mut q = 0;
+            for r in 0..4 {
+                for c in r..4 {
+                    a[r][c] += acc[q] as f64;
+                    q += 1;
+                }
+                b[r] += acc[10 + r] as f64;
+            }
+            *acc = [0f32; 14];
+        };
+        band_lanes(p.rows[0], &p.parts, |lanes| {
+            let (x, y) = lanes.centres();
+            let (mut inside, mut dark, mut clear, mut own) =
+                ([false; LANES], [0f32; LANES], [0f32; LANES], [0f32; LANES]);
+            for l in 0..LANES {
+                let i = lanes.row[l] * self.width + lanes.col[l];
+                (inside[l], dark[l], clear[l]) = (self.inside(i), self.dark[i], self.clear[i]);
+                own[l] = p.clear[(lanes.row[l] - p.rows[0]) * n + lanes.col[l] - p.cols[0]];
+            }
+            // Per lane: whether the pixel counts, its residual and Jacobian row.
+            let mut valid = [false; LANES];
+            let mut e = [0f32; LANES];
+            let mut jv = [[0f32; 4]; LANES];
+            for l in 0..LANES {
+                let d = ev.sd_grad(x[l], y[l]);
+                // The negation of the skip test `|sd| >= w`, which a NaN distance does not pass.
+                #[allow(clippy::neg_cmp_op_on_partial_ord)]
+                let on_edge = !(d.sd.abs() >= w);
+                valid[l] = on_edge && inside[l];
+                let others = clear[l] / own[l];
+                let (m, slope) = self.edge.step(d.sd);
+                e[l] = dark[l] - (1.0 - others * (1.0 - m));
+                let g = others * slope;
+                jv[l] = d.grad.map(|dg| g * dg);
+            }
+            for l in 0..lanes.len {
+                if lanes.row[l] != acc_row {
+                    flush(&mut acc, &mut a, &mut b);
+                    acc_row = lanes.row[l];
+                }
+                if !valid[l] {
                     continue;
                 }
-                let own = p.clear[k * n + col - p.cols[0]];
-                let others = self.clear[i] / own;
-                let (m, slope) = self.edge.step(d.sd);
-                let e = self.dark[i] - (1.0 - others * (1.0 - m));
-                let g = others * slope;
-                let jv = [g * d.grad[0], g * d.grad[1], g * d.grad[2], g * d.grad[3]];
+                let (jv, e) = (jv[l], e[l]);
                 let mut q = 0;
                 for r in 0..4 {
                     for c in r..4 {
@@ -255,15 +345,8 @@ impl<'a> Scene<'a> {
                 ssr += (e * e) as f64;
                 count += 1;
             }
-            let mut q = 0;
-            for r in 0..4 {
-                for c in r..4 {
-                    a[r][c] += acc[q] as f64;
-                    q += 1;
-                }
-                b[r] += acc[10 + r] as f64;
-            }
-        }
+        });
+        flush(&mut acc, &mut a, &mut b);
         for r in 0..4 {
             for c in 0..r {
                 a[r][c] = a[c][r];
@@ -314,9 +397,12 @@ impl<'a> Scene<'a> {
     /// Pixels inside the mask whose darkness the placed rods do not explain by more than
     /// `threshold` (255), as a mask for detection.
     pub fn unexplained(&self, threshold: f32) -> Vec<u8> {
-        (0..self.width * self.height)
-            .map(|i| if self.inside(i) && self.dark[i] - self.model(i) > threshold { 255 } else { 0 })
-            .collect()
+        let unexplained = |(&dark, &clear): (&f32, &f32)| dark - (1.0 - clear) > threshold;
+        let pixels = self.dark.iter().zip(&self.clear);
+        match self.mask {
+            None => pixels.map(|p| if unexplained(p) { 255 } else { 0 }).collect(),
+            Some(mask) => pixels.zip(mask).map(|(p, &m)| if m != 0 && unexplained(p) { 255 } else { 0 }).collect(),
+        }
     }
 
     /// Frame width, px.
