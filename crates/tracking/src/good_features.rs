@@ -2,6 +2,8 @@
 //! detector: the strongest local maxima of the min-eigenvalue response, at least
 //! `min_distance` apart.
 
+use std::ops::Range;
+
 use crate::image::GrayImage;
 use crate::min_eigen_val::min_eigen_val_into;
 use crate::TrackingError;
@@ -56,6 +58,69 @@ fn above(v: &[f32; 16], t: f32) -> u32 {
     v.iter().enumerate().fold(0, |bits, (i, &x)| bits | (((x > t) as u32) << i))
 }
 
+/// The candidate corners of [`good_features`], found while the response is computed: the
+/// interior pixels above the threshold that equal the maximum of their 3x3 neighbourhood
+/// in the thresholded response (OpenCV's dilate). With `v > thresh` a neighbour zeroed by
+/// the threshold is below `v` anyway, so raw neighbours compare the same way and the
+/// thresholded image is never built. The threshold needs the maximum of the whole response;
+/// the maximum so far is not above it, so a pixel at most `quality` times it is no corner
+/// and the others are kept until the final threshold is known.
+struct Candidates<'a> {
+    w: usize,
+    quality: f64,
+    mask: Option<&'a [u8]>,
+    /// Maximum of the response so far (over the mask), at least 0.
+    max: f32,
+    /// `(response, y * w + x)` of the local maxima above the threshold of the maximum so far.
+    cand: Vec<(f32, u32)>,
+}
+
+impl Candidates<'_> {
+    /// OpenCV's threshold for the maximum so far.
+    fn thresh(&self) -> f32 {
+        (self.max as f64 * self.quality) as f32
+    }
+
+    /// The columns `cols` of row `y` of `eig` are final (and the rows above them, and the
+    /// columns left of them in every row): takes them into the maximum, then tests the pixels
+    /// of row `y - 1` whose neighbours are all final, columns `cols` moved one to the left.
+    fn row(&mut self, eig: &[f32], y: usize, cols: Range<usize>) {
+        let w = self.w;
+        let r = &eig[y * w..][cols.clone()];
+        let m = match self.mask {
+            None => max_f32(r),
+            Some(m) => max_masked(r, &m[y * w..][cols.clone()]),
+        };
+        self.max = if m > self.max { m } else { self.max };
+        if y < 2 {
+            return;
+        }
+        let (y, thresh) = (y - 1, self.thresh());
+        let (up, row, down) = (&eig[(y - 1) * w..y * w], &eig[y * w..(y + 1) * w], &eig[(y + 1) * w..(y + 2) * w]);
+        let (a, b) = (cols.start.saturating_sub(1).max(1), cols.end - 1);
+        // Most of the response is below the threshold: the pixels above it, 16 at a time.
+        for x0 in (a..b).step_by(16) {
+            let mut bits = match row[x0..b].first_chunk::<16>() {
+                Some(c) => above(c, thresh),
+                None => row[x0..b].iter().enumerate().fold(0, |bits, (i, &v)| bits | (((v > thresh) as u32) << i)),
+            };
+            while bits != 0 {
+                let x = x0 + bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                let v = row[x];
+                if self.mask.is_none_or(|m| m[y * w + x] != 0) {
+                    let is_max = [&up[x - 1..x + 2], &row[x - 1..x + 2], &down[x - 1..x + 2]]
+                        .iter()
+                        .all(|r| r.iter().all(|&n| n <= v));
+                    if is_max {
+                        self.cand.push((v, (y * w + x) as u32));
+                    }
+                }
+            }
+        }
+    }
+}
+
 /// cv2.goodFeaturesToTrack(img, max_corners, quality, min_distance, mask, block_size,
 /// useHarrisDetector=False): [`min_eigen_val`](fn@crate::min_eigen_val), threshold at `quality` times its maximum
 /// (over the mask), 3x3 dilation non-maximum suppression on the interior pixels, sort by
@@ -91,42 +156,12 @@ pub(crate) fn good_features_with(
         img.check_same_size(m, "mask")?;
     }
     let (w, h) = (img.width(), img.height());
-    min_eigen_val_into(img, params.block_size, eig);
-    let eig = &eig[..];
-    let max_val = match mask {
-        None => max_f32(eig),
-        Some(m) => max_masked(eig, m.data()),
-    };
-    let thresh = (max_val as f64 * params.quality) as f32;
-
-    // Candidates: interior pixels above the threshold that equal the maximum of their 3x3
-    // neighbourhood in the thresholded response (OpenCV's dilate). With `v > thresh` a
-    // neighbour zeroed by the threshold is below `v` anyway, so raw neighbours compare the
-    // same way and the thresholded image is never built.
-    let mut cand: Vec<(f32, u32)> = Vec::new();
-    for y in 1..h.saturating_sub(1) {
-        let (up, row, down) = (&eig[(y - 1) * w..y * w], &eig[y * w..(y + 1) * w], &eig[(y + 1) * w..(y + 2) * w]);
-        // Most of the response is below the threshold: the pixels above it, 16 at a time.
-        for x0 in (1..w.saturating_sub(1)).step_by(16) {
-            let mut bits = match row[x0..w - 1].first_chunk::<16>() {
-                Some(c) => above(c, thresh),
-                None => row[x0..w - 1].iter().enumerate().fold(0, |b, (i, &v)| b | (((v > thresh) as u32) << i)),
-            };
-            while bits != 0 {
-                let x = x0 + bits.trailing_zeros() as usize;
-                bits &= bits - 1;
-                let v = row[x];
-                if mask.is_none_or(|m| m.data()[y * w + x] != 0) {
-                    let is_max = [&up[x - 1..x + 2], &row[x - 1..x + 2], &down[x - 1..x + 2]]
-                        .iter()
-                        .all(|r| r.iter().all(|&n| n <= v));
-                    if is_max {
-                        cand.push((v, (y * w + x) as u32));
-                    }
-                }
-            }
-        }
-    }
+    let mask = mask.map(|m| m.data());
+    let mut scan = Candidates { w, quality: params.quality, mask, max: 0.0, cand: Vec::new() };
+    min_eigen_val_into(img, params.block_size, eig, |eig, y, cols| scan.row(eig, y, cols));
+    let thresh = scan.thresh();
+    let mut cand = scan.cand;
+    cand.retain(|c| c.0 > thresh);
     cand.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(b.1.cmp(&a.1)));
 
     let mut corners = Vec::new();

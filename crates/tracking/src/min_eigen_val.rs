@@ -1,6 +1,8 @@
 //! The Shi-Tomasi corner response: the smaller eigenvalue of the gradient covariance
 //! summed over a block, as cv2.cornerMinEigenVal(img, blockSize, ksize=3).
 
+use std::ops::Range;
+
 use crate::image::{reflect101, GrayImage};
 
 /// `fma(a, b, c)` rounded once to f32 through an exact f64 product, the way OpenCV's
@@ -57,27 +59,40 @@ impl<T: Copy + Default> RowRing<T> {
 /// no whole-image temporaries.
 pub fn min_eigen_val(img: GrayImage, block_size: usize) -> Vec<f32> {
     let mut eig = Vec::new();
-    min_eigen_val_into(img, block_size, &mut eig);
+    min_eigen_val_into(img, block_size, &mut eig, |_, _, _| {});
     eig
 }
 
 /// [`min_eigen_val`] into `eig` (resized to `width * height`), reusing its memory.
-pub(crate) fn min_eigen_val_into(img: GrayImage, block_size: usize, eig: &mut Vec<f32>) {
+/// `on_row(eig, y, cols)` is called each time the columns `cols` of row `y` are final, the
+/// rows of a column in increasing order (the AVX2 kernel works in vertical strips), while
+/// the rows around them are still in the cache.
+pub(crate) fn min_eigen_val_into(
+    img: GrayImage,
+    block_size: usize,
+    eig: &mut Vec<f32>,
+    on_row: impl FnMut(&[f32], usize, Range<usize>),
+) {
     assert!(block_size >= 1, "block_size must be at least 1");
     eig.resize(img.width() * img.height(), 0.0);
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
         // SAFETY: the CPU supports AVX2 and FMA, checked just above.
-        return unsafe { crate::min_eigen_val_avx2::min_eigen_val(img, block_size, eig) };
+        return unsafe { crate::min_eigen_val_avx2::min_eigen_val(img, block_size, eig, on_row) };
     }
-    min_eigen_val_scalar(img, block_size, eig)
+    min_eigen_val_scalar(img, block_size, eig, on_row)
 }
 
 /// cornerMinEigenVal one pixel at a time (vectorised by the compiler where it can): the
 /// reference of the AVX2 kernel (`min_eigen_val_avx2.rs`), and the code for CPUs without
 /// AVX2 and FMA and for blocks larger than 7.
 #[inline(always)]
-pub(crate) fn min_eigen_val_scalar(img: GrayImage, block_size: usize, eig: &mut [f32]) {
+pub(crate) fn min_eigen_val_scalar(
+    img: GrayImage,
+    block_size: usize,
+    eig: &mut [f32],
+    mut on_row: impl FnMut(&[f32], usize, Range<usize>),
+) {
     let (w, h) = (img.width(), img.height());
     let scale = 1.0 / (4.0 * block_size as f64 * 255.0);
     let k = (scale as f32, (2.0 * scale) as f32);
@@ -153,6 +168,7 @@ pub(crate) fn min_eigen_val_scalar(img: GrayImage, block_size: usize, eig: &mut 
             let (a, b, c) = (s0 as f32 * 0.5, s1 as f32, s2 as f32 * 0.5);
             *o = (a + c) - ((a - c) * (a - c) + b * b).sqrt();
         }
+        on_row(eig, y, 0..w);
     }
 }
 
@@ -241,8 +257,8 @@ mod tests {
                     for block_size in 1..=8 {
                         let (mut simd, mut scalar) = (vec![0f32; w * h], vec![0f32; w * h]);
                         // SAFETY: the CPU supports AVX2 and FMA, checked above.
-                        unsafe { crate::min_eigen_val_avx2::min_eigen_val(img, block_size, &mut simd) };
-                        min_eigen_val_scalar(img, block_size, &mut scalar);
+                        unsafe { crate::min_eigen_val_avx2::min_eigen_val(img, block_size, &mut simd, |_, _, _| {}) };
+                        min_eigen_val_scalar(img, block_size, &mut scalar, |_, _, _| {});
                         let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                         assert_eq!(bits(&simd), bits(&scalar), "{w} x {h}, smooth {smooth}, block {block_size}");
                     }

@@ -9,6 +9,7 @@
 //! finite leftovers and never reach the result.
 
 use std::arch::x86_64::*;
+use std::ops::Range;
 
 use crate::image::{reflect101, GrayImage};
 use crate::min_eigen_val::{min_eigen_val_scalar, RowRing};
@@ -149,16 +150,21 @@ fn eigen_row<const B: usize>(rows: [&[f64]; B], wv: usize, out: &mut [f32]) {
 /// [`crate::min_eigen_val`] with AVX2 and FMA, bit for bit the scalar code's result: the
 /// kernel for block sizes 1 to 7, the scalar code compiled for AVX2 for larger blocks.
 #[target_feature(enable = "avx2,fma")]
-pub(crate) fn min_eigen_val(img: GrayImage, block_size: usize, eig: &mut [f32]) {
+pub(crate) fn min_eigen_val(
+    img: GrayImage,
+    block_size: usize,
+    eig: &mut [f32],
+    on_row: impl FnMut(&[f32], usize, Range<usize>),
+) {
     match block_size {
-        1 => block::<1>(img, eig),
-        2 => block::<2>(img, eig),
-        3 => block::<3>(img, eig),
-        4 => block::<4>(img, eig),
-        5 => block::<5>(img, eig),
-        6 => block::<6>(img, eig),
-        7 => block::<7>(img, eig),
-        _ => min_eigen_val_scalar(img, block_size, eig),
+        1 => block::<1>(img, eig, on_row),
+        2 => block::<2>(img, eig, on_row),
+        3 => block::<3>(img, eig, on_row),
+        4 => block::<4>(img, eig, on_row),
+        5 => block::<5>(img, eig, on_row),
+        6 => block::<6>(img, eig, on_row),
+        7 => block::<7>(img, eig, on_row),
+        _ => min_eigen_val_scalar(img, block_size, eig, on_row),
     }
 }
 
@@ -167,9 +173,9 @@ const STRIP: usize = 128;
 
 /// The kernel for blocks of `B x B` pixels: the scalar code's streaming over rows, in
 /// vertical strips of [`STRIP`] output columns (each with the gradients of the `B - 1`
-/// columns around it).
+/// columns around it); `on_row` as for `min_eigen_val_into`, a strip's row at a time.
 #[target_feature(enable = "avx2,fma")]
-fn block<const B: usize>(img: GrayImage, eig: &mut [f32]) {
+fn block<const B: usize>(img: GrayImage, eig: &mut [f32], mut on_row: impl FnMut(&[f32], usize, Range<usize>)) {
     let (w, h) = (img.width(), img.height());
     let scale = 1.0 / (4.0 * B as f64 * 255.0);
     let k = (_mm256_set1_ps(scale as f32), _mm256_set1_ps((2.0 * scale) as f32));
@@ -221,6 +227,7 @@ fn block<const B: usize>(img: GrayImage, eig: &mut [f32]) {
                 hsum.done += 1;
             }
             eigen_row::<B>(std::array::from_fn(|o| hsum.row(rows[o])), sv, &mut eig[y * w + x0..y * w + x1]);
+            on_row(eig, y, x0..x1);
         }
     }
 }
