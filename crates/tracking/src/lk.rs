@@ -248,24 +248,28 @@ pub(crate) fn mismatch_scalar(
     (l, tail)
 }
 
+/// The kernels a tracking loop is compiled with (the `K` of [`track_all_any`]): SSE2 on
+/// x86_64 (the scalar ones elsewhere).
+const SSE2: u8 = 0;
+/// The AVX2 kernels.
+const AVX2: u8 = 1;
+/// The AVX2 kernels with AVX-VNNI's multiply-adds.
+const AVX2_VNNI: u8 = 2;
+
 /// Extracts the template around `(ix, iy) + (a, b)` from level `prev` and returns the
 /// gradient matrix `(A11, A12, A22)` in OpenCV's summation order.
 #[inline(always)]
-fn template<const AVX2: bool>(
-    t: &mut Template,
-    prev: &Level,
-    ix: i32,
-    iy: i32,
-    w: [i32; 4],
-    win: usize,
-) -> (f32, f32, f32) {
+fn template<const K: u8>(t: &mut Template, prev: &Level, ix: i32, iy: i32, w: [i32; 4], win: usize) -> (f32, f32, f32) {
     let base = offset(prev, ix, iy);
     #[cfg(target_arch = "x86_64")]
-    // SAFETY: `AVX2` only from `track_all_avx2`, which checked the CPU; SSE2 is part of the
-    // x86_64 baseline; both kernels check the reads and writes against the buffers.
+    // SAFETY: `K` above SSE2 only from `track_all_avx2`, which checked the CPU (for AVX2,
+    // and AVX-VNNI with AVX2_VNNI); SSE2 is part of the x86_64 baseline; the kernels check
+    // the reads and writes against the buffers.
     let (l, tail) = unsafe {
-        if AVX2 {
-            crate::lk_avx2::template(t, prev, base, w, win)
+        if K == AVX2_VNNI {
+            crate::lk_avx2::template::<true>(t, prev, base, w, win)
+        } else if K == AVX2 {
+            crate::lk_avx2::template::<false>(t, prev, base, w, win)
         } else {
             crate::lk_sse2::template(t, prev, base, w, win)
         }
@@ -282,13 +286,15 @@ fn template<const AVX2: bool>(
 /// Mismatch vector `b` between the template and the window of `J` at integer corner
 /// `(ix, iy)` with weights `w`, in OpenCV's summation order.
 #[inline(always)]
-fn mismatch<const AVX2: bool>(t: &Template, next: &Level, ix: i32, iy: i32, w: [i32; 4], win: usize) -> (f32, f32) {
+fn mismatch<const K: u8>(t: &Template, next: &Level, ix: i32, iy: i32, w: [i32; 4], win: usize) -> (f32, f32) {
     let base = offset(next, ix, iy);
     #[cfg(target_arch = "x86_64")]
     // SAFETY: as in `template`.
     let (l, tail) = unsafe {
-        if AVX2 {
-            crate::lk_avx2::mismatch(t, next, base, w, win)
+        if K == AVX2_VNNI {
+            crate::lk_avx2::mismatch::<true>(t, next, base, w, win)
+        } else if K == AVX2 {
+            crate::lk_avx2::mismatch::<false>(t, next, base, w, win)
         } else {
             crate::lk_sse2::mismatch(t, next, base, w, win)
         }
@@ -304,7 +310,7 @@ fn mismatch<const AVX2: bool>(t: &Template, next: &Level, ix: i32, iy: i32, w: [
 /// corner coordinates), or `None` when that window is out of bounds. The sum is of
 /// integers below 2^24, exact in any order.
 #[inline(always)]
-fn window_error<const AVX2: bool>(t: &Template, next: &Level, pt: [f32; 2], win: usize) -> Option<f32> {
+fn window_error<const K: u8>(t: &Template, next: &Level, pt: [f32; 2], win: usize) -> Option<f32> {
     let (ix, iy) = (pt[0].floor() as i32, pt[1].floor() as i32);
     if out_of_bounds(ix, iy, win as i32, next) {
         return None;
@@ -312,9 +318,9 @@ fn window_error<const AVX2: bool>(t: &Template, next: &Level, pt: [f32; 2], win:
     let w = weights(pt[0] - ix as f32, pt[1] - iy as f32);
     let base = offset(next, ix, iy);
     #[cfg(target_arch = "x86_64")]
-    if AVX2 {
-        // SAFETY: `AVX2` only from `track_all_avx2`, which checked the CPU; the kernel
-        // checks its reads against the buffers.
+    if K >= AVX2 {
+        // SAFETY: `K` above SSE2 only from `track_all_avx2`, which checked the CPU; the
+        // kernel checks its reads against the buffers.
         let err = unsafe { crate::lk_avx2::abs_diff_sum(t, next, base, w, win) };
         return Some(err as f32 / (32 * win * win) as f32);
     }
@@ -365,7 +371,7 @@ fn prefetch_window(prev: &Level, next: &Level, pt: [f32; 2], win: usize) {
 
 /// Tracks one point through every level, coarse to fine; OpenCV's LKTrackerInvoker.
 #[inline(always)]
-fn track_point<const AVX2: bool>(
+fn track_point<const K: u8>(
     prev: &Pyramid,
     next: &Pyramid,
     max_level: usize,
@@ -399,7 +405,7 @@ fn track_point<const AVX2: bool>(
             continue;
         }
         let w = weights(prev_pt[0] - ipx as f32, prev_pt[1] - ipy as f32);
-        let (a11, a12, a22) = template::<AVX2>(t, pl, ipx, ipy, w, win);
+        let (a11, a12, a22) = template::<K>(t, pl, ipx, ipy, w, win);
         let det = a11 * a22 - a12 * a12;
         let eig = (a22 + a11 - ((a11 - a22) * (a11 - a22) + 4.0 * a12 * a12).sqrt()) / (2 * win * win) as f32;
         if eig < min_eig || det < f32::EPSILON {
@@ -420,7 +426,7 @@ fn track_point<const AVX2: bool>(
                 break;
             }
             let w = weights(pt[0] - ix as f32, pt[1] - iy as f32);
-            let (b1, b2) = mismatch::<AVX2>(t, nl, ix, iy, w, win);
+            let (b1, b2) = mismatch::<K>(t, nl, ix, iy, w, win);
             let delta = [(a12 * b2 - a22 * b1) * inv_det, (a12 * b1 - a11 * b2) * inv_det];
             pt = [pt[0] + delta[0], pt[1] + delta[1]];
             next_pt = [pt[0] + half, pt[1] + half];
@@ -437,7 +443,7 @@ fn track_point<const AVX2: bool>(
             prev_delta = delta;
         }
         if level == 0 && status && with_error {
-            match window_error::<AVX2>(t, nl, [next_pt[0] - half, next_pt[1] - half], win) {
+            match window_error::<K>(t, nl, [next_pt[0] - half, next_pt[1] - half], win) {
                 Some(e) => error = e,
                 None => status = false,
             }
@@ -485,17 +491,24 @@ pub(crate) fn track_all(
 ) -> LkResult {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU supports AVX2, checked just above.
-        return unsafe { track_all_avx2(prev, next, levels, points, params, with_error) };
+        // SAFETY: the CPU supports AVX2, checked just above, and AVX-VNNI where asked for.
+        return unsafe {
+            if std::arch::is_x86_feature_detected!("avxvnni") {
+                track_all_avx2::<AVX2_VNNI>(prev, next, levels, points, params, with_error)
+            } else {
+                track_all_avx2::<AVX2>(prev, next, levels, points, params, with_error)
+            }
+        };
     }
-    track_all_any::<false>(prev, next, levels, points, params, with_error)
+    track_all_any::<SSE2>(prev, next, levels, points, params, with_error)
 }
 
 /// [`track_all_any`] compiled with AVX2 enabled, with the AVX2 kernels (16 pixels a step;
-/// the operations and roundings are the same).
+/// the operations and roundings are the same); `K`: [`AVX2`] or [`AVX2_VNNI`] (the CPU must
+/// have AVX-VNNI).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn track_all_avx2(
+unsafe fn track_all_avx2<const K: u8>(
     prev: &Pyramid,
     next: &Pyramid,
     levels: usize,
@@ -503,11 +516,11 @@ unsafe fn track_all_avx2(
     params: &LkParams,
     with_error: bool,
 ) -> LkResult {
-    track_all_any::<true>(prev, next, levels, points, params, with_error)
+    track_all_any::<K>(prev, next, levels, points, params, with_error)
 }
 
 #[inline(always)]
-fn track_all_any<const AVX2: bool>(
+fn track_all_any<const K: u8>(
     prev: &Pyramid,
     next: &Pyramid,
     levels: usize,
@@ -527,7 +540,7 @@ fn track_all_any<const AVX2: bool>(
         (((p[1] / band).max(0.0) as u32), p[0].max(0.0) as u32)
     });
     for i in order.into_iter().map(|i| i as usize) {
-        let (p1, st, err) = track_point::<AVX2>(prev, next, levels, points[i], params, &mut t, with_error);
+        let (p1, st, err) = track_point::<K>(prev, next, levels, points[i], params, &mut t, with_error);
         out.points[i] = p1;
         out.status[i] = st;
         out.error[i] = if st { err } else { 0.0 };
@@ -552,9 +565,9 @@ pub fn lk(img0: GrayImage, img1: GrayImage, points: &[[f32; 2]], params: &LkPara
 mod tests {
     use super::*;
 
-    /// The SSE2 kernels give bit for bit what the scalar ones give, on a textured level
-    /// with odd window sizes, fractional weights, both tails and zero to two 16-pixel steps
-    /// before the last.
+    /// The SSE2 and AVX2 (with and without AVX-VNNI) kernels give bit for bit what the
+    /// scalar ones give, on a textured level with odd window sizes, fractional weights,
+    /// both tails and zero to two 16-pixel steps before the last.
     #[test]
     fn sse2_kernels_equal_the_scalar_ones() {
         let (w, h) = (97, 83);
@@ -577,10 +590,23 @@ mod tests {
             let v = unsafe { crate::lk_sse2::template(&mut t2, level, base, wts, win) };
             assert_eq!((s, &t1.ival, &t1.ix, &t1.iy), (v, &t2.ival, &t2.ix, &t2.iy));
             let avx2 = std::arch::is_x86_feature_detected!("avx2");
-            if avx2 {
+            let vnni = avx2 && std::arch::is_x86_feature_detected!("avxvnni");
+            // The AVX2 kernels without and (where the CPU has it) with AVX-VNNI.
+            let variants: &[bool] = match (avx2, vnni) {
+                (false, _) => &[],
+                (true, false) => &[false],
+                (true, true) => &[false, true],
+            };
+            for &with_vnni in variants {
                 let mut t3 = Template::new(win);
-                // SAFETY: AVX2 checked just above.
-                let v = unsafe { crate::lk_avx2::template(&mut t3, level, base, wts, win) };
+                // SAFETY: AVX2 checked just above, AVX-VNNI where used.
+                let v = unsafe {
+                    if with_vnni {
+                        crate::lk_avx2::template::<true>(&mut t3, level, base, wts, win)
+                    } else {
+                        crate::lk_avx2::template::<false>(&mut t3, level, base, wts, win)
+                    }
+                };
                 // The same template inside the window (the AVX2 rows also hold the pixels up to
                 // the padded stride).
                 let inside = |t: &Template, p: &[i16]| -> Vec<i16> {
@@ -598,7 +624,11 @@ mod tests {
             assert_eq!(s, v);
             if avx2 {
                 // SAFETY: AVX2 checked above.
-                assert_eq!(s, unsafe { crate::lk_avx2::mismatch(&t1, level, shifted, wts, win) });
+                assert_eq!(s, unsafe { crate::lk_avx2::mismatch::<false>(&t1, level, shifted, wts, win) });
+            }
+            if vnni {
+                // SAFETY: AVX2 and AVX-VNNI checked above.
+                assert_eq!(s, unsafe { crate::lk_avx2::mismatch::<true>(&t1, level, shifted, wts, win) });
             }
             assert!(s.0.iter().flatten().any(|&x| x != 0.0));
         }

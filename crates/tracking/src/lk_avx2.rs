@@ -68,25 +68,55 @@ fn weight_pairs(w: [i32; 4]) -> (__m256i, __m256i) {
     (pair(w[0], w[1]), pair(w[2], w[3]))
 }
 
+/// `acc + a[2i] * b[2i] + a[2i + 1] * b[2i + 1]` in each i32 lane (wrapping, as int32
+/// sums are): `_mm256_madd_epi16` then an add, or with `VNNI` the one instruction of
+/// AVX-VNNI that computes the same (vpdpwssd, the CPU checked by the caller).
+#[target_feature(enable = "avx2")]
+#[inline]
+fn dot_add<const VNNI: bool>(acc: __m256i, a: __m256i, b: __m256i) -> __m256i {
+    if VNNI {
+        let mut acc = acc;
+        // SAFETY: a register-only instruction; `VNNI` only where the CPU has AVX-VNNI.
+        unsafe {
+            std::arch::asm!(
+                "{{vex}} vpdpwssd {acc}, {a}, {b}",
+                acc = inout(ymm_reg) acc,
+                a = in(ymm_reg) a,
+                b = in(ymm_reg) b,
+                options(pure, nomem, nostack),
+            )
+        };
+        acc
+    } else {
+        _mm256_add_epi32(acc, _mm256_madd_epi16(a, b))
+    }
+}
+
 /// Bilinear interpolation of 16 pixels from the i16 rows `v[0]`/`v[1]` (row 0 at x and
 /// x + 1) and `v[2]`/`v[3]` (row 1), descaled by `n` bits: pixels `[0..4 | 8..12]` and
 /// `[4..8 | 12..16]` as i32.
 #[target_feature(enable = "avx2")]
 #[inline]
-fn interp(v: [__m256i; 4], q: (__m256i, __m256i), n: i32) -> (__m256i, __m256i) {
+fn interp<const VNNI: bool>(v: [__m256i; 4], q: (__m256i, __m256i), n: i32) -> (__m256i, __m256i) {
     let zip = |a, b| (_mm256_unpacklo_epi16(a, b), _mm256_unpackhi_epi16(a, b));
-    interp_zipped(zip(v[0], v[1]), zip(v[2], v[3]), q, n)
+    interp_zipped::<VNNI>(zip(v[0], v[1]), zip(v[2], v[3]), q, n)
 }
 
-/// [`interp`] on rows already zipped into neighbour pairs (as [`zip_u8`] gives them).
+/// [`interp`] on rows already zipped into neighbour pairs (as [`zip_u8`] gives them). The
+/// rounding term is added first (integer sums: the same result in any order).
 #[target_feature(enable = "avx2")]
 #[inline]
-fn interp_zipped(r0: (__m256i, __m256i), r1: (__m256i, __m256i), q: (__m256i, __m256i), n: i32) -> (__m256i, __m256i) {
+fn interp_zipped<const VNNI: bool>(
+    r0: (__m256i, __m256i),
+    r1: (__m256i, __m256i),
+    q: (__m256i, __m256i),
+    n: i32,
+) -> (__m256i, __m256i) {
     let d = _mm256_set1_epi32(1 << (n - 1));
     let c = _mm_cvtsi32_si128(n);
-    let lo = _mm256_add_epi32(_mm256_madd_epi16(r0.0, q.0), _mm256_madd_epi16(r1.0, q.1));
-    let hi = _mm256_add_epi32(_mm256_madd_epi16(r0.1, q.0), _mm256_madd_epi16(r1.1, q.1));
-    (_mm256_sra_epi32(_mm256_add_epi32(lo, d), c), _mm256_sra_epi32(_mm256_add_epi32(hi, d), c))
+    let lo = dot_add::<VNNI>(dot_add::<VNNI>(d, r0.0, q.0), r1.0, q.1);
+    let hi = dot_add::<VNNI>(dot_add::<VNNI>(d, r0.1, q.0), r1.1, q.1);
+    (_mm256_sra_epi32(lo, c), _mm256_sra_epi32(hi, c))
 }
 
 /// The neighbour pairs `(p[x], p[x + 1])` of the 16 u8 pixels at `p`, widened to i16 and
@@ -131,9 +161,15 @@ unsafe fn load_i16(p: *const i16) -> __m256i {
 /// 17 bytes of both rows and 16 values of `ti` must be readable.
 #[target_feature(enable = "avx2")]
 #[inline]
-unsafe fn diff16(r0: *const u8, r1: *const u8, ti: *const i16, q: (__m256i, __m256i), order: __m256i) -> __m256i {
+unsafe fn diff16<const VNNI: bool>(
+    r0: *const u8,
+    r1: *const u8,
+    ti: *const i16,
+    q: (__m256i, __m256i),
+    order: __m256i,
+) -> __m256i {
     // SAFETY: the caller's guarantee.
-    unsafe { diff16_zipped(zip_u8(r0), zip_u8(r1), ti, q, order) }
+    unsafe { diff16_zipped::<VNNI>(zip_u8(r0), zip_u8(r1), ti, q, order) }
 }
 
 /// [`diff16`] on rows already zipped by [`zip_u8`].
@@ -142,14 +178,14 @@ unsafe fn diff16(r0: *const u8, r1: *const u8, ti: *const i16, q: (__m256i, __m2
 /// 16 values of `ti` must be readable.
 #[target_feature(enable = "avx2")]
 #[inline]
-unsafe fn diff16_zipped(
+unsafe fn diff16_zipped<const VNNI: bool>(
     r0: (__m256i, __m256i),
     r1: (__m256i, __m256i),
     ti: *const i16,
     q: (__m256i, __m256i),
     order: __m256i,
 ) -> __m256i {
-    let (lo, hi) = interp_zipped(r0, r1, q, W_BITS - 5);
+    let (lo, hi) = interp_zipped::<VNNI>(r0, r1, q, W_BITS - 5);
     // SAFETY: the caller's guarantee.
     _mm256_subs_epi16(_mm256_shuffle_epi8(_mm256_packs_epi32(lo, hi), order), unsafe { load_i16(ti) })
 }
@@ -202,27 +238,27 @@ fn add_pairs_in_order<const N: usize>(mut t: __m128, a: __m256, b: __m256) -> __
     t
 }
 
-/// Calls `$f::<LOW_FULL, TAIL>($args)` with the const parameters of the [`Shape`] `$s`,
+/// Calls `$f::<LOW_FULL, TAIL, $v>($args)` with the const parameters of the [`Shape`] `$s`,
 /// so that the kernels' row loops carry no test of the window's shape.
 macro_rules! by_shape {
-    ($s:expr, $f:ident($($a:expr),*)) => {
+    ($s:expr, $v:ident, $f:ident($($a:expr),*)) => {
         match ($s.low_full, $s.tail) {
-            (false, 0) => $f::<false, 0>($($a),*),
-            (false, 1) => $f::<false, 1>($($a),*),
-            (false, 2) => $f::<false, 2>($($a),*),
-            (false, 3) => $f::<false, 3>($($a),*),
-            (false, 4) => $f::<false, 4>($($a),*),
-            (false, 5) => $f::<false, 5>($($a),*),
-            (false, 6) => $f::<false, 6>($($a),*),
-            (false, _) => $f::<false, 7>($($a),*),
-            (true, 0) => $f::<true, 0>($($a),*),
-            (true, 1) => $f::<true, 1>($($a),*),
-            (true, 2) => $f::<true, 2>($($a),*),
-            (true, 3) => $f::<true, 3>($($a),*),
-            (true, 4) => $f::<true, 4>($($a),*),
-            (true, 5) => $f::<true, 5>($($a),*),
-            (true, 6) => $f::<true, 6>($($a),*),
-            (true, _) => $f::<true, 7>($($a),*),
+            (false, 0) => $f::<false, 0, $v>($($a),*),
+            (false, 1) => $f::<false, 1, $v>($($a),*),
+            (false, 2) => $f::<false, 2, $v>($($a),*),
+            (false, 3) => $f::<false, 3, $v>($($a),*),
+            (false, 4) => $f::<false, 4, $v>($($a),*),
+            (false, 5) => $f::<false, 5, $v>($($a),*),
+            (false, 6) => $f::<false, 6, $v>($($a),*),
+            (false, _) => $f::<false, 7, $v>($($a),*),
+            (true, 0) => $f::<true, 0, $v>($($a),*),
+            (true, 1) => $f::<true, 1, $v>($($a),*),
+            (true, 2) => $f::<true, 2, $v>($($a),*),
+            (true, 3) => $f::<true, 3, $v>($($a),*),
+            (true, 4) => $f::<true, 4, $v>($($a),*),
+            (true, 5) => $f::<true, 5, $v>($($a),*),
+            (true, 6) => $f::<true, 6, $v>($($a),*),
+            (true, _) => $f::<true, 7, $v>($($a),*),
         }
     };
 }
@@ -243,14 +279,16 @@ fn add_halves(l: __m128, v: __m256) -> __m128 {
     _mm_add_ps(_mm_add_ps(l, _mm256_castps256_ps128(v)), _mm256_extractf128_ps::<1>(v))
 }
 
-/// AVX2 version of `lk::template` (same arguments, same results as the scalar kernel).
+/// AVX2 version of `lk::template` (same arguments, same results as the scalar kernel);
+/// `VNNI`: with AVX-VNNI's multiply-adds.
 ///
 /// # Safety
 /// Reads rows `0..=win` and columns `0..=t.stride` from `base` of the level's buffers and
-/// writes `win` template rows; both are checked against the buffers' lengths.
+/// writes `win` template rows; both are checked against the buffers' lengths. `VNNI` only
+/// where the CPU has AVX-VNNI.
 #[target_feature(enable = "avx2")]
 #[inline]
-pub(crate) unsafe fn template(
+pub(crate) unsafe fn template<const VNNI: bool>(
     t: &mut Template,
     prev: &Level,
     base: usize,
@@ -263,7 +301,7 @@ pub(crate) unsafe fn template(
     assert!(t.ival.len() >= win * ts && t.ix.len() >= win * ts && t.iy.len() >= win * ts);
     let s = Shape::new(win);
     // SAFETY: the reads and writes checked above.
-    unsafe { by_shape!(s, template_shape(t, prev, base, w, win)) }
+    unsafe { by_shape!(s, VNNI, template_shape(t, prev, base, w, win)) }
 }
 
 /// [`template`] for a window of [`Shape`] `LOW_FULL`, `TAIL`.
@@ -272,7 +310,7 @@ pub(crate) unsafe fn template(
 /// As [`template`], whose checks cover the reads and writes.
 #[target_feature(enable = "avx2")]
 #[inline]
-unsafe fn template_shape<const LOW_FULL: bool, const TAIL: usize>(
+unsafe fn template_shape<const LOW_FULL: bool, const TAIL: usize, const VNNI: bool>(
     t: &mut Template,
     prev: &Level,
     base: usize,
@@ -300,9 +338,9 @@ unsafe fn template_shape<const LOW_FULL: bool, const TAIL: usize>(
             let step = |x: usize, order: __m256i| {
                 let pack = |lo, hi| _mm256_shuffle_epi8(_mm256_packs_epi32(lo, hi), order);
                 let u8s = [load_u8(r0.add(x)), load_u8(r0.add(x + 1)), load_u8(r1.add(x)), load_u8(r1.add(x + 1))];
-                let (il, ih) = interp(u8s, q, W_BITS - 5);
+                let (il, ih) = interp::<VNNI>(u8s, q, W_BITS - 5);
                 let i16s = |a: *const i16, b: *const i16| {
-                    interp(
+                    interp::<VNNI>(
                         [load_i16(a.add(x)), load_i16(a.add(x + 1)), load_i16(b.add(x)), load_i16(b.add(x + 1))],
                         q,
                         W_BITS,
@@ -359,14 +397,15 @@ unsafe fn template_shape<const LOW_FULL: bool, const TAIL: usize>(
     ([lanes(l[0]), lanes(l[1]), lanes(l[2])], [tail[0], tail[1], tail[2]])
 }
 
-/// AVX2 version of `lk::mismatch` (same arguments, same results as the scalar kernel).
+/// AVX2 version of `lk::mismatch` (same arguments, same results as the scalar kernel);
+/// `VNNI` as for [`template`].
 ///
 /// # Safety
 /// Reads rows `0..=win` and columns `0..=t.stride` from `base` of the level's image,
-/// checked against its length.
+/// checked against its length. `VNNI` only where the CPU has AVX-VNNI.
 #[target_feature(enable = "avx2")]
 #[inline]
-pub(crate) unsafe fn mismatch(
+pub(crate) unsafe fn mismatch<const VNNI: bool>(
     t: &Template,
     next: &Level,
     base: usize,
@@ -378,7 +417,7 @@ pub(crate) unsafe fn mismatch(
     assert!(t.ival.len() >= win * ts && t.ix.len() >= win * ts && t.iy.len() >= win * ts);
     let s = Shape::new(win);
     // SAFETY: the reads checked above.
-    unsafe { by_shape!(s, mismatch_shape(t, next, base, w, win)) }
+    unsafe { by_shape!(s, VNNI, mismatch_shape(t, next, base, w, win)) }
 }
 
 /// [`mismatch`] for a window of [`Shape`] `LOW_FULL`, `TAIL`.
@@ -387,7 +426,7 @@ pub(crate) unsafe fn mismatch(
 /// As [`mismatch`], whose checks cover the reads and writes.
 #[target_feature(enable = "avx2")]
 #[inline]
-unsafe fn mismatch_shape<const LOW_FULL: bool, const TAIL: usize>(
+unsafe fn mismatch_shape<const LOW_FULL: bool, const TAIL: usize, const VNNI: bool>(
     t: &Template,
     next: &Level,
     base: usize,
@@ -423,15 +462,15 @@ unsafe fn mismatch_shape<const LOW_FULL: bool, const TAIL: usize>(
             };
             if s.pairs > 0 {
                 let lower = zip_u8(r1);
-                pair_sums(diff16_zipped(upper_first, lower, ti, q, full), 0);
+                pair_sums(diff16_zipped::<VNNI>(upper_first, lower, ti, q, full), 0);
                 upper_first = lower;
             }
             for x in (16..xl).step_by(16) {
-                pair_sums(diff16(r0.add(x), r1.add(x), ti.add(x), q, full), x);
+                pair_sums(diff16::<VNNI>(r0.add(x), r1.add(x), ti.add(x), q, full), x);
             }
             if s.last {
                 let lower = zip_u8(r1.add(xl));
-                let it = diff16_zipped(upper, lower, ti.add(xl), q, last);
+                let it = diff16_zipped::<VNNI>(upper, lower, ti.add(xl), q, last);
                 upper = lower;
                 let (gx, gy) = (load_i16(tx.add(xl)), load_i16(ty.add(xl)));
                 if s.low_full {
@@ -491,12 +530,12 @@ pub(crate) unsafe fn abs_diff_sum(t: &Template, next: &Level, base: usize, w: [i
             let ti = t.ival.as_ptr().add(y * ts);
             let mut x = 0;
             for _ in 0..s.pairs {
-                let it = diff16(r0.add(x), r1.add(x), ti.add(x), q, full);
+                let it = diff16::<false>(r0.add(x), r1.add(x), ti.add(x), q, full);
                 acc = _mm256_add_epi32(acc, _mm256_madd_epi16(_mm256_abs_epi16(it), ones));
                 x += 16;
             }
             if s.last {
-                let it = _mm256_and_si256(diff16(r0.add(x), r1.add(x), ti.add(x), q, last), valid);
+                let it = _mm256_and_si256(diff16::<false>(r0.add(x), r1.add(x), ti.add(x), q, last), valid);
                 acc = _mm256_add_epi32(acc, _mm256_madd_epi16(_mm256_abs_epi16(it), ones));
             }
         }
