@@ -17,8 +17,9 @@ pub fn pyr_down(src: &[u8], w: usize, h: usize) -> (Vec<u8>, usize, usize) {
 pub(crate) fn pyr_down_into(src: &[u8], stride: usize, w: usize, h: usize, dst: &mut [u8], dst_stride: usize) {
     let (dw, dh) = (w.div_ceil(2), h.div_ceil(2));
     // Column sums of one output row over the columns -2 ..= w + 1 (reflected at the ends),
-    // so the row pass needs no border logic.
-    let mut rowsum = vec![0u32; w + 4];
+    // so the row pass needs no border logic; one more for whole pairs. The sums (at most
+    // 16 * 255) and the blurred values (at most 256 * 255 + 128) fit in u16.
+    let mut rowsum = vec![0u16; w + 5];
     for y in 0..dh {
         let r: [usize; 5] =
             std::array::from_fn(|k| crate::image::reflect101(2 * y as isize + k as isize - 2, h) * stride);
@@ -26,14 +27,16 @@ pub(crate) fn pyr_down_into(src: &[u8], stride: usize, w: usize, h: usize, dst: 
         let (r0, r1, r2, r3, r4) = (row(0), row(1), row(2), row(3), row(4));
         let inner = &mut rowsum[2..w + 2];
         for (x, s) in inner.iter_mut().enumerate() {
-            *s = r0[x] as u32 + r4[x] as u32 + 4 * (r1[x] as u32 + r3[x] as u32) + 6 * r2[x] as u32;
+            *s = r0[x] as u16 + r4[x] as u16 + 4 * (r1[x] as u16 + r3[x] as u16) + 6 * r2[x] as u16;
         }
         for i in [0, 1, w + 2, w + 3] {
             rowsum[i] = rowsum[2 + crate::image::reflect101(i as isize - 2, w)];
         }
+        // Output x blurs the sums 2x ..= 2x + 4: the pairs x and x + 1 and the first of x + 2.
+        let (pairs, _) = rowsum.as_chunks::<2>();
         let out = &mut dst[y * dst_stride..][..dw];
-        for (o, c) in out.iter_mut().zip(rowsum.windows(5).step_by(2)) {
-            let s = c[0] + c[4] + 4 * (c[1] + c[3]) + 6 * c[2];
+        for (o, ((a, b), c)) in out.iter_mut().zip(pairs.iter().zip(&pairs[1..]).zip(&pairs[2..])) {
+            let s = a[0] + c[0] + 4 * (a[1] + b[1]) + 6 * b[0];
             *o = ((s + 128) >> 8) as u8;
         }
     }
