@@ -53,6 +53,13 @@ fn max_masked(v: &[f32], mask: &[u8]) -> f32 {
     rest.filter(|(_, &k)| k != 0).map(|(&v, _)| v).chain(m).fold(0f32, |a, b| if b > a { b } else { a })
 }
 
+/// Whether some `v[i] > t`: the cheap test that lets [`above`] skip most of the response
+/// (vertical maxima, then one compare of 8 lanes).
+fn any_above(v: &[f32; 16], t: f32) -> bool {
+    let m: [f32; 8] = std::array::from_fn(|k| if v[k + 8] > v[k] { v[k + 8] } else { v[k] });
+    m.iter().fold(false, |any, &x| any | (x > t))
+}
+
 /// Bit `i` set where `v[i] > t` (16 lanes so that it vectorises to compares and a mask).
 fn above(v: &[f32; 16], t: f32) -> u32 {
     v.iter().enumerate().fold(0, |bits, (i, &x)| bits | (((x > t) as u32) << i))
@@ -101,7 +108,8 @@ impl Candidates<'_> {
         // Most of the response is below the threshold: the pixels above it, 16 at a time.
         for x0 in (a..b).step_by(16) {
             let mut bits = match row[x0..b].first_chunk::<16>() {
-                Some(c) => above(c, thresh),
+                Some(c) if any_above(c, thresh) => above(c, thresh),
+                Some(_) => 0,
                 None => row[x0..b].iter().enumerate().fold(0, |bits, (i, &v)| bits | (((v > thresh) as u32) << i)),
             };
             while bits != 0 {

@@ -49,11 +49,14 @@ impl Level {
     #[inline(always)]
     fn reflect_padding(&mut self) {
         let (w, h, pad, stride) = (self.width, self.height, self.pad, self.stride());
+        // Where the left and right padding columns come from, the same in every row.
+        let left: Vec<usize> = (0..pad).map(|x| pad + reflect101(x as isize - pad as isize, w)).collect();
+        let right: Vec<usize> = (0..pad).map(|x| pad + reflect101((w + x) as isize, w)).collect();
         for y in pad..pad + h {
             let row = &mut self.img[y * stride..(y + 1) * stride];
-            for x in 0..pad {
-                row[x] = row[pad + reflect101(x as isize - pad as isize, w)];
-                row[pad + w + x] = row[pad + reflect101((w + x) as isize, w)];
+            for (x, (&l, &r)) in left.iter().zip(&right).enumerate() {
+                row[x] = row[l];
+                row[pad + w + x] = row[r];
             }
         }
         for y in (0..pad).chain(pad + h..h + 2 * pad) {
