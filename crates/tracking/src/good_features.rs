@@ -53,11 +53,10 @@ fn max_masked(v: &[f32], mask: &[u8]) -> f32 {
     rest.filter(|(_, &k)| k != 0).map(|(&v, _)| v).chain(m).fold(0f32, |a, b| if b > a { b } else { a })
 }
 
-/// Whether some `v[i] > t`: the cheap test that lets [`above`] skip most of the response
-/// (vertical maxima, then one compare of 8 lanes).
+/// Whether some `v[i] > t`: the cheap test (compares or-ed together) that lets [`above`]
+/// skip most of the response.
 fn any_above(v: &[f32; 16], t: f32) -> bool {
-    let m: [f32; 8] = std::array::from_fn(|k| if v[k + 8] > v[k] { v[k + 8] } else { v[k] });
-    m.iter().fold(false, |any, &x| any | (x > t))
+    v.iter().fold(false, |any, &x| any | (x > t))
 }
 
 /// Bit `i` set where `v[i] > t` (16 lanes so that it vectorises to compares and a mask).
