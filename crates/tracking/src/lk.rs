@@ -252,8 +252,10 @@ pub(crate) fn mismatch_scalar(
 /// x86_64 (the scalar ones elsewhere).
 const SSE2: u8 = 0;
 /// The AVX2 kernels.
+#[cfg(target_arch = "x86_64")]
 const AVX2: u8 = 1;
 /// The AVX2 kernels with AVX-VNNI's multiply-adds.
+#[cfg(target_arch = "x86_64")]
 const AVX2_VNNI: u8 = 2;
 
 /// Extracts the template around `(ix, iy) + (a, b)` from level `prev` and returns the
