@@ -272,13 +272,6 @@ fn lanes(v: __m128) -> [f32; 4] {
     l
 }
 
-/// `l` plus the low then the high 128-bit half of `v`.
-#[target_feature(enable = "avx2")]
-#[inline]
-fn add_halves(l: __m128, v: __m256) -> __m128 {
-    _mm_add_ps(_mm_add_ps(l, _mm256_castps256_ps128(v)), _mm256_extractf128_ps::<1>(v))
-}
-
 /// AVX2 version of `lk::template` (same arguments, same results as the scalar kernel);
 /// `VNNI`: with AVX-VNNI's multiply-adds.
 ///
@@ -437,7 +430,18 @@ unsafe fn mismatch_shape<const LOW_FULL: bool, const TAIL: usize, const VNNI: bo
     let s = Shape { low_full: LOW_FULL, tail: TAIL, last: LOW_FULL || TAIL > 0, ..Shape::new(win) };
     let q = weight_pairs(w);
     let (full, last) = (lane_order(false), last_order(s));
-    let (mut l1, mut l2) = (_mm_setzero_ps(), _mm_setzero_ps());
+    // The lane sums of b1 in the low half, of b2 in the high half.
+    let mut l = _mm256_setzero_ps();
+    // `l` plus the low 128-bit halves of the pair sums `v1` (of b1) and `v2` (of b2), then
+    // with `both` their high halves: lane by lane the additions of two 128-bit accumulators.
+    let add_groups = |l: __m256, v1: __m256, v2: __m256, both: bool| {
+        let l = _mm256_add_ps(l, _mm256_permute2f128_ps::<0x20>(v1, v2));
+        if both {
+            _mm256_add_ps(l, _mm256_permute2f128_ps::<0x31>(v1, v2))
+        } else {
+            l
+        }
+    };
     // The two tail sums in lanes 0 and 1.
     let mut tail = _mm_setzero_ps();
     // Row pointers, moved on a row at a time (at most one past the end after the last).
@@ -456,9 +460,9 @@ unsafe fn mismatch_shape<const LOW_FULL: bool, const TAIL: usize, const VNNI: bo
         unsafe {
             let r1 = r0.add(stride);
             // Lane k: It_k * Ix_k + It_{k+4} * Ix_{k+4}, exact in int32.
+            let pair = |it, g| _mm256_cvtepi32_ps(_mm256_madd_epi16(it, g));
             let mut pair_sums = |it, x: usize| {
-                l1 = add_halves(l1, _mm256_cvtepi32_ps(_mm256_madd_epi16(it, load_i16(tx.add(x)))));
-                l2 = add_halves(l2, _mm256_cvtepi32_ps(_mm256_madd_epi16(it, load_i16(ty.add(x)))));
+                l = add_groups(l, pair(it, load_i16(tx.add(x))), pair(it, load_i16(ty.add(x))), true);
             };
             if s.pairs > 0 {
                 let lower = zip_u8(r1);
@@ -474,9 +478,7 @@ unsafe fn mismatch_shape<const LOW_FULL: bool, const TAIL: usize, const VNNI: bo
                 upper = lower;
                 let (gx, gy) = (load_i16(tx.add(xl)), load_i16(ty.add(xl)));
                 if s.low_full {
-                    let group = |g| _mm256_castps256_ps128(_mm256_cvtepi32_ps(_mm256_madd_epi16(it, g)));
-                    l1 = _mm_add_ps(l1, group(gx));
-                    l2 = _mm_add_ps(l2, group(gy));
+                    l = add_groups(l, pair(it, gx), pair(it, gy), false);
                 }
                 if s.tail > 0 {
                     let it = half_i32(it, s.low_full);
@@ -488,7 +490,7 @@ unsafe fn mismatch_shape<const LOW_FULL: bool, const TAIL: usize, const VNNI: bo
         }
     }
     let tail = lanes(tail);
-    ([lanes(l1), lanes(l2)], [tail[0], tail[1]])
+    ([lanes(_mm256_castps256_ps128(l)), lanes(_mm256_extractf128_ps::<1>(l))], [tail[0], tail[1]])
 }
 
 /// Sum of `|J - I|` (grey x 32) over the window at `base` of `next` with weights `w`, as
