@@ -314,7 +314,23 @@ unsafe fn template_shape<const LOW_FULL: bool, const TAIL: usize, const VNNI: bo
     let s = Shape { low_full: LOW_FULL, tail: TAIL, last: LOW_FULL || TAIL > 0, ..Shape::new(win) };
     let q = weight_pairs(w);
     let (full, last) = (lane_order(false), last_order(s));
-    let mut l = [_mm_setzero_ps(); 3];
+    // The lane sums of A11 and A12 (low and high half), of A22.
+    let (mut l01, mut l2) = (_mm256_setzero_ps(), _mm_setzero_ps());
+    // The sums plus the low or (`high`) the high 128-bit halves of the products `p`: lane by
+    // lane the additions of three 128-bit accumulators.
+    let add_half = |(l01, l2): (__m256, __m128), p: &[__m256; 3], high: bool| {
+        if high {
+            (
+                _mm256_add_ps(l01, _mm256_permute2f128_ps::<0x31>(p[0], p[1])),
+                _mm_add_ps(l2, _mm256_extractf128_ps::<1>(p[2])),
+            )
+        } else {
+            (
+                _mm256_add_ps(l01, _mm256_permute2f128_ps::<0x20>(p[0], p[1])),
+                _mm_add_ps(l2, _mm256_castps256_ps128(p[2])),
+            )
+        }
+    };
     // The three tail sums in lanes 0, 1 and 2.
     let mut tail = _mm_setzero_ps();
     // Row pointers, moved on a row at a time (at most one past the end after the last).
@@ -352,23 +368,15 @@ unsafe fn template_shape<const LOW_FULL: bool, const TAIL: usize, const VNNI: bo
             let mut x = 0;
             for _ in 0..s.pairs {
                 let (pl, ph) = step(x, full);
-                for k in 0..3 {
-                    // Group 0: pixels 0..4 then 4..8; then group 1.
-                    let g0 = _mm_add_ps(_mm_add_ps(l[k], _mm256_castps256_ps128(pl[k])), _mm256_castps256_ps128(ph[k]));
-                    l[k] = _mm_add_ps(
-                        _mm_add_ps(g0, _mm256_extractf128_ps::<1>(pl[k])),
-                        _mm256_extractf128_ps::<1>(ph[k]),
-                    );
-                }
+                // Group 0: pixels 0..4 then 4..8; then group 1.
+                let g0 = add_half(add_half((l01, l2), &pl, false), &ph, false);
+                (l01, l2) = add_half(add_half(g0, &pl, true), &ph, true);
                 x += 16;
             }
             if s.last {
                 let (pl, ph) = step(x, last);
                 if s.low_full {
-                    for k in 0..3 {
-                        l[k] =
-                            _mm_add_ps(_mm_add_ps(l[k], _mm256_castps256_ps128(pl[k])), _mm256_castps256_ps128(ph[k]));
-                    }
+                    (l01, l2) = add_half(add_half((l01, l2), &pl, false), &ph, false);
                 }
                 if s.tail > 0 {
                     // The tail group's pixels 0..4 and 4..8, in pixel order.
@@ -387,7 +395,8 @@ unsafe fn template_shape<const LOW_FULL: bool, const TAIL: usize, const VNNI: bo
         }
     }
     let tail = lanes(tail);
-    ([lanes(l[0]), lanes(l[1]), lanes(l[2])], [tail[0], tail[1], tail[2]])
+    let (l0, l1) = (_mm256_castps256_ps128(l01), _mm256_extractf128_ps::<1>(l01));
+    ([lanes(l0), lanes(l1), lanes(l2)], [tail[0], tail[1], tail[2]])
 }
 
 /// AVX2 version of `lk::mismatch` (same arguments, same results as the scalar kernel);
