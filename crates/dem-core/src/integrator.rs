@@ -44,17 +44,35 @@ pub fn normalise(u: &mut [Vec3]) {
     }
 }
 
-/// (sin φ, 1 - cos φ), by their Taylor series to full precision for the small angles of one
-/// step (|φ| < 0.05) and by the library otherwise.
+/// (sin φ, 1 - cos φ), by their Taylor series to φ⁹ and φ¹⁰ in Horner form with the
+/// coefficients 1/n! stored (multiplications: the eight divisions of the nested form were the
+/// drift's largest cost), to full precision for the small angles of one step (|φ| < 0.05),
+/// and by the library otherwise.
 #[inline]
 fn sin_and_versine(phi: f64) -> (f64, f64) {
     if phi.abs() < 0.05 {
         let p2 = phi * phi;
-        let s = phi * (1.0 - p2 / 6.0 * (1.0 - p2 / 20.0 * (1.0 - p2 / 42.0 * (1.0 - p2 / 72.0))));
-        let c1 = p2 / 2.0 * (1.0 - p2 / 12.0 * (1.0 - p2 / 30.0 * (1.0 - p2 / 56.0 * (1.0 - p2 / 90.0))));
+        let s = phi * (1.0 - p2 * (1.0 / 6.0 - p2 * (1.0 / 120.0 - p2 * (1.0 / 5040.0 - p2 * (1.0 / 362880.0)))));
+        let c1 = p2 * (0.5 - p2 * (1.0 / 24.0 - p2 * (1.0 / 720.0 - p2 * (1.0 / 40320.0 - p2 * (1.0 / 3628800.0)))));
         (s, c1)
     } else {
         let (s, c) = phi.sin_cos();
         (s, 1.0 - c)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sin_and_versine;
+
+    #[test]
+    fn the_series_is_sine_and_versine_to_rounding() {
+        for k in -1000..=1000 {
+            let phi = 0.0499 * k as f64 / 1000.0;
+            let (s, c1) = sin_and_versine(phi);
+            let versine = 2.0 * (phi / 2.0).sin().powi(2);
+            assert!((s - phi.sin()).abs() <= 4e-16 * phi.abs(), "sin {phi}: {s} vs {}", phi.sin());
+            assert!((c1 - versine).abs() <= 1e-15 * versine, "1 - cos {phi}: {c1} vs {versine}");
+        }
     }
 }
