@@ -194,18 +194,26 @@ impl Shared<'_> {
             (1.0 / model.rod.mass, 1.0 / model.rod.i_perp, model.gravity, model.rod.half_length);
         let reach = model.reach();
         let mut own: Vec<Keyed> = Vec::new();
+        // Phase 1 for the chunk `c` of this thread's rods: half kick and drift; `moved`, or
+        // whether they moved far enough for a rebuild of the list (which it reads).
+        let begin_step = |set: &Set, c: &Range<usize>, moved: bool| -> bool {
+            // SAFETY: phase 1 writes only this thread's rows, and reads the list.
+            unsafe {
+                let (x, u, v, l) = (set.x.block(c), set.u.block(c), set.v.block(c), set.l.block(c));
+                kick(v, l, set.f.block(c), set.tau.block(c), inv_m, &g, h / 2.0);
+                drift(x, u, v, l, inv_i, h);
+                moved || self.list.get().moved(c.start, x, u, half_len)
+            }
+        };
         // SAFETY: every phase below touches what its comment says, between barriers.
         unsafe {
             self.rebuild(t, &rods);
-            // Phase 1 of step 1 (then each step's phase 3 is fused with the next one's phase
-            // 1, chunk by chunk): each thread writes only its rods' rows, and reads the list.
+            // Phase 1 of step 1; then each step's phase 3 is fused with the next one's phase
+            // 1, chunk by chunk.
             let set = self.set();
             let mut moved = false;
             for c in chunks(&rods) {
-                let (x, u, v, l) = (set.x.block(&c), set.u.block(&c), set.v.block(&c), set.l.block(&c));
-                kick(v, l, set.f.block(&c), set.tau.block(&c), inv_m, &g, h / 2.0);
-                drift(x, u, v, l, inv_i, h);
-                moved = moved || self.list.get().moved(c.start, x, u, half_len);
+                moved = begin_step(set, &c, moved);
             }
             for k in 1..=n {
                 self.stale[t].store(moved, Ordering::Relaxed);
@@ -252,9 +260,7 @@ impl Shared<'_> {
                     model.wall_forces(&mut Frictionless, c.start, time, x, u, v, l, f, tau, 0.0);
                     kick(v, l, f, tau, inv_m, &g, h / 2.0);
                     if k < n {
-                        kick(v, l, f, tau, inv_m, &g, h / 2.0);
-                        drift(x, u, v, l, inv_i, h);
-                        moved = moved || self.list.get().moved(c.start, x, u, half_len);
+                        moved = begin_step(set, &c, moved);
                     }
                 }
             }
