@@ -30,6 +30,13 @@ fn row_pass(src: &[u8], k: (f32, f32), padded: &mut [f32], diff: &mut [f32], smo
     }
 }
 
+/// Sobel's weights (k1, k2) = (1, 2) · scale in f32, scale = 1 / (4 · `block_size` · 255) in
+/// f64, as OpenCV scales them for cornerMinEigenVal.
+pub(crate) fn sobel_weights(block_size: usize) -> (f32, f32) {
+    let scale = 1.0 / (4.0 * block_size as f64 * 255.0);
+    (scale as f32, (2.0 * scale) as f32)
+}
+
 /// Rows computed in increasing order into a ring of `slots` buffers of `len` values each,
 /// as far as the rows asked for need.
 pub(crate) struct RowRing<T> {
@@ -94,8 +101,7 @@ pub(crate) fn min_eigen_val_scalar(
     mut on_row: impl FnMut(&[f32], usize, Range<usize>),
 ) {
     let (w, h) = (img.width(), img.height());
-    let scale = 1.0 / (4.0 * block_size as f64 * 255.0);
-    let k = (scale as f32, (2.0 * scale) as f32);
+    let k = sobel_weights(block_size);
     let lo = block_size / 2;
     let reflect_rows = |y: usize| -> Vec<usize> {
         (0..block_size).map(|o| reflect101(y as isize + o as isize - lo as isize, h)).collect()
@@ -176,19 +182,13 @@ pub(crate) fn min_eigen_val_scalar(
 mod tests {
     use super::*;
 
-    /// The kernel weights for `block_size`, as `min_eigen_val_scalar` computes them.
-    fn weights(block_size: usize) -> (f32, f32) {
-        let scale = 1.0 / (4.0 * block_size as f64 * 255.0);
-        (scale as f32, (2.0 * scale) as f32)
-    }
-
     /// Every FMA Sobel evaluates (row pass: pixels 0..=255; column pass of `dx`: sums of two
     /// differences and a difference) rounds once, as a hardware f32 FMA does, so that the
     /// AVX2 kernel may use one.
     #[test]
     fn fma32_is_one_rounding_on_sobel_inputs() {
         for block_size in 1..=7 {
-            let k = weights(block_size);
+            let k = sobel_weights(block_size);
             let same = |a: f32, b: f32, c: f32| assert_eq!(fma32(a, b, c).to_bits(), a.mul_add(b, c).to_bits());
             for a in 0..=255 {
                 for b in 0..=255 {

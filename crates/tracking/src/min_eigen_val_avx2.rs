@@ -177,8 +177,8 @@ const STRIP: usize = 128;
 #[target_feature(enable = "avx2,fma")]
 fn block<const B: usize>(img: GrayImage, eig: &mut [f32], mut on_row: impl FnMut(&[f32], usize, Range<usize>)) {
     let (w, h) = (img.width(), img.height());
-    let scale = 1.0 / (4.0 * B as f64 * 255.0);
-    let k = (_mm256_set1_ps(scale as f32), _mm256_set1_ps((2.0 * scale) as f32));
+    let (k1, k2) = crate::min_eigen_val::sobel_weights(B);
+    let k = (_mm256_set1_ps(k1), _mm256_set1_ps(k2));
     let (lo, hi) = (B / 2, B - 1 - B / 2);
     // Output columns per strip and gradient columns per strip, rounded up to whole vectors;
     // the product rows hold a strip's gradients, its reflected columns and the last vector's
