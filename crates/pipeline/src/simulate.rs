@@ -30,7 +30,7 @@ pub struct SimulateOptions {
     /// number.
     pub threads: Option<usize>,
     /// Threads of the warm-up, if other than `threads` (`vipgran run` warms up on every core,
-    /// while nothing else has frames to work on, then steps on one beside its analysis).
+    /// while its analysis has no frames to work on, then steps the frames on `threads`).
     pub warm_up_threads: Option<usize>,
 }
 
