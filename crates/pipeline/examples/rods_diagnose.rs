@@ -24,6 +24,8 @@ fn main() -> Result<()> {
     let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
     params.min_visible = env("MINVIS").unwrap_or(params.min_visible);
     params.max_position_std_px = env("STD").unwrap_or(params.max_position_std_px);
+    params.max_residual_noise = env("RESID").unwrap_or(params.max_residual_noise);
+    params.max_leverage_px = env("LEV").unwrap_or(params.max_leverage_px);
     params.sweeps = env("SWEEPS").map(|v| v as usize).unwrap_or(params.sweeps);
     params.detect_rounds = env("ROUNDS").map(|v| v as usize).unwrap_or(params.detect_rounds);
     let mut tracker = rods::RodTracker::new(params, cam.width_px, cam.height_px)?;
@@ -36,6 +38,8 @@ fn main() -> Result<()> {
     let mut bins = vec![[0f64; 4]; cam.width_px / 80 + 1];
     // Per true displacement bucket of 2 px: rods, rods linked, rods fitted at k within 2 px.
     let mut speed = [[0f64; 3]; 8];
+    // Fits matching a true rod: per gate failed (std, step, residual, leverage, visible, false shadow), count, Σe², per gate failed alone.
+    let mut gate = [0f64; 14];
     for k in 0..frames.min(reader.len()) {
         let snap = reader.snapshot(k)?;
         let img = renderer.render(&snap, k as u64);
@@ -86,11 +90,31 @@ fn main() -> Result<()> {
                 (tc[0] - c[0]).hypot(tc[1] - c[1]) < 2.0 && (end_on || rods::angle_difference(tt, th).abs() < 0.15)
             })
         };
+        let noise = rods::darkness::darkness(&img.data, cam.width_px, cam.height_px, Some(&mask)).noise as f64;
+        let noise_gate = (params.max_residual_noise * noise).max(0.03);
         let (mut found, mut measured, mut err2, mut wrong) = (0, 0, 0.0, 0);
         for r in &f.rods {
             match matches(r.shape.centre, r.shape.theta) {
                 Some(i) => {
                     found += 1;
+                    let q = &r.quality;
+                    let e = (truth[i].0[0] - r.shape.centre[0]).hypot(truth[i].0[1] - r.shape.centre[1]);
+                    let fails = [
+                        q.position_std_px > params.max_position_std_px,
+                        q.last_step_px > 0.05,
+                        q.residual_rms > noise_gate,
+                        q.leverage > params.max_leverage_px,
+                        q.visible < params.min_visible,
+                        q.false_shadow > params.max_false_shadow,
+                    ];
+                    gate[6] += 1.0;
+                    gate[7] += e * e;
+                    if fails.iter().filter(|&&x| x).count() == 1 {
+                        gate[8 + fails.iter().position(|&x| x).unwrap()] += 1.0;
+                    }
+                    for (g, fl) in gate.iter_mut().zip(fails) {
+                        *g += fl as u8 as f64;
+                    }
                     if r.measured {
                         measured += 1;
                         err2 +=
@@ -202,6 +226,18 @@ fn main() -> Result<()> {
             format!("{}-{} px: {:.2} linked, {:.2} measured ({})", 2 * k, 2 * k + 2, b[1] / b[0], b[2] / b[0], b[0])
         })
         .collect();
+    println!(
+        "fits matching a true rod: {} (centre rms {:.2} px); failing std {:.2}, step {:.2}, residual {:.2}, leverage {:.2}, visible {:.2}, false shadow {:.2}; failing only that gate: {:?}",
+        gate[6],
+        (gate[7] / gate[6]).sqrt(),
+        gate[0] / gate[6],
+        gate[1] / gate[6],
+        gate[2] / gate[6],
+        gate[3] / gate[6],
+        gate[4] / gate[6],
+        gate[5] / gate[6],
+        gate[8..].iter().map(|g| format!("{:.3}", g / gate[6])).collect::<Vec<_>>()
+    );
     println!("by true displacement: {}", per_speed.join("; "));
     println!("per 80-px x bin, good links' true ⟨d²⟩ / all rods' ⟨d²⟩ (links): {}", per_bin.join(", "));
     Ok(())
