@@ -9,7 +9,10 @@ uses, so the shares bound the `coverage` the rods mode can reach (docs/rod-track
     python bench/rods-visibility.py out/trajectory.h5 [--frames 0:200:40]
 
 Prints, per frame, the share of rods whose visible share is at least 0.3 / 0.5 / 0.7 / 0.9
-in the bottom view, the front view, either view and both views. Needs numpy and h5py.
+in the bottom view, the front view, either view and both views. With `--speed`, instead,
+over all the frames: per class of bottom-view visible share, the share of rods in it and
+their mean squared in-plane displacement to the next frame over their x slice's (a tracker
+that measures only well-visible rods is biased by that ratio). Needs numpy and h5py.
 """
 
 import argparse
@@ -60,15 +63,41 @@ def visible_shares(position_mm, axis, view, cam, half_px, radius_px):
     return shares
 
 
+def speed_by_visibility(f, cfg, frames, slices=8):
+    """Per bottom-view visible-share class: share of rods, ⟨d²⟩ over their x slice's ⟨d²⟩."""
+    rods, cam = cfg["particles"], cfg["camera"]["bottom"]
+    half_px = 0.5 * (rods["length_mm"] - rods["diameter_mm"]) * cam["px_per_mm"]
+    radius_px = 0.5 * rods["diameter_mm"] * cam["px_per_mm"]
+    share, d2, x = [], [], []
+    for k in frames:
+        p = f["particles/position"][k] * 1e3
+        step = (f["particles/position"][k + 1] * 1e3 - p)[:, :2] * cam["px_per_mm"]
+        share.append(visible_shares(p, f["particles/axis"][k], "bottom", cam, half_px, radius_px))
+        d2.append((step**2).sum(1))
+        x.append(p[:, 0])
+    share, d2, x = np.concatenate(share), np.concatenate(d2), np.concatenate(x)
+    slice_of = np.digitize(x, np.linspace(x.min(), x.max(), slices + 1)[1:-1])
+    relative = np.empty_like(d2)
+    for s in np.unique(slice_of):
+        relative[slice_of == s] = d2[slice_of == s] / d2[slice_of == s].mean()
+    for lo, hi in [(0, 0.1), (0.1, 0.3), (0.3, 0.5), (0.5, 0.7), (0.7, 0.9), (0.9, 1.01)]:
+        m = (share >= lo) & (share < hi)
+        print(f"visible share {lo:.1f}-{min(hi, 1):.1f}: {m.mean():.3f} of the rods, <d2> / slice's {relative[m].mean():.3f}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("trajectory")
     ap.add_argument("--frames", default="0:200:40", help="start:stop:step (default 0:200:40)")
+    ap.add_argument("--speed", action="store_true", help="displacement by visible share instead")
     args = ap.parse_args()
     f = h5py.File(args.trajectory, "r")
     cfg = tomllib.loads(f.attrs["config_toml"])
     rods = cfg["particles"]
     start, stop, step = (int(v) for v in args.frames.split(":"))
+    if args.speed:
+        speed_by_visibility(f, cfg, range(start, min(stop, f["particles/position"].shape[0] - 1), step))
+        return
     for k in range(start, min(stop, f["particles/position"].shape[0]), step):
         p = f["particles/position"][k] * 1e3
         a = f["particles/axis"][k]
