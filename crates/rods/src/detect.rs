@@ -159,7 +159,11 @@ pub fn proposals(
             let h = ((fwd + back) / 2.0 - radius).clamp(0.0, max_half_length);
             let (lo, hi) = (h + radius - back, fwd - h - radius);
             let s = if lo <= hi { 0f64.clamp(lo, hi) } else { 0.5 * (lo + hi) };
-            RodShape { centre: [seed[0] as f64 + s * theta.cos(), seed[1] as f64 + s * theta.sin()], theta, half_length: h }
+            RodShape {
+                centre: [seed[0] as f64 + s * theta.cos(), seed[1] as f64 + s * theta.sin()],
+                theta,
+                half_length: h,
+            }
         })
         .collect()
 }
@@ -192,12 +196,12 @@ mod tests {
     fn a_cross_of_two_bars_gives_both_axes_the_longer_first() {
         let (w, h) = (160, 160);
         let mut mask = vec![0u8; w * h];
-        for k in 0..w * h {
+        for (k, m) in mask.iter_mut().enumerate() {
             let (col, row) = ((k % w) as i64, (k / w) as i64);
             let horizontal = (70..90).contains(&row) && (30..130).contains(&col);
             let vertical = (70..90).contains(&col) && (40..120).contains(&row);
             if horizontal || vertical {
-                mask[k] = 255;
+                *m = 255;
             }
         }
         let axes = proposals(&mask, w, h, [80, 80], 10.0, 60.0, 24, 3);
