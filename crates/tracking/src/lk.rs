@@ -340,31 +340,36 @@ fn window_error<const K: u8>(t: &Template, next: &Level, pt: [f32; 2], win: usiz
     Some(err as f32 / (32 * win * win) as f32)
 }
 
-/// Asks the cache for the full-resolution windows a point starting at `pt` (top-left
-/// corner) will read last, after the coarser levels: its template in `prev` (image and
-/// derivatives) and, where small motions keep it, its window in `next`. The levels are
-/// megabytes and the points in the order of their corner response, so these rows are
-/// otherwise fetched from memory while the tracker waits.
+/// Asks the cache for the windows a point at `p0` (level-0 pixels) will read on the pyramid
+/// levels `levels`: its template in `prev` (image and derivatives) and, where small motions
+/// keep it, its window in `next`. The levels are megabytes and the points far apart, so
+/// these rows are otherwise fetched from memory while the tracker waits.
 #[inline(always)]
-fn prefetch_window(prev: &Level, next: &Level, pt: [f32; 2], win: usize) {
-    let (ix, iy) = (pt[0].floor() as i32, pt[1].floor() as i32);
-    if out_of_bounds(ix, iy, win as i32, prev) {
-        return;
-    }
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        let (base, stride) = (offset(prev, ix, iy), prev.stride());
-        for y in 0..=win {
-            let o = base + y * stride;
-            // SAFETY: prefetching never faults; the addresses are inside the levels anyway.
-            unsafe {
-                for p in [prev.img.as_ptr().add(o), prev.img.as_ptr().add(o + win), next.img.as_ptr().add(o)] {
-                    _mm_prefetch::<_MM_HINT_T0>(p as *const i8);
-                }
-                for plane in [&prev.dx, &prev.dy] {
-                    _mm_prefetch::<_MM_HINT_T0>(plane.as_ptr().add(o) as *const i8);
-                    _mm_prefetch::<_MM_HINT_T0>(plane.as_ptr().add(o + win) as *const i8);
+fn prefetch_windows(prev: &Pyramid, next: &Pyramid, levels: std::ops::RangeInclusive<usize>, p0: [f32; 2]) {
+    let win = prev.window;
+    let half = (win as f32 - 1.0) * 0.5;
+    for level in levels {
+        let (prev, next) = (&prev.levels[level], &next.levels[level]);
+        let scale = (1.0 / (1u32 << level) as f64) as f32;
+        let (ix, iy) = ((p0[0] * scale - half).floor() as i32, (p0[1] * scale - half).floor() as i32);
+        if out_of_bounds(ix, iy, win as i32, prev) {
+            continue;
+        }
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            let (base, stride) = (offset(prev, ix, iy), prev.stride());
+            for y in 0..=win {
+                let o = base + y * stride;
+                // SAFETY: prefetching never faults; the addresses are inside the levels anyway.
+                unsafe {
+                    for p in [prev.img.as_ptr().add(o), prev.img.as_ptr().add(o + win), next.img.as_ptr().add(o)] {
+                        _mm_prefetch::<_MM_HINT_T0>(p as *const i8);
+                    }
+                    for plane in [&prev.dx, &prev.dy] {
+                        _mm_prefetch::<_MM_HINT_T0>(plane.as_ptr().add(o) as *const i8);
+                        _mm_prefetch::<_MM_HINT_T0>(plane.as_ptr().add(o + win) as *const i8);
+                    }
                 }
             }
         }
@@ -391,7 +396,8 @@ fn track_point<const K: u8>(
     let mut next_pt = [0f32; 2];
     let mut status = true;
     let mut error = 0f32;
-    prefetch_window(&prev.levels[0], &next.levels[0], [p0[0] - half, p0[1] - half], win);
+    // The full-resolution windows, read last, after the coarser levels.
+    prefetch_windows(prev, next, 0..=0, p0);
     for level in (0..=max_level).rev() {
         let (pl, nl) = (&prev.levels[level], &next.levels[level]);
         let scale = (1.0 / (1u32 << level) as f64) as f32;
@@ -541,7 +547,11 @@ fn track_all_any<const K: u8>(
         let p = points[i as usize];
         (((p[1] / band).max(0.0) as u32), p[0].max(0.0) as u32)
     });
-    for i in order.into_iter().map(|i| i as usize) {
+    for (k, i) in order.iter().map(|&i| i as usize).enumerate() {
+        // The coarse windows of the next point, read first, while this one is tracked.
+        if let Some(&j) = order.get(k + 1) {
+            prefetch_windows(prev, next, 1..=levels, points[j as usize]);
+        }
         let (p1, st, err) = track_point::<K>(prev, next, levels, points[i], params, &mut t, with_error);
         out.points[i] = p1;
         out.status[i] = st;
