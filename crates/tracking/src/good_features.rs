@@ -5,7 +5,7 @@
 use std::ops::Range;
 
 use crate::image::GrayImage;
-use crate::min_eigen_val::min_eigen_val_into;
+use crate::min_eigen_val::min_eigen_val_rows;
 use crate::TrackingError;
 
 /// Parameters of [`good_features`]; the defaults are PyTrx calcSparseVelocity's.
@@ -87,12 +87,13 @@ impl Candidates<'_> {
         (self.max as f64 * self.quality) as f32
     }
 
-    /// The columns `cols` of row `y` of `eig` are final (and the rows above them, and the
-    /// columns left of them in every row): takes them into the maximum, then tests the pixels
-    /// of row `y - 1` whose neighbours are all final, columns `cols` moved one to the left.
-    fn row(&mut self, eig: &[f32], y: usize, cols: Range<usize>) {
+    /// The columns `cols` of row `y` of the response are final (and the rows above them, and
+    /// the columns left of them in every row), `rows` the rows `y - 2 ..= y`: takes them into
+    /// the maximum, then tests the pixels of row `y - 1` whose neighbours are all final,
+    /// columns `cols` moved one to the left.
+    fn row(&mut self, rows: [&[f32]; 3], y: usize, cols: Range<usize>) {
         let w = self.w;
-        let r = &eig[y * w..][cols.clone()];
+        let r = &rows[2][cols.clone()];
         let m = match self.mask {
             None => max_f32(r),
             Some(m) => max_masked(r, &m[y * w..][cols.clone()]),
@@ -102,7 +103,7 @@ impl Candidates<'_> {
             return;
         }
         let (y, thresh) = (y - 1, self.thresh());
-        let (up, row, down) = (&eig[(y - 1) * w..y * w], &eig[y * w..(y + 1) * w], &eig[(y + 1) * w..(y + 2) * w]);
+        let [up, row, down] = rows;
         let (a, b) = (cols.start.saturating_sub(1).max(1), cols.end - 1);
         // Most of the response is below the threshold: the pixels above it, 16 at a time.
         for x0 in (a..b).step_by(16) {
@@ -139,16 +140,6 @@ pub fn good_features(
     params: &CornerParams,
     mask: Option<GrayImage>,
 ) -> Result<Vec<[f32; 2]>, TrackingError> {
-    good_features_with(img, params, mask, &mut Vec::new())
-}
-
-/// [`good_features`] with `eig` as the buffer of the corner response (reused memory).
-pub(crate) fn good_features_with(
-    img: GrayImage,
-    params: &CornerParams,
-    mask: Option<GrayImage>,
-    eig: &mut Vec<f32>,
-) -> Result<Vec<[f32; 2]>, TrackingError> {
     if params.quality.is_nan()
         || params.quality <= 0.0
         || params.min_distance.is_nan()
@@ -165,7 +156,7 @@ pub(crate) fn good_features_with(
     let (w, h) = (img.width(), img.height());
     let mask = mask.map(|m| m.data());
     let mut scan = Candidates { w, quality: params.quality, mask, max: 0.0, cand: Vec::new() };
-    min_eigen_val_into(img, params.block_size, eig, |eig, y, cols| scan.row(eig, y, cols));
+    min_eigen_val_rows(img, params.block_size, |rows, y, cols| scan.row(rows, y, cols));
     let thresh = scan.thresh();
     let mut cand = scan.cand;
     cand.retain(|c| c.0 > thresh);

@@ -55,6 +55,48 @@ impl<T: Copy + Default> RowRing<T> {
     }
 }
 
+/// The last three rows of the response as a kernel computes them, for its consumer: a
+/// ring of three full-width rows, and the last two columns of every row of the previous
+/// vertical strip (the AVX2 kernel works in strips; a strip's first pixels have neighbours
+/// in the one before), so that the whole response is never stored.
+pub(crate) struct EigRows {
+    rows: [Vec<f32>; 3],
+    /// Columns `x0 - 2` and `x0 - 1` of every row, of the strip ending at `x0`.
+    seam: Vec<[f32; 2]>,
+}
+
+impl EigRows {
+    pub(crate) fn new(w: usize, h: usize) -> Self {
+        EigRows { rows: std::array::from_fn(|_| vec![0.0; w]), seam: vec![[0.0; 2]; h] }
+    }
+
+    /// Where the columns `cols` of row `y` go.
+    pub(crate) fn row_mut(&mut self, y: usize, cols: Range<usize>) -> &mut [f32] {
+        &mut self.rows[y % 3][cols]
+    }
+
+    /// The columns `cols` of row `y` are written: `on_row([row y - 2, row y - 1, row y], y,
+    /// cols)`, each row holding its columns `cols.start - 2 .. cols.end` (those of the rows
+    /// above from `y = 2` on).
+    pub(crate) fn done(
+        &mut self,
+        y: usize,
+        cols: Range<usize>,
+        on_row: &mut impl FnMut([&[f32]; 3], usize, Range<usize>),
+    ) {
+        let (x0, x1) = (cols.start, cols.end);
+        let w = self.rows[0].len();
+        let row = &mut self.rows[y % 3];
+        if x0 >= 2 {
+            row[x0 - 2..x0].copy_from_slice(&self.seam[y]);
+        }
+        if x1 < w {
+            self.seam[y].copy_from_slice(&row[x1 - 2..x1]);
+        }
+        on_row([&self.rows[(y + 1) % 3], &self.rows[(y + 2) % 3], &self.rows[y % 3]], y, cols);
+    }
+}
+
 /// cv2.cornerMinEigenVal(img, block_size, 3): per pixel, the smaller eigenvalue of
 /// `[[Sxx, Sxy], [Sxy, Syy]] / 2`, the Sobel gradient products summed (unnormalised box
 /// filter, reflect-101) over `block_size x block_size`. Row-major `[height * width]`.
@@ -65,29 +107,30 @@ impl<T: Copy + Default> RowRing<T> {
 /// f64 (row sums then column sums), eigenvalue in f32. Streams over rows: a few row buffers,
 /// no whole-image temporaries.
 pub fn min_eigen_val(img: GrayImage, block_size: usize) -> Vec<f32> {
-    let mut eig = Vec::new();
-    min_eigen_val_into(img, block_size, &mut eig, |_, _, _| {});
+    let w = img.width();
+    let mut eig = vec![0.0; w * img.height()];
+    min_eigen_val_rows(img, block_size, |rows, y, cols| {
+        eig[y * w..][cols.clone()].copy_from_slice(&rows[2][cols]);
+    });
     eig
 }
 
-/// [`min_eigen_val`] into `eig` (resized to `width * height`), reusing its memory.
-/// `on_row(eig, y, cols)` is called each time the columns `cols` of row `y` are final, the
-/// rows of a column in increasing order (the AVX2 kernel works in vertical strips), while
-/// the rows around them are still in the cache.
-pub(crate) fn min_eigen_val_into(
+/// [`min_eigen_val`] handed over a row at a time instead of stored: `on_row(rows, y, cols)`
+/// as [`EigRows::done`] calls it, each time the columns `cols` of row `y` are final, the
+/// rows of a column in increasing order (the AVX2 kernel works in vertical strips), the
+/// columns left of `cols` final in every row.
+pub(crate) fn min_eigen_val_rows(
     img: GrayImage,
     block_size: usize,
-    eig: &mut Vec<f32>,
-    on_row: impl FnMut(&[f32], usize, Range<usize>),
+    on_row: impl FnMut([&[f32]; 3], usize, Range<usize>),
 ) {
     assert!(block_size >= 1, "block_size must be at least 1");
-    eig.resize(img.width() * img.height(), 0.0);
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
         // SAFETY: the CPU supports AVX2 and FMA, checked just above.
-        return unsafe { crate::min_eigen_val_avx2::min_eigen_val(img, block_size, eig, on_row) };
+        return unsafe { crate::min_eigen_val_avx2::min_eigen_val(img, block_size, on_row) };
     }
-    min_eigen_val_scalar(img, block_size, eig, on_row)
+    min_eigen_val_scalar(img, block_size, on_row)
 }
 
 /// cornerMinEigenVal one pixel at a time (vectorised by the compiler where it can): the
@@ -97,10 +140,10 @@ pub(crate) fn min_eigen_val_into(
 pub(crate) fn min_eigen_val_scalar(
     img: GrayImage,
     block_size: usize,
-    eig: &mut [f32],
-    mut on_row: impl FnMut(&[f32], usize, Range<usize>),
+    mut on_row: impl FnMut([&[f32]; 3], usize, Range<usize>),
 ) {
     let (w, h) = (img.width(), img.height());
+    let mut eig = EigRows::new(w, h);
     let k = sobel_weights(block_size);
     let lo = block_size / 2;
     let reflect_rows = |y: usize| -> Vec<usize> {
@@ -169,12 +212,12 @@ pub(crate) fn min_eigen_val_scalar(
                 }
             }
         }
-        let out = &mut eig[y * w..(y + 1) * w];
+        let out = eig.row_mut(y, 0..w);
         for (o, ((&s0, &s1), &s2)) in out.iter_mut().zip(acc[0].iter().zip(&acc[1]).zip(&acc[2])) {
             let (a, b, c) = (s0 as f32 * 0.5, s1 as f32, s2 as f32 * 0.5);
             *o = (a + c) - ((a - c) * (a - c) + b * b).sqrt();
         }
-        on_row(eig, y, 0..w);
+        eig.done(y, 0..w, &mut on_row);
     }
 }
 
@@ -230,6 +273,16 @@ mod tests {
             .collect()
     }
 
+    /// The response around each pixel of `cols` of row `y` that the rows `rows` (rows `y - 2
+    /// ..= y`, only row `y` for `y < 2`) hand over, as `(y, x, bits)`.
+    fn handed_over(out: &mut Vec<(usize, usize, Vec<u32>)>, rows: [&[f32]; 3], y: usize, cols: Range<usize>) {
+        let rows = if y >= 2 { &rows[..] } else { &rows[2..] };
+        for x in cols {
+            let around = (x.saturating_sub(2)..=x).flat_map(|c| rows.iter().map(move |r| r[c].to_bits()));
+            out.push((y, x, around.collect()));
+        }
+    }
+
     #[test]
     fn avx2_kernel_matches_scalar_bit_for_bit() {
         #[cfg(target_arch = "x86_64")]
@@ -255,12 +308,18 @@ mod tests {
                     let data = image(w, h, n as u64 + 1, smooth);
                     let img = GrayImage::new(&data, w, h).unwrap();
                     for block_size in 1..=8 {
-                        let (mut simd, mut scalar) = (vec![0f32; w * h], vec![0f32; w * h]);
+                        // What each call hands over: every pixel of `cols` with the ones up to two
+                        // columns left of it, in its row and the two above (bits).
+                        let (mut simd, mut scalar) = (Vec::new(), Vec::new());
                         // SAFETY: the CPU supports AVX2 and FMA, checked above.
-                        unsafe { crate::min_eigen_val_avx2::min_eigen_val(img, block_size, &mut simd, |_, _, _| {}) };
-                        min_eigen_val_scalar(img, block_size, &mut scalar, |_, _, _| {});
-                        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                        assert_eq!(bits(&simd), bits(&scalar), "{w} x {h}, smooth {smooth}, block {block_size}");
+                        unsafe {
+                            crate::min_eigen_val_avx2::min_eigen_val(img, block_size, |r, y, c| {
+                                handed_over(&mut simd, r, y, c)
+                            })
+                        };
+                        min_eigen_val_scalar(img, block_size, |r, y, c| handed_over(&mut scalar, r, y, c));
+                        simd.sort_unstable();
+                        assert_eq!(simd, scalar, "{w} x {h}, smooth {smooth}, block {block_size}");
                     }
                 }
             }

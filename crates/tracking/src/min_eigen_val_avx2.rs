@@ -12,7 +12,7 @@ use std::arch::x86_64::*;
 use std::ops::Range;
 
 use crate::image::{reflect101, GrayImage};
-use crate::min_eigen_val::{min_eigen_val_scalar, RowRing};
+use crate::min_eigen_val::{min_eigen_val_scalar, EigRows, RowRing};
 
 /// Sobel's row pass (the scalar `row_pass`) over the columns `cols` of image row `src`:
 /// `diff = c - a` and `smooth = fma(c, k1, fma(b, k2, a * k1))` on the row reflect-101
@@ -150,21 +150,16 @@ fn eigen_row<const B: usize>(rows: [&[f64]; B], wv: usize, out: &mut [f32]) {
 /// [`crate::min_eigen_val`] with AVX2 and FMA, bit for bit the scalar code's result: the
 /// kernel for block sizes 1 to 7, the scalar code compiled for AVX2 for larger blocks.
 #[target_feature(enable = "avx2,fma")]
-pub(crate) fn min_eigen_val(
-    img: GrayImage,
-    block_size: usize,
-    eig: &mut [f32],
-    on_row: impl FnMut(&[f32], usize, Range<usize>),
-) {
+pub(crate) fn min_eigen_val(img: GrayImage, block_size: usize, on_row: impl FnMut([&[f32]; 3], usize, Range<usize>)) {
     match block_size {
-        1 => block::<1>(img, eig, on_row),
-        2 => block::<2>(img, eig, on_row),
-        3 => block::<3>(img, eig, on_row),
-        4 => block::<4>(img, eig, on_row),
-        5 => block::<5>(img, eig, on_row),
-        6 => block::<6>(img, eig, on_row),
-        7 => block::<7>(img, eig, on_row),
-        _ => min_eigen_val_scalar(img, block_size, eig, on_row),
+        1 => block::<1>(img, on_row),
+        2 => block::<2>(img, on_row),
+        3 => block::<3>(img, on_row),
+        4 => block::<4>(img, on_row),
+        5 => block::<5>(img, on_row),
+        6 => block::<6>(img, on_row),
+        7 => block::<7>(img, on_row),
+        _ => min_eigen_val_scalar(img, block_size, on_row),
     }
 }
 
@@ -173,10 +168,11 @@ const STRIP: usize = 128;
 
 /// The kernel for blocks of `B x B` pixels: the scalar code's streaming over rows, in
 /// vertical strips of [`STRIP`] output columns (each with the gradients of the `B - 1`
-/// columns around it); `on_row` as for `min_eigen_val_into`, a strip's row at a time.
+/// columns around it); `on_row` as for `min_eigen_val_rows`, a strip's row at a time.
 #[target_feature(enable = "avx2,fma")]
-fn block<const B: usize>(img: GrayImage, eig: &mut [f32], mut on_row: impl FnMut(&[f32], usize, Range<usize>)) {
+fn block<const B: usize>(img: GrayImage, mut on_row: impl FnMut([&[f32]; 3], usize, Range<usize>)) {
     let (w, h) = (img.width(), img.height());
+    let mut eig = EigRows::new(w, h);
     let (k1, k2) = crate::min_eigen_val::sobel_weights(B);
     let k = (_mm256_set1_ps(k1), _mm256_set1_ps(k2));
     let (lo, hi) = (B / 2, B - 1 - B / 2);
@@ -226,8 +222,8 @@ fn block<const B: usize>(img: GrayImage, eig: &mut [f32], mut on_row: impl FnMut
                 }
                 hsum.done += 1;
             }
-            eigen_row::<B>(std::array::from_fn(|o| hsum.row(rows[o])), sv, &mut eig[y * w + x0..y * w + x1]);
-            on_row(eig, y, x0..x1);
+            eigen_row::<B>(std::array::from_fn(|o| hsum.row(rows[o])), sv, eig.row_mut(y, x0..x1));
+            eig.done(y, x0..x1, &mut on_row);
         }
     }
 }

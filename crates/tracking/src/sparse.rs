@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 
 use crate::equalize::{equalize, Equalization};
-use crate::good_features::{good_features_with, CornerParams};
+use crate::good_features::{good_features, CornerParams};
 use crate::image::GrayImage;
 use crate::lk::{track_all, LkParams};
 use crate::pyramid::Pyramid;
@@ -80,13 +80,11 @@ pub fn track_sparse(
     out
 }
 
-/// The big buffers of [`track_sparse`] (two pyramids and the corner response, about 17 MB
-/// for 1024 x 900 frames), kept per thread so that consecutive pairs reuse the memory
+/// The big buffers of [`track_sparse`] (two pyramids, about 13 MB for 1024 x 900 frames), kept per thread so that consecutive pairs reuse the memory
 /// instead of faulting in fresh pages.
 #[derive(Default)]
 struct Scratch {
     pyramids: Option<(Pyramid, Pyramid)>,
-    eig: Vec<f32>,
 }
 
 thread_local! {
@@ -109,7 +107,7 @@ fn track_sparse_in(
         }
         None => (img0, img1),
     };
-    let p0 = good_features_with(a, &params.corners, mask, &mut s.eig)?;
+    let p0 = good_features(a, &params.corners, mask)?;
     let (win, levels) = (params.lk.window_px, params.lk.max_level);
     let (pa, pb) = match &mut s.pyramids {
         Some((pa, pb)) => {
@@ -167,14 +165,13 @@ pub struct SparseSequence {
     last: Option<(Pyramid, Vec<[f32; 2]>)>,
     /// The pyramid of the frame before it, rebuilt in place for the next frame.
     spare: Option<Pyramid>,
-    eig: Vec<f32>,
 }
 
 impl SparseSequence {
     /// A sequence with `params`, before its first frame.
     pub fn new(params: &SparseParams) -> Result<SparseSequence, TrackingError> {
         check_params(params)?;
-        Ok(SparseSequence { params: *params, last: None, spare: None, eig: Vec::new() })
+        Ok(SparseSequence { params: *params, last: None, spare: None })
     }
 
     /// Feeds the next frame, with the mask its corners may be seeded in (as `mask` of
@@ -198,7 +195,7 @@ impl SparseSequence {
         };
         let (win, levels) = (self.params.lk.window_px, self.params.lk.max_level);
         let (corners, pyramid) = rayon::join(
-            || good_features_with(img, &self.params.corners, mask, &mut self.eig),
+            || good_features(img, &self.params.corners, mask),
             || match self.spare.take() {
                 Some(mut p) => {
                     p.rebuild(img, win, levels, true);
