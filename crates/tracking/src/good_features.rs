@@ -167,7 +167,10 @@ pub fn good_features(
     if params.min_distance >= 1.0 {
         let cell = params.min_distance.round_ties_even() as usize;
         let (gw, gh) = (w.div_ceil(cell), h.div_ceil(cell));
-        let mut grid: Vec<Vec<[f32; 2]>> = vec![Vec::new(); gw * gh];
+        // The accepted corners of each cell as a linked list: the cell's last corner (index
+        // into `corners`, NONE for none) and each corner's predecessor in its cell.
+        const NONE: u32 = u32::MAX;
+        let (mut last, mut before) = (vec![NONE; gw * gh], Vec::new());
         let min_d2 = params.min_distance * params.min_distance;
         for &(_, i) in &cand {
             let (x, y) = (i as usize % w, i as usize / w);
@@ -175,14 +178,21 @@ pub fn good_features(
             let (fx, fy) = (x as f32, y as f32);
             let near = (cy.saturating_sub(1)..=(cy + 1).min(gh - 1)).any(|gy| {
                 (cx.saturating_sub(1)..=(cx + 1).min(gw - 1)).any(|gx| {
-                    grid[gy * gw + gx].iter().any(|p| {
+                    let mut k = last[gy * gw + gx];
+                    while k != NONE {
+                        let p: [f32; 2] = corners[k as usize];
                         let (ddx, ddy) = (fx - p[0], fy - p[1]);
-                        ((ddx * ddx + ddy * ddy) as f64) < min_d2
-                    })
+                        if ((ddx * ddx + ddy * ddy) as f64) < min_d2 {
+                            return true;
+                        }
+                        k = before[k as usize];
+                    }
+                    false
                 })
             });
             if !near {
-                grid[cy * gw + cx].push([fx, fy]);
+                before.push(last[cy * gw + cx]);
+                last[cy * gw + cx] = corners.len() as u32;
                 corners.push([fx, fy]);
                 if full(corners.len()) {
                     break;
