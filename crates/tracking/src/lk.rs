@@ -484,11 +484,14 @@ pub fn lk_pyramids(
         )));
     }
     let levels = prev.max_level().min(next.max_level()).min(params.max_level);
-    Ok(track_all(prev, next, levels, points, params, true))
+    Ok(track_all(prev, next, levels, points, params, true, false).0)
 }
 
 /// [`track_point`] for every point; `with_error`: compute the error (and the status test
-/// it carries), which [`crate::track_sparse`] does not use.
+/// it carries), which [`crate::track_sparse`] does not use; `back`: also track each found
+/// point back from `next` to `prev` right after it (the positions returned second, else
+/// none), as a second call from the found points would, while the windows both directions
+/// read in the same frames are still in the cache.
 pub(crate) fn track_all(
     prev: &Pyramid,
     next: &Pyramid,
@@ -496,19 +499,20 @@ pub(crate) fn track_all(
     points: &[[f32; 2]],
     params: &LkParams,
     with_error: bool,
-) -> LkResult {
+    back: bool,
+) -> (LkResult, Vec<[f32; 2]>) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2, checked just above, and AVX-VNNI where asked for.
         return unsafe {
             if std::arch::is_x86_feature_detected!("avxvnni") {
-                track_all_avx2::<AVX2_VNNI>(prev, next, levels, points, params, with_error)
+                track_all_avx2::<AVX2_VNNI>(prev, next, levels, points, params, with_error, back)
             } else {
-                track_all_avx2::<AVX2>(prev, next, levels, points, params, with_error)
+                track_all_avx2::<AVX2>(prev, next, levels, points, params, with_error, back)
             }
         };
     }
-    track_all_any::<SSE2>(prev, next, levels, points, params, with_error)
+    track_all_any::<SSE2>(prev, next, levels, points, params, with_error, back)
 }
 
 /// [`track_all_any`] compiled with AVX2 enabled, with the AVX2 kernels (16 pixels a step;
@@ -523,8 +527,9 @@ unsafe fn track_all_avx2<const K: u8>(
     points: &[[f32; 2]],
     params: &LkParams,
     with_error: bool,
-) -> LkResult {
-    track_all_any::<K>(prev, next, levels, points, params, with_error)
+    back: bool,
+) -> (LkResult, Vec<[f32; 2]>) {
+    track_all_any::<K>(prev, next, levels, points, params, with_error, back)
 }
 
 #[inline(always)]
@@ -535,10 +540,12 @@ fn track_all_any<const K: u8>(
     points: &[[f32; 2]],
     params: &LkParams,
     with_error: bool,
-) -> LkResult {
+    back: bool,
+) -> (LkResult, Vec<[f32; 2]>) {
     let mut t = Template::new(params.window_px);
     let n = points.len();
     let mut out = LkResult { points: vec![[0.0; 2]; n], status: vec![false; n], error: vec![0.0; n] };
+    let mut returned = vec![[0.0; 2]; if back { n } else { 0 }];
     // Points are independent: visiting them in raster order of bands of rows lets windows
     // that overlap share the cache (the results go back to the input order).
     let band = params.window_px.max(1) as f32;
@@ -551,13 +558,19 @@ fn track_all_any<const K: u8>(
         // The coarse windows of the next point, read first, while this one is tracked.
         if let Some(&j) = order.get(k + 1) {
             prefetch_windows(prev, next, 1..=levels, points[j as usize]);
+            if back {
+                prefetch_windows(next, prev, 1..=levels, points[j as usize]);
+            }
         }
         let (p1, st, err) = track_point::<K>(prev, next, levels, points[i], params, &mut t, with_error);
         out.points[i] = p1;
         out.status[i] = st;
         out.error[i] = if st { err } else { 0.0 };
+        if back {
+            returned[i] = track_point::<K>(next, prev, levels, p1, params, &mut t, false).0;
+        }
     }
-    out
+    (out, returned)
 }
 
 /// cv2.calcOpticalFlowPyrLK(img0, img1, points, None, winSize=(window_px, window_px),

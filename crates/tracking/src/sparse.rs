@@ -139,10 +139,9 @@ fn check_params(params: &SparseParams) -> Result<(), TrackingError> {
 fn forward_backward(pa: &Pyramid, pb: &Pyramid, p0: Vec<[f32; 2]>, params: &SparseParams) -> SparseTracks {
     // Same levels, window and derivatives as lk_pyramids checks; the error is not needed.
     let levels = pa.max_level().min(params.lk.max_level);
-    let fwd = track_all(pa, pb, levels, &p0, &params.lk, false);
-    let back = track_all(pb, pa, levels, &fwd.points, &params.lk, false);
+    let (fwd, back) = track_all(pa, pb, levels, &p0, &params.lk, false, true);
     let mut out = SparseTracks::default();
-    for ((q0, q1), qb) in p0.iter().zip(&fwd.points).zip(&back.points) {
+    for ((q0, q1), qb) in p0.iter().zip(&fwd.points).zip(&back) {
         let (dx, dy) = (q0[0] - qb[0], q0[1] - qb[1]);
         let dist = (dx * dx + dy * dy).sqrt();
         if dist < params.backtrack_px {
