@@ -123,12 +123,7 @@ impl Pyramid {
     #[inline(always)]
     fn rebuild_any(&mut self, img: GrayImage, window: usize, max_level: usize, with_derivatives: bool) {
         self.window = window;
-        let (mut w, mut h) = (img.width(), img.height());
-        let mut count = 1;
-        while count <= max_level && w.div_ceil(2) > window && h.div_ceil(2) > window {
-            (w, h) = (w.div_ceil(2), h.div_ceil(2));
-            count += 1;
-        }
+        let count = level_count(img.width(), img.height(), window, max_level);
         self.levels.resize_with(count, Level::default);
         let first = &mut self.levels[0];
         first.resize(img.width(), img.height(), window);
@@ -161,6 +156,17 @@ impl Pyramid {
         }
     }
 
+    /// Whether this pyramid is what [`Pyramid::new`] would build from these arguments (the
+    /// same image bytes): a frame pair that starts where the last one ended can reuse it.
+    pub(crate) fn is_of(&self, img: GrayImage, window: usize, max_level: usize, with_derivatives: bool) -> bool {
+        let first = &self.levels[0];
+        self.window == window
+            && (first.width, first.height) == (img.width(), img.height())
+            && self.levels.len() == level_count(img.width(), img.height(), window, max_level)
+            && self.has_derivatives() == with_derivatives
+            && (0..img.height()).all(|y| &first.img[first.origin() + y * first.stride()..][..img.width()] == img.row(y))
+    }
+
     /// The highest level built (0 = the image alone).
     pub fn max_level(&self) -> usize {
         self.levels.len() - 1
@@ -180,6 +186,17 @@ impl Pyramid {
     pub fn size(&self) -> (usize, usize) {
         (self.levels[0].width, self.levels[0].height)
     }
+}
+
+/// Levels of a pyramid of a `w x h` image: up to `max_level + 1`, stopping, as OpenCV
+/// does, before a level whose width or height would be `<= window`.
+fn level_count(mut w: usize, mut h: usize, window: usize, max_level: usize) -> usize {
+    let mut count = 1;
+    while count <= max_level && w.div_ceil(2) > window && h.div_ceil(2) > window {
+        (w, h) = (w.div_ceil(2), h.div_ceil(2));
+        count += 1;
+    }
+    count
 }
 
 #[cfg(test)]
@@ -210,6 +227,18 @@ mod tests {
         assert_eq!(&l.img[3 * s..3 * s + 4], &[3, 2, 1, 0]);
         assert_eq!((l.dx[0], l.dy[0]), (0, 0));
         assert_ne!((l.dx[3 * s + 3 + 2], l.dy[3 * s + 3 + 2]), (0, 0));
+    }
+
+    #[test]
+    fn is_of_tells_the_image_and_the_layout() {
+        let mut data: Vec<u8> = (0..40 * 30).map(|i| (i * 13 % 251) as u8).collect();
+        let p = Pyramid::new(GrayImage::new(&data, 40, 30).unwrap(), 5, 2, true);
+        let img = GrayImage::new(&data, 40, 30).unwrap();
+        assert!(p.is_of(img, 5, 2, true));
+        assert!(!p.is_of(img, 6, 2, true) && !p.is_of(img, 5, 1, true) && !p.is_of(img, 5, 2, false));
+        assert!(!p.is_of(GrayImage::new(&data, 30, 40).unwrap(), 5, 2, true));
+        data[40 * 29 + 39] ^= 1;
+        assert!(!p.is_of(GrayImage::new(&data, 40, 30).unwrap(), 5, 2, true));
     }
 
     #[test]

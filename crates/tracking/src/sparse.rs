@@ -111,7 +111,14 @@ fn track_sparse_in(
     let (win, levels) = (params.lk.window_px, params.lk.max_level);
     let (pa, pb) = match &mut s.pyramids {
         Some((pa, pb)) => {
-            rayon::join(|| pa.rebuild(a, win, levels, true), || pb.rebuild(b, win, levels, true));
+            if pb.is_of(a, win, levels, true) {
+                // This pair starts with the last pair's second frame (consecutive pairs of a
+                // sequence): its pyramid is reused, as SparseSequence does.
+                std::mem::swap(pa, pb);
+                pb.rebuild(b, win, levels, true);
+            } else {
+                rayon::join(|| pa.rebuild(a, win, levels, true), || pb.rebuild(b, win, levels, true));
+            }
             (&*pa, &*pb)
         }
         none => {
