@@ -562,12 +562,19 @@ fn track_all_any<const K: u8>(
                 prefetch_windows(next, prev, 1..=levels, points[j as usize]);
             }
         }
-        let (p1, st, err) = track_point::<K>(prev, next, levels, points[i], params, &mut t, with_error);
-        out.points[i] = p1;
-        out.status[i] = st;
-        out.error[i] = if st { err } else { 0.0 };
-        if back {
-            returned[i] = track_point::<K>(next, prev, levels, p1, params, &mut t, false).0;
+        // Forward, then (with `back`) from where it was found back: one call site, so that the
+        // kernels are inlined once.
+        let mut from = points[i];
+        for (d, (a, b)) in [(prev, next), (next, prev)].into_iter().take(1 + back as usize).enumerate() {
+            let (found, st, err) = track_point::<K>(a, b, levels, from, params, &mut t, with_error && d == 0);
+            if d == 0 {
+                out.points[i] = found;
+                out.status[i] = st;
+                out.error[i] = if st { err } else { 0.0 };
+            } else {
+                returned[i] = found;
+            }
+            from = found;
         }
     }
     (out, returned)
