@@ -340,31 +340,36 @@ fn window_error<const K: u8>(t: &Template, next: &Level, pt: [f32; 2], win: usiz
     Some(err as f32 / (32 * win * win) as f32)
 }
 
-/// Asks the cache for the full-resolution windows a point starting at `pt` (top-left
-/// corner) will read last, after the coarser levels: its template in `prev` (image and
-/// derivatives) and, where small motions keep it, its window in `next`. The levels are
-/// megabytes and the points in the order of their corner response, so these rows are
-/// otherwise fetched from memory while the tracker waits.
+/// Asks the cache for the windows a point at `p0` (level-0 pixels) will read on the pyramid
+/// levels `levels`: its template in `prev` (image and derivatives) and, where small motions
+/// keep it, its window in `next`. The levels are megabytes and the points far apart, so
+/// these rows are otherwise fetched from memory while the tracker waits.
 #[inline(always)]
-fn prefetch_window(prev: &Level, next: &Level, pt: [f32; 2], win: usize) {
-    let (ix, iy) = (pt[0].floor() as i32, pt[1].floor() as i32);
-    if out_of_bounds(ix, iy, win as i32, prev) {
-        return;
-    }
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        let (base, stride) = (offset(prev, ix, iy), prev.stride());
-        for y in 0..=win {
-            let o = base + y * stride;
-            // SAFETY: prefetching never faults; the addresses are inside the levels anyway.
-            unsafe {
-                for p in [prev.img.as_ptr().add(o), prev.img.as_ptr().add(o + win), next.img.as_ptr().add(o)] {
-                    _mm_prefetch::<_MM_HINT_T0>(p as *const i8);
-                }
-                for plane in [&prev.dx, &prev.dy] {
-                    _mm_prefetch::<_MM_HINT_T0>(plane.as_ptr().add(o) as *const i8);
-                    _mm_prefetch::<_MM_HINT_T0>(plane.as_ptr().add(o + win) as *const i8);
+fn prefetch_windows(prev: &Pyramid, next: &Pyramid, levels: std::ops::RangeInclusive<usize>, p0: [f32; 2]) {
+    let win = prev.window;
+    let half = (win as f32 - 1.0) * 0.5;
+    for level in levels {
+        let (prev, next) = (&prev.levels[level], &next.levels[level]);
+        let scale = (1.0 / (1u32 << level) as f64) as f32;
+        let (ix, iy) = ((p0[0] * scale - half).floor() as i32, (p0[1] * scale - half).floor() as i32);
+        if out_of_bounds(ix, iy, win as i32, prev) {
+            continue;
+        }
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            let (base, stride) = (offset(prev, ix, iy), prev.stride());
+            for y in 0..=win {
+                let o = base + y * stride;
+                // SAFETY: prefetching never faults; the addresses are inside the levels anyway.
+                unsafe {
+                    for p in [prev.img.as_ptr().add(o), prev.img.as_ptr().add(o + win), next.img.as_ptr().add(o)] {
+                        _mm_prefetch::<_MM_HINT_T0>(p as *const i8);
+                    }
+                    for plane in [&prev.dx, &prev.dy] {
+                        _mm_prefetch::<_MM_HINT_T0>(plane.as_ptr().add(o) as *const i8);
+                        _mm_prefetch::<_MM_HINT_T0>(plane.as_ptr().add(o + win) as *const i8);
+                    }
                 }
             }
         }
@@ -391,7 +396,8 @@ fn track_point<const K: u8>(
     let mut next_pt = [0f32; 2];
     let mut status = true;
     let mut error = 0f32;
-    prefetch_window(&prev.levels[0], &next.levels[0], [p0[0] - half, p0[1] - half], win);
+    // The full-resolution windows, read last, after the coarser levels.
+    prefetch_windows(prev, next, 0..=0, p0);
     for level in (0..=max_level).rev() {
         let (pl, nl) = (&prev.levels[level], &next.levels[level]);
         let scale = (1.0 / (1u32 << level) as f64) as f32;
@@ -478,11 +484,14 @@ pub fn lk_pyramids(
         )));
     }
     let levels = prev.max_level().min(next.max_level()).min(params.max_level);
-    Ok(track_all(prev, next, levels, points, params, true))
+    Ok(track_all(prev, next, levels, points, params, true, false).0)
 }
 
 /// [`track_point`] for every point; `with_error`: compute the error (and the status test
-/// it carries), which [`crate::track_sparse`] does not use.
+/// it carries), which [`crate::track_sparse`] does not use; `back`: also track each found
+/// point back from `next` to `prev` right after it (the positions returned second, else
+/// none), as a second call from the found points would, while the windows both directions
+/// read in the same frames are still in the cache.
 pub(crate) fn track_all(
     prev: &Pyramid,
     next: &Pyramid,
@@ -490,19 +499,20 @@ pub(crate) fn track_all(
     points: &[[f32; 2]],
     params: &LkParams,
     with_error: bool,
-) -> LkResult {
+    back: bool,
+) -> (LkResult, Vec<[f32; 2]>) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU supports AVX2, checked just above, and AVX-VNNI where asked for.
         return unsafe {
             if std::arch::is_x86_feature_detected!("avxvnni") {
-                track_all_avx2::<AVX2_VNNI>(prev, next, levels, points, params, with_error)
+                track_all_avx2::<AVX2_VNNI>(prev, next, levels, points, params, with_error, back)
             } else {
-                track_all_avx2::<AVX2>(prev, next, levels, points, params, with_error)
+                track_all_avx2::<AVX2>(prev, next, levels, points, params, with_error, back)
             }
         };
     }
-    track_all_any::<SSE2>(prev, next, levels, points, params, with_error)
+    track_all_any::<SSE2>(prev, next, levels, points, params, with_error, back)
 }
 
 /// [`track_all_any`] compiled with AVX2 enabled, with the AVX2 kernels (16 pixels a step;
@@ -517,8 +527,9 @@ unsafe fn track_all_avx2<const K: u8>(
     points: &[[f32; 2]],
     params: &LkParams,
     with_error: bool,
-) -> LkResult {
-    track_all_any::<K>(prev, next, levels, points, params, with_error)
+    back: bool,
+) -> (LkResult, Vec<[f32; 2]>) {
+    track_all_any::<K>(prev, next, levels, points, params, with_error, back)
 }
 
 #[inline(always)]
@@ -529,10 +540,12 @@ fn track_all_any<const K: u8>(
     points: &[[f32; 2]],
     params: &LkParams,
     with_error: bool,
-) -> LkResult {
+    back: bool,
+) -> (LkResult, Vec<[f32; 2]>) {
     let mut t = Template::new(params.window_px);
     let n = points.len();
     let mut out = LkResult { points: vec![[0.0; 2]; n], status: vec![false; n], error: vec![0.0; n] };
+    let mut returned = vec![[0.0; 2]; if back { n } else { 0 }];
     // Points are independent: visiting them in raster order of bands of rows lets windows
     // that overlap share the cache (the results go back to the input order).
     let band = params.window_px.max(1) as f32;
@@ -541,13 +554,30 @@ fn track_all_any<const K: u8>(
         let p = points[i as usize];
         (((p[1] / band).max(0.0) as u32), p[0].max(0.0) as u32)
     });
-    for i in order.into_iter().map(|i| i as usize) {
-        let (p1, st, err) = track_point::<K>(prev, next, levels, points[i], params, &mut t, with_error);
-        out.points[i] = p1;
-        out.status[i] = st;
-        out.error[i] = if st { err } else { 0.0 };
+    for (k, i) in order.iter().map(|&i| i as usize).enumerate() {
+        // The coarse windows of the next point, read first, while this one is tracked.
+        if let Some(&j) = order.get(k + 1) {
+            prefetch_windows(prev, next, 1..=levels, points[j as usize]);
+            if back {
+                prefetch_windows(next, prev, 1..=levels, points[j as usize]);
+            }
+        }
+        // Forward, then (with `back`) from where it was found back: one call site, so that the
+        // kernels are inlined once.
+        let mut from = points[i];
+        for (d, (a, b)) in [(prev, next), (next, prev)].into_iter().take(1 + back as usize).enumerate() {
+            let (found, st, err) = track_point::<K>(a, b, levels, from, params, &mut t, with_error && d == 0);
+            if d == 0 {
+                out.points[i] = found;
+                out.status[i] = st;
+                out.error[i] = if st { err } else { 0.0 };
+            } else {
+                returned[i] = found;
+            }
+            from = found;
+        }
     }
-    out
+    (out, returned)
 }
 
 /// cv2.calcOpticalFlowPyrLK(img0, img1, points, None, winSize=(window_px, window_px),

@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 
 use crate::equalize::{equalize, Equalization};
-use crate::good_features::{good_features_with, CornerParams};
+use crate::good_features::{good_features, CornerParams};
 use crate::image::GrayImage;
 use crate::lk::{track_all, LkParams};
 use crate::pyramid::Pyramid;
@@ -80,13 +80,11 @@ pub fn track_sparse(
     out
 }
 
-/// The big buffers of [`track_sparse`] (two pyramids and the corner response, about 17 MB
-/// for 1024 x 900 frames), kept per thread so that consecutive pairs reuse the memory
+/// The big buffers of [`track_sparse`] (two pyramids, about 13 MB for 1024 x 900 frames), kept per thread so that consecutive pairs reuse the memory
 /// instead of faulting in fresh pages.
 #[derive(Default)]
 struct Scratch {
     pyramids: Option<(Pyramid, Pyramid)>,
-    eig: Vec<f32>,
 }
 
 thread_local! {
@@ -109,11 +107,18 @@ fn track_sparse_in(
         }
         None => (img0, img1),
     };
-    let p0 = good_features_with(a, &params.corners, mask, &mut s.eig)?;
+    let p0 = good_features(a, &params.corners, mask)?;
     let (win, levels) = (params.lk.window_px, params.lk.max_level);
     let (pa, pb) = match &mut s.pyramids {
         Some((pa, pb)) => {
-            rayon::join(|| pa.rebuild(a, win, levels, true), || pb.rebuild(b, win, levels, true));
+            if pb.is_of(a, win, levels, true) {
+                // This pair starts with the last pair's second frame (consecutive pairs of a
+                // sequence): its pyramid is reused, as SparseSequence does.
+                std::mem::swap(pa, pb);
+                pb.rebuild(b, win, levels, true);
+            } else {
+                rayon::join(|| pa.rebuild(a, win, levels, true), || pb.rebuild(b, win, levels, true));
+            }
             (&*pa, &*pb)
         }
         none => {
@@ -141,10 +146,9 @@ fn check_params(params: &SparseParams) -> Result<(), TrackingError> {
 fn forward_backward(pa: &Pyramid, pb: &Pyramid, p0: Vec<[f32; 2]>, params: &SparseParams) -> SparseTracks {
     // Same levels, window and derivatives as lk_pyramids checks; the error is not needed.
     let levels = pa.max_level().min(params.lk.max_level);
-    let fwd = track_all(pa, pb, levels, &p0, &params.lk, false);
-    let back = track_all(pb, pa, levels, &fwd.points, &params.lk, false);
+    let (fwd, back) = track_all(pa, pb, levels, &p0, &params.lk, false, true);
     let mut out = SparseTracks::default();
-    for ((q0, q1), qb) in p0.iter().zip(&fwd.points).zip(&back.points) {
+    for ((q0, q1), qb) in p0.iter().zip(&fwd.points).zip(&back) {
         let (dx, dy) = (q0[0] - qb[0], q0[1] - qb[1]);
         let dist = (dx * dx + dy * dy).sqrt();
         if dist < params.backtrack_px {
@@ -167,14 +171,13 @@ pub struct SparseSequence {
     last: Option<(Pyramid, Vec<[f32; 2]>)>,
     /// The pyramid of the frame before it, rebuilt in place for the next frame.
     spare: Option<Pyramid>,
-    eig: Vec<f32>,
 }
 
 impl SparseSequence {
     /// A sequence with `params`, before its first frame.
     pub fn new(params: &SparseParams) -> Result<SparseSequence, TrackingError> {
         check_params(params)?;
-        Ok(SparseSequence { params: *params, last: None, spare: None, eig: Vec::new() })
+        Ok(SparseSequence { params: *params, last: None, spare: None })
     }
 
     /// Feeds the next frame, with the mask its corners may be seeded in (as `mask` of
@@ -198,7 +201,7 @@ impl SparseSequence {
         };
         let (win, levels) = (self.params.lk.window_px, self.params.lk.max_level);
         let (corners, pyramid) = rayon::join(
-            || good_features_with(img, &self.params.corners, mask, &mut self.eig),
+            || good_features(img, &self.params.corners, mask),
             || match self.spare.take() {
                 Some(mut p) => {
                     p.rebuild(img, win, levels, true);
