@@ -5,7 +5,7 @@
 use crate::cells::NeighbourList;
 use crate::hertz::{Body, Hertz};
 use crate::inertia::{Rod, Vec3};
-use crate::segment_contact::closest_axis_points;
+use crate::segment_contact::{certainly_apart, closest_axis_points};
 use crate::tangential::{Contact, Friction, Frictionless, Tangential, WithHistory};
 use crate::tangential_history::{Mindlin, TangentialHistory};
 use crate::walls::{self, wall_contact, Damping};
@@ -143,9 +143,10 @@ impl Model {
         Reach { centres2: (2.0 * (h + r)).powi(2), axes2: (2.0 * r).powi(2) }
     }
 
-    /// The Hertz contact of rods i < j, `None` when they do not touch: normal from the
-    /// closest points of their axes (parry's segment distance), contact point midway in the
-    /// overlap, damping with the configured mass.
+    /// The Hertz contact of rods i < j, `None` when they do not touch (nearly every listed
+    /// pair, rejected by [`certainly_apart`] without a branch on the pair's geometry): normal
+    /// from the closest points of their axes (parry's segment distance), contact point midway
+    /// in the overlap, damping with the configured mass.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub(crate) fn pair_contact(
@@ -160,6 +161,9 @@ impl Model {
     ) -> Option<PairContact> {
         let rod = &self.rod;
         let (r, h) = (rod.radius, rod.half_length);
+        if certainly_apart(&x[i], &u[i], &x[j], &u[j], h, reach.axes2) {
+            return None;
+        }
         if (x[j] - x[i]).norm_squared() >= reach.centres2 {
             return None;
         }
