@@ -1,16 +1,26 @@
 //! Verlet neighbour list with a skin, built by binning centres into cells (Verlet 1967;
 //! LAMMPS `neighbor ... bin`). Pairs (i, j), i < j, are stored in ascending (i, j) order, so
 //! the force summation order depends only on the positions at the last rebuild.
+//!
+//! A pair is listed when its axis segments are closer than the diameter + skin, not merely
+//! its centres closer than the tip-to-tip length + skin (the cells' edge): the staleness test
+//! bounds the displacement of every point of a rod, not only of its centre, by half the skin,
+//! so no pair farther apart at a rebuild can touch before the next. In the default's gas
+//! (φ = 2%) that lists 0.11–0.14 pairs per rod instead of 0.84–0.86.
 
 use crate::inertia::Vec3;
+use crate::segment_contact::certainly_apart;
 
 /// Most cells of the binning per rod (a box holds ~4 per rod at the paper's densities).
 const MAX_CELLS_PER_ROD: usize = 1000;
 
 #[derive(Debug, Clone, Default)]
 pub struct NeighbourList {
-    /// Centre distance below which a pair is listed: tip-to-tip length + skin.
+    /// Centre distance below which a pair may be listed: tip-to-tip length + skin.
     cutoff: f64,
+    /// Axis distance below which it is: diameter + skin; and the rods' half-length.
+    gap: f64,
+    half_len: f64,
     /// Half the skin: any point of a rod may move this far before the list is stale.
     half_skin: f64,
     /// Pairs of particle i are `partners[start[i]..start[i + 1]]`, all > i, ascending.
@@ -30,6 +40,8 @@ pub struct Bins {
     edge: f64,
     dims: [usize; 3],
     cutoff2: f64,
+    gap2: f64,
+    half_len: f64,
     /// Rods of cell k are `order[cell_start[k]..cell_start[k + 1]]`.
     cell_start: Vec<usize>,
     order: Vec<u32>,
@@ -46,9 +58,17 @@ impl Bins {
         q[0] + self.dims[0] * (q[1] + self.dims[1] * q[2])
     }
 
-    /// Appends the partners j > i closer than the cutoff of each rod i in `rods`, ascending,
-    /// to `partners`, and after each rod the length of `partners` to `ends`.
-    pub fn search(&self, rods: std::ops::Range<usize>, x: &[Vec3], partners: &mut Vec<u32>, ends: &mut Vec<usize>) {
+    /// Appends the partners j > i of each rod i in `rods` (centres `x`, axes `u`), ascending,
+    /// to `partners`, and after each rod the length of `partners` to `ends`: those whose
+    /// centres are closer than the cutoff and axes not [`certainly_apart`] by the gap.
+    pub fn search(
+        &self,
+        rods: std::ops::Range<usize>,
+        x: &[Vec3],
+        u: &[Vec3],
+        partners: &mut Vec<u32>,
+        ends: &mut Vec<usize>,
+    ) {
         let dims = self.dims;
         for i in rods {
             let q = self.cell(&x[i]);
@@ -58,8 +78,12 @@ impl Bins {
                     for dx in q[0].saturating_sub(1)..(q[0] + 2).min(dims[0]) {
                         let k = self.index([dx, dy, dz]);
                         for &j in &self.order[self.cell_start[k]..self.cell_start[k + 1]] {
-                            if j as usize > i && (x[j as usize] - x[i]).norm_squared() < self.cutoff2 {
-                                partners.push(j);
+                            let j = j as usize;
+                            if j > i
+                                && (x[j] - x[i]).norm_squared() < self.cutoff2
+                                && !certainly_apart(&x[i], &u[i], &x[j], &u[j], self.half_len, self.gap2)
+                            {
+                                partners.push(j as u32);
                             }
                         }
                     }
@@ -72,9 +96,10 @@ impl Bins {
 }
 
 impl NeighbourList {
-    /// A list for rods of tip-to-tip `length` with `skin` (m).
-    pub fn new(length: f64, skin: f64) -> NeighbourList {
-        NeighbourList { cutoff: length + skin, half_skin: skin / 2.0, ..Default::default() }
+    /// A list for rods of tip-to-tip `length` and `diameter` with `skin` (m).
+    pub fn new(length: f64, diameter: f64, skin: f64) -> NeighbourList {
+        let (cutoff, gap, half_len) = (length + skin, diameter + skin, (length - diameter) / 2.0);
+        NeighbourList { cutoff, gap, half_len, half_skin: skin / 2.0, ..Default::default() }
     }
 
     /// The partners j > i of particle i.
@@ -111,7 +136,7 @@ impl NeighbourList {
         self.start.clear();
         self.start.push(0);
         self.partners.clear();
-        self.bins.search(0..x.len(), x, &mut self.partners, &mut self.start);
+        self.bins.search(0..x.len(), x, u, &mut self.partners, &mut self.start);
     }
 
     /// Records the centres and axes of a rebuild, from which [`NeighbourList::moved`] measures.
@@ -137,6 +162,7 @@ impl NeighbourList {
         let dims: [usize; 3] = std::array::from_fn(|k| (((hi[k] - lo[k]) / c).floor() as usize + 1).max(1));
         let b = &mut self.bins;
         (b.lo, b.edge, b.dims, b.cutoff2) = (lo, c, dims, self.cutoff * self.cutoff);
+        (b.gap2, b.half_len) = (self.gap * self.gap, self.half_len);
         let cells = dims[0] * dims[1] * dims[2];
         let mut cell_of = std::mem::take(&mut b.cell_of);
         cell_of.clear();

@@ -102,7 +102,7 @@ impl Simulation {
         let d = cfg.particles.diameter_mm * 1e-3;
         let n = x.len();
         let mut sim = Simulation {
-            list: NeighbourList::new(cfg.particles.length_mm * 1e-3, SKIN_PER_DIAMETER * d),
+            list: NeighbourList::new(cfg.particles.length_mm * 1e-3, d, SKIN_PER_DIAMETER * d),
             model,
             dt,
             contact_time,

@@ -310,7 +310,8 @@ impl Shared<'_> {
         let (partners, ends) = self.lists[t].get_mut();
         partners.clear();
         ends.clear();
-        self.list.get().bins().search(rods.clone(), self.sets[to].x.all(), partners, ends);
+        let (x, u) = (self.sets[to].x.all(), self.sets[to].u.all());
+        self.list.get().bins().search(rods.clone(), x, u, partners, ends);
         self.barrier.wait();
         if t == 0 {
             let parts = self.lists.iter().map(|p| (&p.get().0[..], &p.get().1[..]));
