@@ -115,18 +115,20 @@ impl NeighbourList {
         self.x0.len() != x.len() || self.moved(0, x, u, h)
     }
 
-    /// [`NeighbourList::is_stale`] for the rods `first..first + x.len()` (their slices).
+    /// [`NeighbourList::is_stale`] for the rods `first..first + x.len()` (their slices). The
+    /// rods over the limit are counted, not searched for: a loop without an early exit, which
+    /// the compiler vectorises.
     pub fn moved(&self, first: usize, x: &[Vec3], u: &[Vec3], h: f64) -> bool {
         let (x0, u0) = (&self.x0[first..first + x.len()], &self.u0[first..first + x.len()]);
         let limit2 = self.half_skin * self.half_skin;
         if h == 0.0 {
-            return x.iter().zip(x0).any(|(x, x0)| (x - x0).norm_squared() > limit2);
+            return x.iter().zip(x0).map(|(x, x0)| ((x - x0).norm_squared() > limit2) as usize).sum::<usize>() > 0;
         }
         let (half_limit2, h2) = (limit2 / 2.0, h * h);
-        x.iter()
-            .zip(u)
-            .zip(x0.iter().zip(u0))
-            .any(|((x, u), (x0, u0))| (x - x0).norm_squared() + h2 * (u - u0).norm_squared() > half_limit2)
+        let over = |((x, u), (x0, u0)): ((&Vec3, &Vec3), (&Vec3, &Vec3))| {
+            ((x - x0).norm_squared() + h2 * (u - u0).norm_squared() > half_limit2) as usize
+        };
+        x.iter().zip(u).zip(x0.iter().zip(u0)).map(over).sum::<usize>() > 0
     }
 
     /// Rebuilds the list from centres `x` (and records axes `u` for the staleness test).
