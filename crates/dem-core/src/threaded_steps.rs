@@ -194,13 +194,17 @@ impl Shared<'_> {
             (1.0 / model.rod.mass, 1.0 / model.rod.i_perp, model.gravity, model.rod.half_length);
         let reach = model.reach();
         let mut own: Vec<Keyed> = Vec::new();
-        // Phase 1 for the chunk `c` of this thread's rods: half kick and drift; `moved`, or
-        // whether they moved far enough for a rebuild of the list (which it reads).
-        let begin_step = |set: &Set, c: &Range<usize>, moved: bool| -> bool {
+        // A chunk's forces and torques between the two half kicks they give (the rows `f`,
+        // `tau` of the store hold those at the start and, after the last step, at the end).
+        let (mut chunk_f, mut chunk_tau) = (vec![Vec3::zeros(); CHUNK], vec![Vec3::zeros(); CHUNK]);
+        // Phase 1 for the chunk `c` of this thread's rods, whose forces and torques are `f`,
+        // `tau`: half kick and drift; `moved`, or whether they moved far enough for a rebuild
+        // of the list (which it reads).
+        let begin_step = |set: &Set, c: &Range<usize>, f: &[Vec3], tau: &[Vec3], moved: bool| -> bool {
             // SAFETY: phase 1 writes only this thread's rows, and reads the list.
             unsafe {
                 let (x, u, v, l) = (set.x.block(c), set.u.block(c), set.v.block(c), set.l.block(c));
-                kick(v, l, set.f.block(c), set.tau.block(c), inv_m, &g, h / 2.0);
+                kick(v, l, f, tau, inv_m, &g, h / 2.0);
                 drift(x, u, v, l, inv_i, h);
                 moved || self.list.get().moved(c.start, x, u, half_len)
             }
@@ -213,7 +217,7 @@ impl Shared<'_> {
             let set = self.set();
             let mut moved = false;
             for c in chunks(&rods) {
-                moved = begin_step(set, &c, moved);
+                moved = begin_step(set, &c, set.f.block(&c), set.tau.block(&c), moved);
             }
             for k in 1..=n {
                 self.stale[t].store(moved, Ordering::Relaxed);
@@ -251,7 +255,7 @@ impl Shared<'_> {
                 moved = false;
                 for c in chunks(&rods) {
                     let (x, u, v, l) = (set.x.block(&c), set.u.block(&c), set.v.block(&c), set.l.block(&c));
-                    let (f, tau) = (set.f.block(&c), set.tau.block(&c));
+                    let (f, tau) = (&mut chunk_f[..c.len()], &mut chunk_tau[..c.len()]);
                     f.fill(Vec3::zeros());
                     tau.fill(Vec3::zeros());
                     for (_, contact) in &own {
@@ -260,7 +264,10 @@ impl Shared<'_> {
                     model.wall_forces(&mut Frictionless, c.start, time, x, u, v, l, f, tau, 0.0);
                     kick(v, l, f, tau, inv_m, &g, h / 2.0);
                     if k < n {
-                        moved = begin_step(set, &c, moved);
+                        moved = begin_step(set, &c, f, tau, moved);
+                    } else {
+                        set.f.block(&c).copy_from_slice(f);
+                        set.tau.block(&c).copy_from_slice(tau);
                     }
                 }
             }
