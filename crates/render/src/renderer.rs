@@ -311,6 +311,9 @@ fn compose_rows<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Fr
     // Written row by row, each sample once (no zero fill first).
     let mut data = Vec::with_capacity(w * h);
     let mut next = 0;
+    // next % ring_rows, kept as a counter: a division here is rematerialised in the
+    // irradiance loop.
+    let mut next_slot = 0;
     let mut band = 0..0;
     for row in 0..h {
         while next <= (row + radius).min(h - 1) {
@@ -322,9 +325,10 @@ fn compose_rows<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Fr
             let light = r.illumination.row_term[next];
             let wall = r.wall_rows.as_ref().map_or(0.0, |e| e[next]);
             let cover = &mut s.coverage[(next - band.start) * w..][..w];
-            let slot = &mut s.ring[(next % ring_rows) * w..][..w];
+            let slot = &mut s.ring[next_slot * w..][..w];
             irradiance_row(slot, cover, &open, &piston_part, [light, wall, piston, shadow]);
             next += 1;
+            next_slot = if next_slot + 1 == ring_rows { 0 } else { next_slot + 1 };
         }
         // The blurred runs, and the sharp irradiance between them.
         let line = &mut s.line;
