@@ -31,9 +31,7 @@ impl Dirty {
 
     /// Marks every block.
     pub fn mark_all(&mut self) {
-        for row in 0..self.rows {
-            self.mark_blocks(row, 0, self.blocks - 1);
-        }
+        self.mark_blocks(0..self.rows, 0, self.blocks - 1);
     }
 
     /// Marks the blocks meeting the pixel rectangle cols [c0, c1] x rows [r0, r1] (clipped).
@@ -43,19 +41,19 @@ impl Dirty {
             return;
         }
         let (b0, b1) = (clamp(c0, self.blocks * BLOCK) / BLOCK, clamp(c1, self.blocks * BLOCK) / BLOCK);
-        for row in clamp(r0, self.rows)..=clamp(r1, self.rows) {
-            self.mark_blocks(row, b0, b1);
-        }
+        self.mark_blocks(clamp(r0, self.rows)..clamp(r1, self.rows) + 1, b0, b1);
     }
 
-    /// Sets the bits of blocks b0..=b1 of `row`.
+    /// Sets the bits of blocks b0..=b1 of `rows`: each word's mask once, then row by row.
     #[inline]
-    fn mark_blocks(&mut self, row: usize, b0: usize, b1: usize) {
-        let words = &mut self.bits[row * self.words..(row + 1) * self.words];
-        let first = b0 / 64;
-        for (w, word) in (first..).zip(&mut words[first..=b1 / 64]) {
+    fn mark_blocks(&mut self, rows: Range<usize>, b0: usize, b1: usize) {
+        for w in b0 / 64..=b1 / 64 {
             let (lo, hi) = (b0.max(w * 64) - w * 64, b1.min(w * 64 + 63) - w * 64);
-            *word |= (u64::MAX >> (63 - hi)) & (u64::MAX << lo);
+            let mask = (u64::MAX >> (63 - hi)) & (u64::MAX << lo);
+            for word in self.bits[rows.start * self.words..rows.end * self.words].iter_mut().skip(w).step_by(self.words)
+            {
+                *word |= mask;
+            }
         }
     }
 
