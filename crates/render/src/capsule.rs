@@ -92,39 +92,74 @@ impl Capsule {
         }
         let ramp = Edge { len: len as f32, radius: self.radius as f32, ux: ux as f32, uy: uy as f32 };
         let last_col = width as f64 - 1.0;
-        for row in r0 as usize..=r1 as usize {
-            let qy = row as f64 - self.a[1];
+        let (r0, r1) = (r0 as usize, r1 as usize);
+        // The rows' spans are computed ROW_LANES rows at a time (the same f64 operations
+        // per row), then drawn row by row.
+        for first in (r0..=r1).step_by(ROW_LANES) {
+            let qy: [f64; ROW_LANES] = std::array::from_fn(|j| (first + j) as f64 - self.a[1]);
             // across(x) = nx·x + kn and along(x) = ux·x + ku, x the column.
-            let (kn, ku) = (qy * ny - self.a[0] * nx, qy * uy - self.a[0] * ux);
+            let kn = qy.map(|q| q * ny - self.a[0] * nx);
+            let ku = qy.map(|q| q * uy - self.a[0] * ux);
             // Columns with positive coverage lie where |across| < reach and
             // −reach < along < len + reach.
-            let span = clip((0.0, last_col), nx, inv_nx, kn, -reach, reach)
-                .and_then(|s| clip(s, ux, inv_ux, ku, -reach, len + reach));
-            let Some((lo, hi)) = span else { continue };
-            let (c0, c1) = (lo.ceil(), hi.floor());
-            if c0 > c1 {
-                continue;
-            }
+            let span = clip_rows(([0.0; ROW_LANES], [last_col; ROW_LANES]), nx, inv_nx, kn, -reach, reach);
+            let (lo, hi) = clip_rows(span, ux, inv_ux, ku, -reach, len + reach);
+            let (c0, c1) = (lo.map(f64::ceil), hi.map(f64::floor));
             // Columns with |across| ≤ r − √2/2 and 0 ≤ along ≤ len have coverage 1.
-            let full = (inner > 0.0)
-                .then(|| clip((c0, c1), nx, inv_nx, kn, -inner, inner).and_then(|s| clip(s, ux, inv_ux, ku, 0.0, len)))
-                .flatten()
-                .map(|(a, b)| (a.ceil(), b.floor()))
-                .filter(|(a, b)| a <= b);
-            let line = &mut band[(row - rows.start) * width..(row - rows.start + 1) * width];
-            let (along0, across0) = ((qy * uy) as f32, (qy * ny) as f32);
-            let (c0, c1) = (c0 as usize, c1 as usize);
-            match full {
-                Some((f0, f1)) => {
-                    let (f0, f1) = (f0 as usize, f1 as usize);
+            let full = clip_rows((c0, c1), nx, inv_nx, kn, -inner, inner);
+            let (f0, f1) = clip_rows(full, ux, inv_ux, ku, 0.0, len);
+            let (f0, f1) = (f0.map(f64::ceil), f1.map(f64::floor));
+            for j in 0..ROW_LANES.min(r1 + 1 - first) {
+                // Empty spans stay empty through the clips (lo > hi, or infinite bounds).
+                if !(lo[j] <= hi[j] && c0[j] <= c1[j]) {
+                    continue;
+                }
+                let row = first + j;
+                let line = &mut band[(row - rows.start) * width..(row - rows.start + 1) * width];
+                let (along0, across0) = ((qy[j] * uy) as f32, (qy[j] * ny) as f32);
+                let (c0, c1) = (c0[j] as usize, c1[j] as usize);
+                if inner > 0.0 && f0[j] <= f1[j] {
+                    let (f0, f1) = (f0[j] as usize, f1[j] as usize);
                     ramp.draw(&mut line[c0..f0], (c0 as f64 - self.a[0]) as f32, along0, across0);
                     line[f0..=f1].fill(1.0);
                     ramp.draw(&mut line[f1 + 1..=c1], (f1 as f64 + 1.0 - self.a[0]) as f32, along0, across0);
+                } else {
+                    ramp.draw(&mut line[c0..=c1], (c0 as f64 - self.a[0]) as f32, along0, across0);
                 }
-                None => ramp.draw(&mut line[c0..=c1], (c0 as f64 - self.a[0]) as f32, along0, across0),
             }
         }
     }
+}
+
+/// Rows whose spans [`Capsule::rasterise_rows`] computes together.
+const ROW_LANES: usize = 8;
+
+/// Narrows each of [`ROW_LANES`] rows' `span` to the x where lo ≤ coef·x + k ≤ hi (`inv` =
+/// 1/coef, `k` per row). An empty span comes out as lo > hi (∞ and −∞ where coef = 0 and k
+/// is outside [lo, hi]) and stays empty when narrowed again.
+#[inline(always)]
+fn clip_rows(
+    span: ([f64; ROW_LANES], [f64; ROW_LANES]),
+    coef: f64,
+    inv: f64,
+    k: [f64; ROW_LANES],
+    lo: f64,
+    hi: f64,
+) -> ([f64; ROW_LANES], [f64; ROW_LANES]) {
+    let (mut s0, mut s1) = span;
+    for j in 0..ROW_LANES {
+        let (a, b) = if coef > 0.0 {
+            ((lo - k[j]) * inv, (hi - k[j]) * inv)
+        } else if coef < 0.0 {
+            ((hi - k[j]) * inv, (lo - k[j]) * inv)
+        } else if lo <= k[j] && k[j] <= hi {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        } else {
+            (f64::INFINITY, f64::NEG_INFINITY)
+        };
+        (s0[j], s1[j]) = (s0[j].max(a), s1[j].min(b));
+    }
+    (s0, s1)
 }
 
 /// The anti-aliased boundary of one capsule along a row, in f32 relative to the end `a`.
@@ -223,23 +258,6 @@ fn smaller(x: f32, y: f32) -> f32 {
 
 /// Pixels of an edge run evaluated together.
 const EDGE_LANES: usize = 8;
-
-/// Narrows `span` to the x where lo ≤ coef·x + k ≤ hi (`inv` = 1/coef), or None when that is
-/// empty.
-#[inline(always)]
-fn clip(span: (f64, f64), coef: f64, inv: f64, k: f64, lo: f64, hi: f64) -> Option<(f64, f64)> {
-    let (a, b) = if coef > 0.0 {
-        ((lo - k) * inv, (hi - k) * inv)
-    } else if coef < 0.0 {
-        ((hi - k) * inv, (lo - k) * inv)
-    } else if (lo..=hi).contains(&k) {
-        return Some(span);
-    } else {
-        return None;
-    };
-    let (s0, s1) = (span.0.max(a), span.1.min(b));
-    (s0 <= s1).then_some((s0, s1))
-}
 
 #[cfg(test)]
 mod tests {
