@@ -178,30 +178,16 @@ impl Edge {
     /// time whatever their length and only the run's pixels are stored.
     #[inline(always)]
     fn draw(&self, run: &mut [f32], qx0: f32, along0: f32, across0: f32) {
-        let mut chunks = run.chunks_exact_mut(EDGE_LANES);
-        let whole = chunks.len();
-        for (k, chunk) in (&mut chunks).enumerate() {
-            let chunk: &mut [f32; EDGE_LANES] = chunk.try_into().unwrap();
-            let c = self.lanes(qx0 + (k * EDGE_LANES) as f32, along0, across0);
-            *chunk = std::array::from_fn(|j| larger(chunk[j], c[j]));
-        }
-        let rest = chunks.into_remainder();
-        if !rest.is_empty() {
-            let c = self.lanes(qx0 + (whole * EDGE_LANES) as f32, along0, across0);
-            for (dst, &v) in rest.iter_mut().zip(&c) {
+        for (k, chunk) in run.chunks_mut(EDGE_LANES).enumerate() {
+            let first = qx0 + (k * EDGE_LANES) as f32;
+            let mut c = [0f32; EDGE_LANES];
+            for (j, v) in c.iter_mut().enumerate() {
+                *v = self.coverage(first + j as f32, along0, across0);
+            }
+            for (dst, &v) in chunk.iter_mut().zip(&c) {
                 *dst = larger(*dst, v);
             }
         }
-    }
-
-    /// The coverage of [`EDGE_LANES`] pixels from the one at `first` columns from a.
-    #[inline(always)]
-    fn lanes(&self, first: f32, along0: f32, across0: f32) -> [f32; EDGE_LANES] {
-        let mut c = [0f32; EDGE_LANES];
-        for (j, v) in c.iter_mut().enumerate() {
-            *v = self.coverage(first + j as f32, along0, across0);
-        }
-        c
     }
 
     /// The coverage of the pixel at `qx` columns from a, on the row with offsets `along0`
