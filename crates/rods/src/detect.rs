@@ -104,14 +104,11 @@ fn run_length(mask: &[u8], width: usize, height: usize, seed: [usize; 2], u: [f6
     s
 }
 
-/// First shapes for the rod under `seed`, at most `most`: the directions (of `directions`
-/// over π) whose chord of `mask` through the seed is a local maximum over the directions,
-/// the longest first (ties in direction order; a run of equal chords counts once, at its
-/// middle direction). Each has its half-length from the chord's
-/// length (at most `max_half_length`) and its centre placed so that the rod stays within
-/// the chord and as close to the seed as that allows.
-#[allow(clippy::too_many_arguments)]
-pub fn proposals(
+/// A first shape for the rod under `seed`: the direction of the longest chord of `mask`
+/// through the seed (of `directions` over π), the half-length from the chord's length (at
+/// most `max_half_length`), the centre placed so that the rod stays within the chord and
+/// as close to the seed as that allows.
+pub fn propose(
     mask: &[u8],
     width: usize,
     height: usize,
@@ -119,53 +116,24 @@ pub fn proposals(
     radius: f64,
     max_half_length: f64,
     directions: usize,
-    most: usize,
-) -> Vec<RodShape> {
+) -> RodShape {
     let limit = 2.0 * (max_half_length + radius) + 2.0;
-    let runs: Vec<(f64, f64, f64)> = (0..directions)
-        .map(|k| {
-            let theta = std::f64::consts::PI * k as f64 / directions as f64;
-            let u = [theta.cos(), theta.sin()];
-            let fwd = run_length(mask, width, height, seed, u, limit) + 0.5;
-            let back = run_length(mask, width, height, seed, [-u[0], -u[1]], limit) + 0.5;
-            (theta, fwd, back)
-        })
-        .collect();
-    let chord = |k: usize| runs[k % directions].1 + runs[k % directions].2;
-    // A peak is a run of equal chords (circularly) with shorter ones on both sides, taken
-    // at its middle direction.
-    let mut peaks: Vec<usize> = Vec::new();
+    let mut best = (f64::NEG_INFINITY, 0.0, 0.0, 0.0);
     for k in 0..directions {
-        if chord(k) <= chord(k + directions - 1) {
-            continue;
-        }
-        let mut end = k;
-        while end + 1 < k + directions && chord(end + 1) == chord(k) {
-            end += 1;
-        }
-        if chord(end + 1) < chord(k) {
-            peaks.push(((k + end) / 2) % directions);
+        let theta = std::f64::consts::PI * k as f64 / directions as f64;
+        let u = [theta.cos(), theta.sin()];
+        let fwd = run_length(mask, width, height, seed, u, limit) + 0.5;
+        let back = run_length(mask, width, height, seed, [-u[0], -u[1]], limit) + 0.5;
+        if fwd + back > best.0 {
+            best = (fwd + back, theta, fwd, back);
         }
     }
-    if peaks.is_empty() {
-        peaks.push(0);
-    }
-    peaks.sort_by(|&a, &b| chord(b).total_cmp(&chord(a)).then(a.cmp(&b)));
-    peaks
-        .into_iter()
-        .take(most.max(1))
-        .map(|k| {
-            let (theta, fwd, back) = runs[k];
-            let h = ((fwd + back) / 2.0 - radius).clamp(0.0, max_half_length);
-            let (lo, hi) = (h + radius - back, fwd - h - radius);
-            let s = if lo <= hi { 0f64.clamp(lo, hi) } else { 0.5 * (lo + hi) };
-            RodShape {
-                centre: [seed[0] as f64 + s * theta.cos(), seed[1] as f64 + s * theta.sin()],
-                theta,
-                half_length: h,
-            }
-        })
-        .collect()
+    let (chord, theta, fwd, back) = best;
+    let h = (chord / 2.0 - radius).clamp(0.0, max_half_length);
+    // The capsule spans [s − h − r, s + h + r] along u from the seed; keep it in [−back, fwd].
+    let (lo, hi) = (h + radius - back, fwd - h - radius);
+    let s = if lo <= hi { 0f64.clamp(lo, hi) } else { 0.5 * (lo + hi) };
+    RodShape { centre: [seed[0] as f64 + s * theta.cos(), seed[1] as f64 + s * theta.sin()], theta, half_length: h }
 }
 
 #[cfg(test)]
@@ -186,29 +154,9 @@ mod tests {
         assert!((d[40 * w + 60] - 10.0).abs() <= 1.0, "distance at the bar's middle {}", d[40 * w + 60]);
         let s = seeds(&d, w, h, 5.0, 10.0);
         assert!(!s.is_empty());
-        let shape = proposals(&mask, w, h, [45, 40], 10.0, 20.0, 24, 1)[0];
+        let shape = propose(&mask, w, h, [45, 40], 10.0, 20.0, 24);
         assert!(shape.theta.abs() < 1e-9, "direction {}", shape.theta);
         assert!((shape.half_length - 20.0).abs() <= 1.0, "half-length {}", shape.half_length);
         assert!((shape.centre[0] - 59.5).abs() <= 1.0 && (shape.centre[1] - 40.0).abs() < 1e-9, "{:?}", shape.centre);
-    }
-
-    #[test]
-    fn a_cross_of_two_bars_gives_both_axes_the_longer_first() {
-        let (w, h) = (160, 160);
-        let mut mask = vec![0u8; w * h];
-        for (k, m) in mask.iter_mut().enumerate() {
-            let (col, row) = ((k % w) as i64, (k / w) as i64);
-            let horizontal = (70..90).contains(&row) && (30..130).contains(&col);
-            let vertical = (70..90).contains(&col) && (40..120).contains(&row);
-            if horizontal || vertical {
-                *m = 255;
-            }
-        }
-        let axes = proposals(&mask, w, h, [80, 80], 10.0, 60.0, 24, 3);
-        assert!(axes.len() >= 2, "{axes:?}");
-        assert!(axes[0].theta.abs() < 1e-9, "first axis {}", axes[0].theta);
-        assert!((axes[1].theta - std::f64::consts::FRAC_PI_2).abs() < 1e-9, "second axis {}", axes[1].theta);
-        assert!(axes[0].half_length > axes[1].half_length, "{axes:?}");
-        assert_eq!(proposals(&mask, w, h, [80, 80], 10.0, 60.0, 24, 1), axes[..1]);
     }
 }

@@ -8,7 +8,7 @@
 
 use crate::capsule_model::{angle_difference, EdgeModel, RodShape};
 use crate::darkness::darkness;
-use crate::detect::{chamfer_distance, proposals, seeds};
+use crate::detect::{chamfer_distance, propose, seeds};
 use crate::scene::{FitQuality, Placed, Scene};
 
 /// A rod is end-on when its projected half-length is below this share of the full one (its
@@ -19,13 +19,6 @@ pub const END_ON_FRACTION: f64 = 0.3;
 /// measured; on the 367-rod gas, 96% of the rods measured after 15 steps had converged
 /// within 8, while 60% of all fits, nearly none of them measurable, used all 15.
 const FINAL_ITERATIONS: usize = 8;
-
-/// Axes tried for a rod born at a seed (the longest chords through it that are local maxima
-/// over the directions, [`proposals`]): in a union of shadows the longest chord often runs
-/// across two rods. Over frames 0–119 of the embedded default's 367-rod gas, three axes
-/// instead of one gave 80 instead of 69 true rods fitted per frame and 26.6 instead of 23.5
-/// links, with the same 0.1 wrong links (`rods_diagnose`).
-const BIRTH_AXES: usize = 3;
 
 /// Parameters of [`RodTracker`]; [`RodParams::for_rods`] derives the geometry.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -268,12 +261,12 @@ impl RodTracker {
 
     /// Gives a rod born in this frame the identity of a track that was measured in the
     /// previous frame and lost in this one (its fit failed, e.g. a fast rod far from its
-    /// predicted place): within 1.5 radii of the track's predicted centre, with a similar
+    /// predicted place): within 2.5 radii of the track's predicted centre, with a similar
     /// angle (0.5 rad, unless end-on) and projected length (35% of the full one), lowest
     /// combined distance first, one to one. The lost track's own fit is dropped.
     fn relink(&self, judged: &mut [(Track, Option<RodObservation>)]) {
         let p = &self.params;
-        let gate = 1.5 * p.radius_px;
+        let gate = 2.5 * p.radius_px;
         let dh_gate = 0.35 * p.max_half_length_px + 2.0;
         let measured = |o: &Option<RodObservation>| o.is_some_and(|o| o.measured);
         let mut pairs: Vec<(f64, usize, usize)> = Vec::new();
@@ -363,7 +356,6 @@ impl RodTracker {
         }
 
         // New rods in unexplained shadow.
-        let max_residual = (p.max_residual_noise * dark.noise as f64).max(0.03);
         let mut born = Vec::new();
         for _ in 0..p.detect_rounds {
             let unexplained = scene.unexplained(0.5);
@@ -375,27 +367,15 @@ impl RodTracker {
                 if dark.value[i] - scene.model(i) <= 0.5 {
                     continue;
                 }
-                // The longest chord's axis first; while the best fit so far leaves more
-                // residual than a measured rod may, the next axis, each fitted alone.
-                let mut best: Option<(Placed, crate::scene::Normal, f64)> = None;
-                for shape in proposals(&unexplained, w, h, seed, p.radius_px, p.max_half_length_px, 24, BIRTH_AXES) {
-                    if best.as_ref().is_some_and(|b| b.2 <= max_residual) {
-                        break;
-                    }
-                    let mut q = scene.place(shape);
-                    let prior = q.shape.half_length;
-                    let normal = scene.fit(&mut q, p.max_half_length_px, prior, 2 * p.iterations);
-                    let quality = scene.quality(&q, &normal);
-                    scene.remove(&q);
-                    let fits = quality.false_shadow <= p.max_false_shadow && quality.visible >= 0.5;
-                    if fits && best.as_ref().is_none_or(|b| quality.residual_rms < b.2) {
-                        best = Some((q, normal, quality.residual_rms));
-                    }
-                }
-                if let Some((q, normal, _)) = best {
-                    let q = scene.place(q.shape);
+                let mut q = scene.place(propose(&unexplained, w, h, seed, p.radius_px, p.max_half_length_px, 24));
+                let prior = q.shape.half_length;
+                let normal = scene.fit(&mut q, p.max_half_length_px, prior, 2 * p.iterations);
+                let quality = scene.quality(&q, &normal);
+                if quality.false_shadow <= p.max_false_shadow && quality.visible >= 0.5 {
                     born.push((q, normal));
                     added += 1;
+                } else {
+                    scene.remove(&q);
                 }
             }
             if added == 0 {
@@ -448,6 +428,7 @@ impl RodTracker {
         // Refit the rods kept and judge them; removed rods have no observation. A rod that
         // fits the frame leaves a residual near the noise; one that explains a union of
         // other shadows leaves a larger one.
+        let max_residual = (p.max_residual_noise * dark.noise as f64).max(0.03);
         let mut judged: Vec<(Track, Option<RodObservation>)> = Vec::with_capacity(tracks.len());
         for (k, (t, mut q)) in tracks.into_iter().zip(placed).enumerate() {
             if !keep[k] {
