@@ -38,8 +38,10 @@ fn main() -> Result<()> {
     let mut bins = vec![[0f64; 4]; cam.width_px / 80 + 1];
     // Per true displacement bucket of 2 px: rods, rods linked, rods fitted at k within 2 px.
     let mut speed = [[0f64; 3]; 8];
-    // Fits matching a true rod: per gate failed (std, step, residual, leverage, visible, false shadow), count, Σe², per gate failed alone.
-    let mut gate = [0f64; 14];
+    // Fits matching a true rod: their count and Σ centre error², and per gate of a
+    // measurement those failing it and those failing only it.
+    let (mut true_fits, mut true_err2) = (0.0, 0.0);
+    let (mut failing, mut failing_alone) = ([0f64; 6], [0f64; 6]);
     for k in 0..frames.min(reader.len()) {
         let snap = reader.snapshot(k)?;
         let img = renderer.render(&snap, k as u64);
@@ -90,30 +92,19 @@ fn main() -> Result<()> {
                 (tc[0] - c[0]).hypot(tc[1] - c[1]) < 2.0 && (end_on || rods::angle_difference(tt, th).abs() < 0.15)
             })
         };
-        let noise = rods::darkness::darkness(&img.data, cam.width_px, cam.height_px, Some(&mask)).noise as f64;
-        let noise_gate = (params.max_residual_noise * noise).max(0.03);
         let (mut found, mut measured, mut err2, mut wrong) = (0, 0, 0.0, 0);
         for r in &f.rods {
             match matches(r.shape.centre, r.shape.theta) {
                 Some(i) => {
                     found += 1;
-                    let q = &r.quality;
                     let e = (truth[i].0[0] - r.shape.centre[0]).hypot(truth[i].0[1] - r.shape.centre[1]);
-                    let fails = [
-                        q.position_std_px > params.max_position_std_px,
-                        q.last_step_px > 0.05,
-                        q.residual_rms > noise_gate,
-                        q.leverage > params.max_leverage_px,
-                        q.visible < params.min_visible,
-                        q.false_shadow > params.max_false_shadow,
-                    ];
-                    gate[6] += 1.0;
-                    gate[7] += e * e;
-                    if fails.iter().filter(|&&x| x).count() == 1 {
-                        gate[8 + fails.iter().position(|&x| x).unwrap()] += 1.0;
+                    (true_fits, true_err2) = (true_fits + 1.0, true_err2 + e * e);
+                    let passed = params.gates_passed(&r.quality, f.max_residual);
+                    for (n, _) in passed.iter().enumerate().filter(|(_, &p)| !p) {
+                        failing[n] += 1.0;
                     }
-                    for (g, fl) in gate.iter_mut().zip(fails) {
-                        *g += fl as u8 as f64;
+                    if let [n] = (0..6).filter(|&n| !passed[n]).collect::<Vec<_>>()[..] {
+                        failing_alone[n] += 1.0;
                     }
                     if r.measured {
                         measured += 1;
@@ -226,17 +217,14 @@ fn main() -> Result<()> {
             format!("{}-{} px: {:.2} linked, {:.2} measured ({})", 2 * k, 2 * k + 2, b[1] / b[0], b[2] / b[0], b[0])
         })
         .collect();
+    let share = |counts: &[f64; 6]| -> Vec<String> {
+        rods::MEASUREMENT_GATES.iter().zip(counts).map(|(g, c)| format!("{g} {:.3}", c / true_fits)).collect()
+    };
     println!(
-        "fits matching a true rod: {} (centre rms {:.2} px); failing std {:.2}, step {:.2}, residual {:.2}, leverage {:.2}, visible {:.2}, false shadow {:.2}; failing only that gate: {:?}",
-        gate[6],
-        (gate[7] / gate[6]).sqrt(),
-        gate[0] / gate[6],
-        gate[1] / gate[6],
-        gate[2] / gate[6],
-        gate[3] / gate[6],
-        gate[4] / gate[6],
-        gate[5] / gate[6],
-        gate[8..].iter().map(|g| format!("{:.3}", g / gate[6])).collect::<Vec<_>>()
+        "fits matching a true rod: {true_fits} (centre rms {:.2} px); failing: {}; failing only that gate: {}",
+        (true_err2 / true_fits).sqrt(),
+        share(&failing).join(", "),
+        share(&failing_alone).join(", ")
     );
     println!("by true displacement: {}", per_speed.join("; "));
     println!("per 80-px x bin, good links' true ⟨d²⟩ / all rods' ⟨d²⟩ (links): {}", per_bin.join(", "));

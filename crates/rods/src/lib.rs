@@ -23,4 +23,4 @@ mod tracker;
 
 pub use capsule_model::{angle_difference, EdgeModel, RodShape};
 pub use profiles::{RodLinks, RodProfiles, RotationProfiles};
-pub use tracker::{RodFrame, RodLink, RodObservation, RodParams, RodTracker, END_ON_FRACTION};
+pub use tracker::{RodFrame, RodLink, RodObservation, RodParams, RodTracker, END_ON_FRACTION, MEASUREMENT_GATES};

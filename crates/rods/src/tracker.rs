@@ -77,6 +77,20 @@ impl RodParams {
         }
     }
 
+    /// Which gates of a measurement (docs/rod-tracking.md, "What is measured") a fit of
+    /// quality `q` passes, in the order of [`MEASUREMENT_GATES`]; `max_residual` is the
+    /// frame's residual gate ([`RodFrame::max_residual`]). A fit is measured when it passes all.
+    pub fn gates_passed(&self, q: &FitQuality, max_residual: f64) -> [bool; 6] {
+        [
+            q.position_std_px <= self.max_position_std_px,
+            q.last_step_px <= 0.05,
+            q.residual_rms <= max_residual,
+            q.leverage <= self.max_leverage_px,
+            q.visible >= self.min_visible,
+            q.false_shadow <= self.max_false_shadow,
+        ]
+    }
+
     fn check(&self) -> Result<(), tracking::TrackingError> {
         let ok = self.radius_px.is_finite()
             && self.radius_px >= 1.0
@@ -148,6 +162,9 @@ impl RodLink {
     }
 }
 
+/// The gates of [`RodParams::gates_passed`], in its order.
+pub const MEASUREMENT_GATES: [&str; 6] = ["position std", "step", "residual", "leverage", "visible", "false shadow"];
+
 /// What one frame gave: its rods and the links from the previous frame.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct RodFrame {
@@ -155,6 +172,9 @@ pub struct RodFrame {
     pub rods: Vec<RodObservation>,
     /// Rods measured in both the previous frame and this one.
     pub links: Vec<RodLink>,
+    /// The residual gate of this frame's measurements: `max_residual_noise` times its
+    /// back-light noise in darkness, at least 0.03.
+    pub max_residual: f64,
 }
 
 #[derive(Debug, Clone)]
@@ -439,12 +459,7 @@ impl RodTracker {
             let prior = q.shape.half_length;
             let normal = scene.fit(&mut q, p.max_half_length_px, prior, FINAL_ITERATIONS);
             let quality = scene.quality(&q, &normal);
-            let measured = quality.position_std_px <= p.max_position_std_px
-                && quality.last_step_px <= 0.05
-                && quality.residual_rms <= max_residual
-                && quality.leverage <= p.max_leverage_px
-                && quality.visible >= p.min_visible
-                && quality.false_shadow <= p.max_false_shadow;
+            let measured = p.gates_passed(&quality, max_residual).iter().all(|&g| g);
             let end_on = self.end_on(q.shape.half_length);
             let resolved = quality.visible >= 0.97 && quality.outside <= 0.02;
             judged.push((t, Some(RodObservation { id: 0, shape: q.shape, quality, measured, resolved, end_on })));
@@ -489,6 +504,6 @@ impl RodTracker {
             Some(prev) => prev.copy_from_slice(image),
             None => self.previous = Some(image.to_vec()),
         }
-        Ok(RodFrame { rods, links })
+        Ok(RodFrame { rods, links, max_residual })
     }
 }
