@@ -11,10 +11,11 @@ uses, so the shares bound the `coverage` the rods mode can reach (docs/rod-track
 Prints, per frame, the share of rods whose visible share is at least 0.3 / 0.5 / 0.7 / 0.9
 in the bottom view, the front view, either view and both views. With `--speed`, instead,
 over all the frames: per class of bottom-view visible share, the share of rods in it and
-their mean squared in-plane displacement to the next frame over their x slice's (a tracker
-that measures only well-visible rods is biased by that ratio), then the same ratio for whole
-and for partly visible rods per class of neighbours in the view (centres within one rod
-length). Needs numpy and h5py.
+their mean squared in-plane displacement to the next frame over that of their x slice in
+the same frame (the profiles' bins; a tracker that measures only well-visible rods is biased
+by that ratio) and pooled over the frames, then the first ratio for whole and for partly
+visible rods per class of neighbours in the view (centres within one rod length). Needs
+numpy and h5py.
 """
 
 import argparse
@@ -66,37 +67,48 @@ def visible_shares(position_mm, axis, view, cam, half_px, radius_px):
 
 
 def speed_by_visibility(f, cfg, frames, slices=8):
-    """Per bottom-view visible-share class: share of rods, ⟨d²⟩ over their x slice's ⟨d²⟩."""
+    """Per bottom-view visible-share class: share of rods, ⟨d²⟩ over their bin's ⟨d²⟩, the bin
+    being their x slice in the same frame (as the profiles bin by phase and slice) or pooled
+    over all the frames."""
     rods, cam = cfg["particles"], cfg["camera"]["bottom"]
     half_px = 0.5 * (rods["length_mm"] - rods["diameter_mm"]) * cam["px_per_mm"]
     radius_px = 0.5 * rods["diameter_mm"] * cam["px_per_mm"]
-    share, d2, x, crowd = [], [], [], []
+    share, d2, x, crowd, frame = [], [], [], [], []
     for k in frames:
         p = f["particles/position"][k] * 1e3
         step = (f["particles/position"][k + 1] * 1e3 - p)[:, :2] * cam["px_per_mm"]
         share.append(visible_shares(p, f["particles/axis"][k], "bottom", cam, half_px, radius_px))
         d2.append((step**2).sum(1))
         x.append(p[:, 0])
+        frame.append(np.full(len(p), k))
         # Rods whose centre is within one rod length of this one's in the view's plane.
         apart = np.linalg.norm(p[:, None, :2] - p[None, :, :2], axis=-1)
         crowd.append((apart < rods["length_mm"]).sum(1) - 1)
-    share, d2, x, crowd = (np.concatenate(v) for v in (share, d2, x, crowd))
+    share, d2, x, crowd, frame = (np.concatenate(v) for v in (share, d2, x, crowd, frame))
     slice_of = np.digitize(x, np.linspace(x.min(), x.max(), slices + 1)[1:-1])
-    relative = np.empty_like(d2)
-    for s in np.unique(slice_of):
-        relative[slice_of == s] = d2[slice_of == s] / d2[slice_of == s].mean()
+
+    def relative_to(bins):
+        out = np.empty_like(d2)
+        for b in np.unique(bins):
+            out[bins == b] = d2[bins == b] / d2[bins == b].mean()
+        return out
+
+    in_frame, pooled = relative_to(slice_of * (frame.max() + 1) + frame), relative_to(slice_of)
     for lo, hi in [(0, 0.1), (0.1, 0.3), (0.3, 0.5), (0.5, 0.7), (0.7, 0.9), (0.9, 1.01)]:
         m = (share >= lo) & (share < hi)
-        print(f"visible share {lo:.1f}-{min(hi, 1):.1f}: {m.mean():.3f} of the rods, <d2> / slice's {relative[m].mean():.3f}")
-    # Whether the whole-visible rods' lower speed is that of their surroundings: the same
-    # ratio for whole (share >= 0.9) and partly visible (0.1-0.9) rods with as many neighbours.
+        print(
+            f"visible share {lo:.1f}-{min(hi, 1):.1f}: {m.mean():.3f} of the rods, <d2> / their slice's in the "
+            f"frame {in_frame[m].mean():.3f}, over all the frames {pooled[m].mean():.3f}"
+        )
+    # Whether the ratio is that of the surroundings: whole (share >= 0.9) and partly visible
+    # (0.1-0.9) rods with as many neighbours in the view (centres within one rod length).
     whole, part = share >= 0.9, (share >= 0.1) & (share < 0.9)
     for lo, hi in [(0, 2), (2, 4), (4, 7), (7, 1000)]:
         m = (crowd >= lo) & (crowd < hi)
-        ratio = lambda sel: f"{relative[m & sel].mean():.3f}" if (m & sel).any() else "-"
+        ratio = lambda sel: f"{in_frame[m & sel].mean():.3f}" if (m & sel).any() else "-"
         print(
-            f"{lo}-{min(hi, 999)} neighbours within one length: {m.mean():.3f} of the rods, <d2> / slice's "
-            f"{relative[m].mean():.3f}; whole {ratio(whole)} ({(m & whole).sum()}), partly visible {ratio(part)}"
+            f"{lo}-{min(hi, 999)} neighbours within one length: {m.mean():.3f} of the rods, <d2> / slice's in the "
+            f"frame {in_frame[m].mean():.3f}; whole {ratio(whole)} ({(m & whole).sum()}), partly visible {ratio(part)}"
         )
 
 

@@ -36,6 +36,9 @@ fn main() -> Result<()> {
     let mut sq = [0f64; 4];
     // Per x bin of 80 px: Σd² and count of the good links' true displacements and of all rods.
     let mut bins = vec![[0f64; 4]; cam.width_px / 80 + 1];
+    // Per bin, the good links' true d² over their frame's bin mean, summed, and the links: the
+    // selection within the profiles' (phase, slice) bins, free of the phases' mix.
+    let mut within = vec![[0f64; 2]; bins.len()];
     // Per true displacement bucket of 2 px: rods, rods linked, rods fitted at k within 2 px.
     let mut speed = [[0f64; 3]; 8];
     // Fits matching a true rod: their count and Σ centre error², and per gate of a
@@ -118,6 +121,13 @@ fn main() -> Result<()> {
         let (mut verr2, mut vtrue2, mut good_links, mut bad_links) = (0.0, 0.0, 0, 0);
         let mut all2 = 0.0;
         if let Some(pt) = &prev_truth {
+            let bin_of = |i: usize| (pt[i].0[0].max(0.0) as usize / 80).min(cam.width_px / 80);
+            let d2 = |i: usize| (truth[i].0[0] - pt[i].0[0]).powi(2) + (truth[i].0[1] - pt[i].0[1]).powi(2);
+            let mut frame_bins = vec![[0f64; 2]; bins.len()];
+            for i in 0..truth.len() {
+                frame_bins[bin_of(i)][0] += d2(i);
+                frame_bins[bin_of(i)][1] += 1.0;
+            }
             for i in 0..truth.len() {
                 let d = (truth[i].0[0] - pt[i].0[0]).hypot(truth[i].0[1] - pt[i].0[1]);
                 let sb = &mut speed[((d / 2.0) as usize).min(7)];
@@ -149,6 +159,9 @@ fn main() -> Result<()> {
                         verr2 += (d[0] - td[0]).powi(2) + (d[1] - td[1]).powi(2);
                         vtrue2 += td[0] * td[0] + td[1] * td[1];
                         good_links += 1;
+                        let fb = frame_bins[bin_of(i)];
+                        within[bin_of(i)][0] += d2(i) / (fb[0] / fb[1]);
+                        within[bin_of(i)][1] += 1.0;
                         let b = &mut bins[(pt[i].0[0].max(0.0) as usize / 80).min(cam.width_px / 80)];
                         b[0] += td[0] * td[0] + td[1] * td[1];
                         b[1] += 1.0;
@@ -228,6 +241,14 @@ fn main() -> Result<()> {
     );
     println!("by true displacement: {}", per_speed.join("; "));
     println!("per 80-px x bin, good links' true ⟨d²⟩ / all rods' ⟨d²⟩ (links): {}", per_bin.join(", "));
+    let per_bin_frame: Vec<String> =
+        within.iter().filter(|b| b[1] >= 20.0).map(|b| format!("{:.2} ({})", b[0] / b[1], b[1])).collect();
+    let (rel, links) = within.iter().fold((0.0, 0.0), |(r, n), b| (r + b[0], n + b[1]));
+    println!(
+        "the same within each frame (true d² over its frame's bin mean, averaged over the links): {:.3} overall; per bin {}",
+        rel / links,
+        per_bin_frame.join(", ")
+    );
     Ok(())
 }
 

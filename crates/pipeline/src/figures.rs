@@ -356,10 +356,12 @@ pub fn write_figures_and_report(
     }
 
     // Fig. 5: tracked displacements over the sample frame.
+    // (Not in the rods mode alone, which tracks no features.)
     let sample = paths.dir.join("sample-bottom.png");
-    if sample.exists() {
+    let tracks_csv = paths.dir.join("sample-bottom-tracks.csv");
+    if sample.exists() && tracks_csv.exists() {
         let img = image::open(&sample).with_context(|| format!("cannot read {}", sample.display()))?.to_luma8();
-        let (p0, p1) = sample_tracks(&paths.dir.join("sample-bottom-tracks.csv"))?;
+        let (p0, p1) = sample_tracks(&tracks_csv)?;
         let path = fig("displacements.png");
         report::vectors_figure(&path, img.as_raw(), img.width(), img.height(), &p0, &p1)?;
         figures.push((

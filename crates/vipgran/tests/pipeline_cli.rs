@@ -87,6 +87,22 @@ fn run_writes_everything_reuses_stages_and_resumes_after_kill() {
     assert!(m3.contains("\"stage\": \"simulate\"") && m3.matches("\"reused\": true").count() == 1, "{m3}");
 }
 
+/// The rods mode alone (no features tracked) ends with its profiles, rods figure and report.
+#[test]
+fn a_run_in_the_rods_mode_alone_writes_its_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let cfg = SMALL.replace("frames = 121", "frames = 61").replace("compare_modes = true", "mode = \"rods\"");
+    std::fs::write(d.join("c.toml"), cfg).unwrap();
+    ok(&vipgran(d, &["run", "c.toml", "-o", "out"]));
+    for f in ["profiles.h5", "metrics.json", "report.html", "figures/rods.png"] {
+        assert!(d.join("out").join(f).metadata().unwrap().len() > 0, "{f}");
+    }
+    assert!(!d.join("out/figures/displacements.png").exists(), "no features, no feature figure");
+    let p = formats::read_profiles(&d.join("out/profiles.h5")).unwrap();
+    assert!(p.arrays.contains_key("bottom/omega2") && !p.arrays.contains_key("sparse/bottom/v2_x"));
+}
+
 /// A new run simulates and analyses at once (frames through a queue); a run on a finished
 /// trajectory analyses it from the file: both give the same profiles, bit for bit.
 #[test]
