@@ -4,7 +4,8 @@
 //!
 //! Criterion measures wall time, which other processes on a shared machine inflate; on
 //! Linux the bench first prints frames/s per core from the rendering thread's own CPU time
-//! over 2000 frames of each view.
+//! over 2000 frames of each view (`RENDER_CPU_FRAMES` frames if set: a few under callgrind,
+//! with a benchmark filter that matches nothing, count the instructions per frame).
 
 use config::{Camera, Config, Snapshot};
 use criterion::{criterion_group, Criterion, Throughput};
@@ -67,7 +68,7 @@ fn cpu_time_report() {
     let snap = random_gas(&cfg, 7);
     for view in View::ALL {
         let r = Renderer::new(&Camera::default(), view, 3e-3, 1e-3, cfg.geometry(), 1);
-        let frames = 2000;
+        let frames = std::env::var("RENDER_CPU_FRAMES").ok().and_then(|v| v.parse().ok()).unwrap_or(2000);
         let Some(start) = thread_cpu_s() else { return };
         for k in 0..frames {
             std::hint::black_box(r.render(&snap, k));
