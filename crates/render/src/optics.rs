@@ -83,37 +83,58 @@ impl Gaussian {
     /// The kernel is symmetric, so rows r ± k are added before their weight is applied.
     #[inline(always)]
     pub fn vertical(&self, rows: &[f32], width: usize, slots: &[usize], cols: Range<usize>, padded: &mut [f32]) {
-        let r = self.radius();
-        let at = |k: usize, c: usize| slots[k] * width + c;
-        let mut c = cols.start;
-        while c + LANES <= cols.end {
-            let centre: &[f32; LANES] = rows[at(r, c)..at(r, c) + LANES].try_into().unwrap();
-            let mut acc = centre.map(|v| self.weights[r] * v);
-            for k in 1..=r {
-                let w = self.weights[r + k];
-                let above: &[f32; LANES] = rows[at(r - k, c)..at(r - k, c) + LANES].try_into().unwrap();
-                let below: &[f32; LANES] = rows[at(r + k, c)..at(r + k, c) + LANES].try_into().unwrap();
-                for j in 0..LANES {
-                    acc[j] += w * (above[j] + below[j]);
+        match self.radius() {
+            2 => self.vertical_with(2, rows, width, slots, cols, padded),
+            3 => self.vertical_with(3, rows, width, slots, cols, padded),
+            4 => self.vertical_with(4, rows, width, slots, cols, padded),
+            r => self.vertical_with(r, rows, width, slots, cols, padded),
+        }
+    }
+
+    /// [`Gaussian::vertical`] with the radius `r` as an argument: called with a constant, the
+    /// tap loops unroll and each tap's row is found once per call.
+    #[inline(always)]
+    fn vertical_with(
+        &self,
+        r: usize,
+        rows: &[f32],
+        width: usize,
+        slots: &[usize],
+        cols: Range<usize>,
+        padded: &mut [f32],
+    ) {
+        {
+            let w = &self.weights[..2 * r + 1];
+            let row = |k: usize| &rows[slots[k] * width..][..width];
+            let mut c = cols.start;
+            while c + LANES <= cols.end {
+                let centre: &[f32; LANES] = row(r)[c..c + LANES].try_into().unwrap();
+                let mut acc = centre.map(|v| w[r] * v);
+                for k in 1..=r {
+                    let above: &[f32; LANES] = row(r - k)[c..c + LANES].try_into().unwrap();
+                    let below: &[f32; LANES] = row(r + k)[c..c + LANES].try_into().unwrap();
+                    for j in 0..LANES {
+                        acc[j] += w[r + k] * (above[j] + below[j]);
+                    }
                 }
+                padded[r + c..r + c + LANES].copy_from_slice(&acc);
+                c += LANES;
             }
-            padded[r + c..r + c + LANES].copy_from_slice(&acc);
-            c += LANES;
-        }
-        for c in c..cols.end {
-            let mut acc = self.weights[r] * rows[at(r, c)];
-            for k in 1..=r {
-                acc += self.weights[r + k] * (rows[at(r - k, c)] + rows[at(r + k, c)]);
+            for c in c..cols.end {
+                let mut acc = w[r] * row(r)[c];
+                for k in 1..=r {
+                    acc += w[r + k] * (row(r - k)[c] + row(r + k)[c]);
+                }
+                padded[r + c] = acc;
             }
-            padded[r + c] = acc;
-        }
-        if cols.start == 0 && !cols.is_empty() {
-            let v = padded[r];
-            padded[..r].fill(v);
-        }
-        if cols.end == width && !cols.is_empty() {
-            let v = padded[r + width - 1];
-            padded[r + width..].fill(v);
+            if cols.start == 0 && !cols.is_empty() {
+                let v = padded[r];
+                padded[..r].fill(v);
+            }
+            if cols.end == width && !cols.is_empty() {
+                let v = padded[r + width - 1];
+                padded[r + width..].fill(v);
+            }
         }
     }
 
@@ -122,28 +143,41 @@ impl Gaussian {
     /// [`Gaussian::vertical`], valid over `cols` widened by the radius). Symmetric likewise.
     #[inline(always)]
     pub fn horizontal(&self, padded: &[f32], cols: Range<usize>, out: &mut [f32]) {
-        let r = self.radius();
-        let mut c = cols.start;
-        while c + LANES <= cols.end {
-            let centre: &[f32; LANES] = padded[c + r..c + r + LANES].try_into().unwrap();
-            let mut acc = centre.map(|v| self.weights[r] * v);
-            for k in 1..=r {
-                let w = self.weights[r + k];
-                let left: &[f32; LANES] = padded[c + r - k..c + r - k + LANES].try_into().unwrap();
-                let right: &[f32; LANES] = padded[c + r + k..c + r + k + LANES].try_into().unwrap();
-                for j in 0..LANES {
-                    acc[j] += w * (left[j] + right[j]);
-                }
-            }
-            out[c..c + LANES].copy_from_slice(&acc);
-            c += LANES;
+        match self.radius() {
+            2 => self.horizontal_with(2, padded, cols, out),
+            3 => self.horizontal_with(3, padded, cols, out),
+            4 => self.horizontal_with(4, padded, cols, out),
+            r => self.horizontal_with(r, padded, cols, out),
         }
-        for c in c..cols.end {
-            let mut acc = self.weights[r] * padded[c + r];
-            for k in 1..=r {
-                acc += self.weights[r + k] * (padded[c + r - k] + padded[c + r + k]);
+    }
+
+    /// [`Gaussian::horizontal`] with the radius `r` as an argument, as
+    /// [`Gaussian::vertical_with`].
+    #[inline(always)]
+    fn horizontal_with(&self, r: usize, padded: &[f32], cols: Range<usize>, out: &mut [f32]) {
+        {
+            let w = &self.weights[..2 * r + 1];
+            let mut c = cols.start;
+            while c + LANES <= cols.end {
+                let centre: &[f32; LANES] = padded[c + r..c + r + LANES].try_into().unwrap();
+                let mut acc = centre.map(|v| w[r] * v);
+                for k in 1..=r {
+                    let left: &[f32; LANES] = padded[c + r - k..c + r - k + LANES].try_into().unwrap();
+                    let right: &[f32; LANES] = padded[c + r + k..c + r + k + LANES].try_into().unwrap();
+                    for j in 0..LANES {
+                        acc[j] += w[r + k] * (left[j] + right[j]);
+                    }
+                }
+                out[c..c + LANES].copy_from_slice(&acc);
+                c += LANES;
             }
-            out[c] = acc;
+            for c in c..cols.end {
+                let mut acc = w[r] * padded[c + r];
+                for k in 1..=r {
+                    acc += w[r + k] * (padded[c + r - k] + padded[c + r + k]);
+                }
+                out[c] = acc;
+            }
         }
     }
 }
