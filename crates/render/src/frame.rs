@@ -18,8 +18,9 @@ impl Pixel for u8 {
     #[inline(always)]
     #[allow(clippy::manual_clamp)] // max/min maps NaN to 0, where clamp keeps it
     fn quantise(v: f32) -> u8 {
-        // In range after max/min (NaN → 0), so the truncation is exact and vectorises.
-        unsafe { (v.max(0.0).min(255.0) + 0.5).to_int_unchecked::<i32>() as u8 }
+        // In range after max/min (NaN → 0), so the truncation is exact and vectorises; the
+        // clamp, which changes nothing, lets vectors of samples narrow by saturating packs.
+        unsafe { (v.max(0.0).min(255.0) + 0.5).to_int_unchecked::<i32>() }.clamp(0, 255) as u8
     }
 }
 

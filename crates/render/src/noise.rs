@@ -122,16 +122,45 @@ impl Noise {
             let span = (TABLE_LEN - chunk.len() + 1) as u64;
             let (o1, o2) = (((h & 0xFFFF_FFFF) % span) as usize, ((h >> 32) % span) as usize);
             let (t1, t2) = (&table[o1..o1 + chunk.len()], &table[o2..o2 + chunk.len()]);
-            let samples = chunk.iter().zip(t1).zip(t2);
             if self.shot == 0.0 {
                 let k = self.read_sigma * std::f32::consts::FRAC_1_SQRT_2;
-                out.extend(samples.map(|((&v, &a), &b)| f(v + k * (a + b))));
+                extend_by_blocks(out, chunk, t1, t2, |v, a, b| f(v + k * (a + b)));
             } else {
-                out.extend(samples.map(|((&v, &a), &b)| {
+                extend_by_blocks(out, chunk, t1, t2, |v, a, b| {
                     let sigma = (0.5 * (var + self.shot * v.max(0.0))).sqrt();
                     f(v + sigma * (a + b))
-                }));
+                });
             }
         }
     }
+}
+
+/// Pixels whose samples [`extend_by_blocks`] computes as one straight-line block.
+const BLOCK: usize = 32;
+
+/// `g(line[i], t1[i], t2[i])` for every i onto the end of `out`, [`BLOCK`] samples at a time
+/// as fixed-size arrays, so that the compiler converts and packs whole vectors of them.
+#[inline(always)]
+fn extend_by_blocks<T>(out: &mut Vec<T>, line: &[f32], t1: &[f32], t2: &[f32], g: impl Fn(f32, f32, f32) -> T) {
+    let n = line.len();
+    let (t1, t2) = (&t1[..n], &t2[..n]);
+    out.reserve(n);
+    let spare = &mut out.spare_capacity_mut()[..n];
+    let whole = n - n % BLOCK;
+    for i in (0..whole).step_by(BLOCK) {
+        let (v, a, b): (&[f32; BLOCK], &[f32; BLOCK], &[f32; BLOCK]) = (
+            line[i..i + BLOCK].try_into().unwrap(),
+            t1[i..i + BLOCK].try_into().unwrap(),
+            t2[i..i + BLOCK].try_into().unwrap(),
+        );
+        let dst: &mut [std::mem::MaybeUninit<T>; BLOCK] = (&mut spare[i..i + BLOCK]).try_into().unwrap();
+        for j in 0..BLOCK {
+            dst[j].write(g(v[j], a[j], b[j]));
+        }
+    }
+    for i in whole..n {
+        spare[i].write(g(line[i], t1[i], t2[i]));
+    }
+    // SAFETY: the n samples after the current length were written just above.
+    unsafe { out.set_len(out.len() + n) };
 }
