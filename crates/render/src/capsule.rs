@@ -115,10 +115,9 @@ impl Capsule {
             let full = clip_rows((c0, c1), nx, inv_nx, kn, -inner, inner);
             let (f0, f1) = clip_rows(full, ux, inv_ux, ku, 0.0, len);
             let (f0, f1) = (f0.map(f64::ceil), f1.map(f64::floor));
-            // The capsule widened to `outer`: its side part and its end discs.
-            let unbounded = ([f64::NEG_INFINITY; ROW_LANES], [f64::INFINITY; ROW_LANES]);
-            let side = clip_rows(unbounded, nx, inv_nx, kn, -outer, outer);
-            let side = clip_rows(side, ux, inv_ux, ku, 0.0, len);
+            // The capsule widened to `outer`, as far as it meets the rectangle: the
+            // rectangle's part beside the segment (0 ≤ along ≤ len) and the end discs.
+            let side = clip_rows(span, ux, inv_ux, ku, 0.0, len);
             let (disc_a, disc_b) = (chords(self.a, outer, first), chords(self.b, outer, first));
             let (sure_a, sure_b) = (chords(self.a, solid, first), chords(self.b, solid, first));
             let mut plan = RowPlan::default();
@@ -127,7 +126,8 @@ impl Capsule {
                 let valid = j < rows_here && lo[j] <= hi[j] && c0[j] <= c1[j];
                 let side_ok = side.0[j] <= side.1[j];
                 let (side_lo, side_hi) = (pick(side_ok, side.0[j], EMPTY.0), pick(side_ok, side.1[j], EMPTY.1));
-                // The rectangle's run, less the pixels beyond `outer`.
+                // The rectangle's run, less the pixels beyond `outer` (the hull of the
+                // three parts' chords, which may only add pixels of the rectangle).
                 let o0 = larger(c0[j], smaller(smaller(side_lo, disc_a.0[j]), disc_b.0[j]).ceil());
                 let o1 = smaller(c1[j], larger(larger(side_hi, disc_a.1[j]), disc_b.1[j]).floor());
                 let valid = valid && o0 <= o1;
