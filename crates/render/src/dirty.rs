@@ -59,39 +59,53 @@ impl Dirty {
 
     /// The runs of columns of `row` where a kernel of `radius` reaches a mark, as ranges
     /// clipped to `width`: the union of each marked block of the rows within `radius`,
-    /// widened by the blocks the kernel reaches, in column order.
+    /// widened by the blocks the kernel reaches, in column order. The rows' words are OR-ed,
+    /// dilated by shifts, and the runs of set bits read off with bit scans.
     pub fn runs(&mut self, row: usize, radius: usize, width: usize, out: &mut Vec<Range<usize>>) {
         out.clear();
         let nw = self.words;
         self.any.clear();
         self.any.resize(nw, 0);
         let (r0, r1) = (row.saturating_sub(radius), (row + radius).min(self.rows - 1));
-        for rr in r0..=r1 {
-            for (a, &f) in self.any.iter_mut().zip(&self.bits[rr * nw..(rr + 1) * nw]) {
+        for words in self.bits[r0 * nw..(r1 + 1) * nw].chunks_exact(nw) {
+            for (a, &f) in self.any.iter_mut().zip(words) {
                 *a |= f;
             }
         }
-        let reach = radius.div_ceil(BLOCK);
-        let mut run: Option<(usize, usize)> = None;
-        for (w, &word) in self.any.iter().enumerate() {
-            let mut bits = word;
-            while bits != 0 {
-                let b = w * 64 + bits.trailing_zeros() as usize;
-                bits &= bits - 1;
-                let (lo, hi) = (b.saturating_sub(reach), (b + reach + 1).min(self.blocks));
-                run = match run {
-                    Some((start, end)) if lo <= end => Some((start, end.max(hi))),
-                    Some((start, end)) => {
-                        out.push(start * BLOCK..(end * BLOCK).min(width));
-                        Some((lo, hi))
-                    }
-                    None => Some((lo, hi)),
-                };
+        for _ in 0..radius.div_ceil(BLOCK).min(self.blocks) {
+            let mut carry_up = 0;
+            for w in 0..nw {
+                let word = self.any[w];
+                let from_above = self.any.get(w + 1).map_or(0, |&n| n << 63);
+                self.any[w] = word | (word << 1) | carry_up | (word >> 1) | from_above;
+                carry_up = word >> 63;
             }
         }
-        if let Some((start, end)) = run {
-            out.push(start * BLOCK..(end * BLOCK).min(width));
+        if let Some(last) = self.any.last_mut() {
+            let used = self.blocks - (nw - 1) * 64;
+            *last &= u64::MAX >> (64 - used);
         }
+        let mut b = 0;
+        while let Some(start) = self.scan(b, false) {
+            let end = self.scan(start, true).unwrap_or(self.blocks);
+            out.push(start * BLOCK..(end * BLOCK).min(width));
+            b = end;
+        }
+    }
+
+    /// The first block from `from` on whose dilated mark (in `any`) is unset if `unset`, else
+    /// set.
+    fn scan(&self, from: usize, unset: bool) -> Option<usize> {
+        let mut w = from / 64;
+        let mut mask = u64::MAX << (from % 64);
+        while w < self.words {
+            let word = if unset { !self.any[w] } else { self.any[w] } & mask;
+            if word != 0 {
+                return Some(w * 64 + word.trailing_zeros() as usize).filter(|&b| b < self.blocks);
+            }
+            (w, mask) = (w + 1, u64::MAX);
+        }
+        None
     }
 }
 
