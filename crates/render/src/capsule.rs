@@ -385,7 +385,7 @@ fn smaller<T: PartialOrd>(x: T, y: T) -> T {
 const EDGE_LANES: usize = 8;
 
 /// Longest edge run evaluated with the rows as lanes.
-const DEPTH: usize = 8;
+const DEPTH: usize = 4;
 
 #[cfg(test)]
 mod tests {
