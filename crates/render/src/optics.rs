@@ -103,38 +103,45 @@ impl Gaussian {
         cols: Range<usize>,
         padded: &mut [f32],
     ) {
-        {
-            let w = &self.weights[..2 * r + 1];
-            let row = |k: usize| &rows[slots[k] * width..][..width];
-            let mut c = cols.start;
-            while c + LANES <= cols.end {
-                let centre: &[f32; LANES] = row(r)[c..c + LANES].try_into().unwrap();
-                let mut acc = centre.map(|v| w[r] * v);
-                for k in 1..=r {
-                    let above: &[f32; LANES] = row(r - k)[c..c + LANES].try_into().unwrap();
-                    let below: &[f32; LANES] = row(r + k)[c..c + LANES].try_into().unwrap();
-                    for j in 0..LANES {
-                        acc[j] += w[r + k] * (above[j] + below[j]);
-                    }
+        let w = &self.weights[..2 * r + 1];
+        let find = |k: usize| &rows[slots[k] * width..][..width];
+        // The kernel's rows found before the column loop (up to the unrolled radii).
+        let mut found = [&rows[..0]; 2 * UNROLLED_RADIUS + 1];
+        let early = r <= UNROLLED_RADIUS;
+        if early {
+            for (k, f) in found.iter_mut().enumerate().take(2 * r + 1) {
+                *f = find(k);
+            }
+        }
+        let row = |k: usize| if early { found[k] } else { find(k) };
+        let mut c = cols.start;
+        while c + LANES <= cols.end {
+            let centre: &[f32; LANES] = row(r)[c..c + LANES].try_into().unwrap();
+            let mut acc = centre.map(|v| w[r] * v);
+            for k in 1..=r {
+                let above: &[f32; LANES] = row(r - k)[c..c + LANES].try_into().unwrap();
+                let below: &[f32; LANES] = row(r + k)[c..c + LANES].try_into().unwrap();
+                for j in 0..LANES {
+                    acc[j] += w[r + k] * (above[j] + below[j]);
                 }
-                padded[r + c..r + c + LANES].copy_from_slice(&acc);
-                c += LANES;
             }
-            for c in c..cols.end {
-                let mut acc = w[r] * row(r)[c];
-                for k in 1..=r {
-                    acc += w[r + k] * (row(r - k)[c] + row(r + k)[c]);
-                }
-                padded[r + c] = acc;
+            padded[r + c..r + c + LANES].copy_from_slice(&acc);
+            c += LANES;
+        }
+        for c in c..cols.end {
+            let mut acc = w[r] * row(r)[c];
+            for k in 1..=r {
+                acc += w[r + k] * (row(r - k)[c] + row(r + k)[c]);
             }
-            if cols.start == 0 && !cols.is_empty() {
-                let v = padded[r];
-                padded[..r].fill(v);
-            }
-            if cols.end == width && !cols.is_empty() {
-                let v = padded[r + width - 1];
-                padded[r + width..].fill(v);
-            }
+            padded[r + c] = acc;
+        }
+        if cols.start == 0 && !cols.is_empty() {
+            let v = padded[r];
+            padded[..r].fill(v);
+        }
+        if cols.end == width && !cols.is_empty() {
+            let v = padded[r + width - 1];
+            padded[r + width..].fill(v);
         }
     }
 
@@ -155,32 +162,33 @@ impl Gaussian {
     /// [`Gaussian::vertical_with`].
     #[inline(always)]
     fn horizontal_with(&self, r: usize, padded: &[f32], cols: Range<usize>, out: &mut [f32]) {
-        {
-            let w = &self.weights[..2 * r + 1];
-            let mut c = cols.start;
-            while c + LANES <= cols.end {
-                let centre: &[f32; LANES] = padded[c + r..c + r + LANES].try_into().unwrap();
-                let mut acc = centre.map(|v| w[r] * v);
-                for k in 1..=r {
-                    let left: &[f32; LANES] = padded[c + r - k..c + r - k + LANES].try_into().unwrap();
-                    let right: &[f32; LANES] = padded[c + r + k..c + r + k + LANES].try_into().unwrap();
-                    for j in 0..LANES {
-                        acc[j] += w[r + k] * (left[j] + right[j]);
-                    }
+        let w = &self.weights[..2 * r + 1];
+        let mut c = cols.start;
+        while c + LANES <= cols.end {
+            let centre: &[f32; LANES] = padded[c + r..c + r + LANES].try_into().unwrap();
+            let mut acc = centre.map(|v| w[r] * v);
+            for k in 1..=r {
+                let left: &[f32; LANES] = padded[c + r - k..c + r - k + LANES].try_into().unwrap();
+                let right: &[f32; LANES] = padded[c + r + k..c + r + k + LANES].try_into().unwrap();
+                for j in 0..LANES {
+                    acc[j] += w[r + k] * (left[j] + right[j]);
                 }
-                out[c..c + LANES].copy_from_slice(&acc);
-                c += LANES;
             }
-            for c in c..cols.end {
-                let mut acc = w[r] * padded[c + r];
-                for k in 1..=r {
-                    acc += w[r + k] * (padded[c + r - k] + padded[c + r + k]);
-                }
-                out[c] = acc;
+            out[c..c + LANES].copy_from_slice(&acc);
+            c += LANES;
+        }
+        for c in c..cols.end {
+            let mut acc = w[r] * padded[c + r];
+            for k in 1..=r {
+                acc += w[r + k] * (padded[c + r - k] + padded[c + r + k]);
             }
+            out[c] = acc;
         }
     }
 }
+
+/// Largest radius [`Gaussian::vertical`] and [`Gaussian::horizontal`] take as a constant.
+const UNROLLED_RADIUS: usize = 4;
 
 /// Columns processed together by the blur passes (vector width the compiler fills).
 const LANES: usize = 64;
