@@ -37,9 +37,9 @@ pub struct Renderer {
     wall_rows: Option<Vec<f32>>,
 }
 
-/// Rows of rod coverage drawn at a time, so that a band is still in cache when the
-/// irradiance is computed from it.
-const BAND_ROWS: usize = 32;
+/// Rows of rod coverage drawn at a time, so that a band (256 KB at 1024 columns) is still in
+/// cache when the irradiance is computed from it, and few capsules are split between bands.
+const BAND_ROWS: usize = 64;
 
 /// Per-thread buffers reused from frame to frame, so that rendering does not allocate
 /// (and fault in) a fresh image every time. `coverage` (a band of [`BAND_ROWS`] rows) is
