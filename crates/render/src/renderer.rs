@@ -314,6 +314,8 @@ fn compose_rows<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Fr
     // next % ring_rows, kept as a counter: a division here is rematerialised in the
     // irradiance loop.
     let mut next_slot = 0;
+    // row % ring_rows, likewise.
+    let mut row_slot = 0;
     let mut band = 0..0;
     for row in 0..h {
         while next <= (row + radius).min(h - 1) {
@@ -332,12 +334,23 @@ fn compose_rows<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Fr
         }
         // The blurred runs, and the sharp irradiance between them.
         let line = &mut s.line;
-        let here = (row % ring_rows) * w;
+        let here = row_slot * w;
         let sharp = &s.ring[here..here + w];
         let mut done = 0;
         if let Some(g) = &r.blur {
             s.slots.clear();
-            s.slots.extend((0..ring_rows).map(|k| (row + k).saturating_sub(radius).min(h - 1) % ring_rows));
+            // The kernel rows' slots from this row's: they are within `radius` of it.
+            s.slots.extend((0..ring_rows).map(|k| {
+                let y = (row + k).saturating_sub(radius).min(h - 1);
+                let slot = row_slot + ring_rows + y - row;
+                if slot >= 2 * ring_rows {
+                    slot - 2 * ring_rows
+                } else if slot >= ring_rows {
+                    slot - ring_rows
+                } else {
+                    slot
+                }
+            }));
             s.dirty.runs(row, radius, w, &mut s.runs);
             for run in &s.runs {
                 line[done..run.start].copy_from_slice(&sharp[done..run.start]);
@@ -353,6 +366,7 @@ fn compose_rows<P: Pixel>(r: &Renderer, s: &mut Scratch, frame_index: u64) -> Fr
         } else {
             noise.extend_noisy(key, row, line, &mut data, |v| P::quantise(response.apply(v)));
         }
+        row_slot = if row_slot + 1 == ring_rows { 0 } else { row_slot + 1 };
     }
     Frame { width: w, height: h, data }
 }
