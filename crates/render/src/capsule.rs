@@ -146,7 +146,9 @@ impl Capsule {
                 let left_end = pick(has_fill, g0 - 1.0, o1);
                 let right_start = pick(has_fill, g1 + 1.0, o1 + 1.0);
                 let right_from = pick(filled, f1[j] + 1.0, c0[j]);
-                // Whole numbers in [0, width] (0 for an empty row), so the conversions are exact.
+                // SAFETY: for a valid row these are whole numbers in [0, width] (finite: the
+                // fill's ends come from the full span or the clamped chords), and 0 otherwise,
+                // so they fit an i32 and convert exactly.
                 let int = |v: f64| unsafe { pick(valid, v, 0.0).to_int_unchecked::<i32>() };
                 plan.left.start[j] = int(o0);
                 plan.left.len[j] = int(larger(left_end - o0 + 1.0, 0.0));
