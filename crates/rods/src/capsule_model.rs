@@ -151,6 +151,7 @@ impl RowSpans {
     /// The columns `x` at which pixel centre (x, `y`) lies within `rho` of the axis segment,
     /// as [first, last] bounds: one interval, as the capsule is convex (the union of the
     /// rectangle along the segment and the discs at its ends); `None` where the row misses it.
+    #[inline(always)]
     pub fn at(&self, y: f64, rho: f64) -> Option<[f64; 2]> {
         if rho <= 0.0 {
             return None;
@@ -166,13 +167,14 @@ impl RowSpans {
         // The rectangle: |(p − c)·u| ≤ h and |(p − c)·u⊥| ≤ rho, each a slab in x.
         let ([ux, uy], [inv_ux, inv_uy]) = (self.u, self.inv_u);
         let dy = y - self.centre[1];
-        let slab = |a: f64, inv_a: f64, b: f64, half: f64| -> Option<[f64; 2]> {
+        #[inline(always)]
+        fn slab(a: f64, inv_a: f64, b: f64, half: f64) -> Option<[f64; 2]> {
             if a.abs() < 1e-12 {
                 return (b.abs() <= half).then_some([f64::NEG_INFINITY, f64::INFINITY]);
             }
             let (x0, x1) = ((-half - b) * inv_a, (half - b) * inv_a);
             Some([x0.min(x1), x0.max(x1)])
-        };
+        }
         if let (Some(a), Some(b)) = (slab(ux, inv_ux, dy * uy, self.half_length), slab(-uy, -inv_uy, dy * ux, rho)) {
             let (l, r) = (a[0].max(b[0]), a[1].min(b[1]));
             if l <= r {

@@ -14,11 +14,32 @@ use std::ops::Range;
 /// that order, so the fits are the same as pixel by pixel.
 const LANES: usize = 8;
 
-/// One step of band pixels: columns and rows of `len` pixels; the lanes past them repeat
-/// pixels of the rod (their results are not used).
+/// Runs `f` compiled for AVX2 when the CPU has it (the workspace builds for baseline x86-64,
+/// SSE2), so that the [`LANES`] of a step are one 256-bit vector; everything `f` calls in
+/// its loops is `#[inline(always)]` to be compiled so too. Rust never fuses a multiply and an
+/// add, and each lane rounds as the scalar operation does: both paths give the same fits.
+#[inline(always)]
+fn simd<R>(f: impl FnOnce() -> R) -> R {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        #[target_feature(enable = "avx2")]
+        unsafe fn avx2<R>(f: impl FnOnce() -> R) -> R {
+            f()
+        }
+        // SAFETY: the CPU supports AVX2, checked just above.
+        return unsafe { avx2(f) };
+    }
+    f()
+}
+
+/// One step of band pixels: columns and rows of `len` pixels, their index in the frame and
+/// in the rod's own clear fractions; the lanes past `len` repeat pixels of the rod (their
+/// results are not used).
 struct Lanes {
     col: [usize; LANES],
     row: [usize; LANES],
+    pixel: [usize; LANES],
+    own: [usize; LANES],
     len: usize,
 }
 
@@ -29,15 +50,18 @@ impl Lanes {
     }
 }
 
-/// Calls `step` on the band pixels of `parts` (one per row from `row0`), row after row and
-/// left to right, [`LANES`] at a time.
+/// Calls `step` on the band pixels of `parts` (one per row from `row0`, in a frame `width`
+/// px wide), row after row and left to right, [`LANES`] at a time.
 #[inline(always)]
-fn band_lanes(row0: usize, parts: &[RowParts], mut step: impl FnMut(&Lanes)) {
-    let mut lanes = Lanes { col: [0; LANES], row: [0; LANES], len: 0 };
+fn band_lanes(row0: usize, width: usize, parts: &[RowParts], mut step: impl FnMut(&Lanes)) {
+    let mut lanes = Lanes { col: [0; LANES], row: [0; LANES], pixel: [0; LANES], own: [0; LANES], len: 0 };
     for (row, parts) in (row0..).zip(parts) {
+        let first = parts.band[0].start;
         for span in &parts.band {
             for col in span.clone() {
-                (lanes.col[lanes.len], lanes.row[lanes.len]) = (col, row);
+                let l = lanes.len;
+                (lanes.col[l], lanes.row[l]) = (col, row);
+                (lanes.pixel[l], lanes.own[l]) = (row * width + col, parts.own + col - first);
                 lanes.len += 1;
                 if lanes.len == LANES {
                     step(&lanes);
@@ -48,7 +72,8 @@ fn band_lanes(row0: usize, parts: &[RowParts], mut step: impl FnMut(&Lanes)) {
     }
     if lanes.len > 0 {
         for l in lanes.len..LANES {
-            (lanes.col[l], lanes.row[l]) = (lanes.col[0], lanes.row[0]);
+            (lanes.col[l], lanes.row[l], lanes.pixel[l], lanes.own[l]) =
+                (lanes.col[0], lanes.row[0], lanes.pixel[0], lanes.own[0]);
         }
         step(&lanes);
     }
@@ -70,6 +95,8 @@ const SPAN_SLACK: f64 = 0.01;
 struct RowParts {
     band: [Range<usize>; 2],
     inside: Range<usize>,
+    /// Where the row's covered columns start in the rod's own clear fractions.
+    own: usize,
 }
 
 impl RowParts {
@@ -80,8 +107,10 @@ impl RowParts {
 }
 
 /// Columns `cols` of pixel row `row` split by the rod's exact row spans at distances r ± w.
+#[inline(always)]
 fn row_parts(spans: &RowSpans, edge: &EdgeModel, cols: [usize; 2], row: usize) -> RowParts {
-    let clip = |span: Option<[f64; 2]>, within: [usize; 2]| -> Range<usize> {
+    #[inline(always)]
+    fn clip(span: Option<[f64; 2]>, within: [usize; 2]) -> Range<usize> {
         let Some([lo, hi]) = span else { return within[1]..within[1] };
         // Clamped to the (integer) bounds before rounding, which gives the same columns, and
         // rounded by truncation: without SSE4.1, ceil and floor are calls into libm.
@@ -91,24 +120,24 @@ fn row_parts(spans: &RowSpans, edge: &EdgeModel, cols: [usize; 2], row: usize) -
         let floor = hi as i64 - i64::from((hi as i64 as f64) > hi);
         let b = (floor + 1).clamp(a as i64, within[1] as i64) as usize;
         a..b
-    };
+    }
     let (r, w) = (edge.radius, edge.half_width);
     let outer = clip(spans.at(row as f64, r + w + SPAN_SLACK), cols);
     let inner = clip(spans.at(row as f64, r - w - SPAN_SLACK), [outer.start, outer.end]);
     if inner.is_empty() {
-        return RowParts { band: [outer.clone(), outer.end..outer.end], inside: outer.end..outer.end };
+        return RowParts { band: [outer.clone(), outer.end..outer.end], inside: outer.end..outer.end, own: 0 };
     }
-    RowParts { band: [outer.start..inner.start, inner.end..outer.end], inside: inner }
+    RowParts { band: [outer.start..inner.start, inner.end..outer.end], inside: inner, own: 0 }
 }
 
-/// A rod drawn into a [`Scene`]: its shape and its cached clear fraction 1 − m_i over
-/// `cols` x `rows`.
+/// A rod drawn into a [`Scene`]: its shape and its cached clear fraction 1 − m_i on the
+/// covered columns of each row of `rows` (1 elsewhere).
 #[derive(Debug, Clone)]
 pub struct Placed {
     /// The shape it was drawn with (updated by [`Scene::fit`]).
     pub shape: RodShape,
-    cols: [usize; 2],
     rows: [usize; 2],
+    /// The rows' covered columns one after the other (see [`RowParts::own`]).
     clear: Vec<f32>,
     /// Each row's band and core.
     parts: Vec<RowParts>,
@@ -191,47 +220,75 @@ impl<'a> Scene<'a> {
 
     /// Draws `shape` into the scene.
     pub fn place(&mut self, shape: RodShape) -> Placed {
-        let ev = Evaluator::new(&shape, &self.edge);
+        let mut p = Placed { shape, rows: [0, 0], clear: Vec::new(), parts: Vec::new() };
+        simd(
+            #[inline(always)]
+            || self.draw(&mut p, shape),
+        );
+        p
+    }
+
+    /// Draws `shape` into the scene as `p`, reusing its buffers (`p` must not be drawn).
+    #[inline(always)]
+    fn draw(&mut self, p: &mut Placed, shape: RodShape) {
+        p.shape = shape;
+        p.clear.clear();
+        p.parts.clear();
         let Some((cols, rows)) = shape.bounds(self.reach(), self.width, self.height) else {
-            return Placed { shape, cols: [0, 0], rows: [0, 0], clear: Vec::new(), parts: Vec::new() };
+            p.rows = [0, 0];
+            return;
         };
-        let n = cols[1] - cols[0];
-        let mut clear = vec![1.0; n * (rows[1] - rows[0])];
+        p.rows = rows;
+        let ev = Evaluator::new(&shape, &self.edge);
         let spans = RowSpans::new(&shape);
-        let parts: Vec<RowParts> = (rows[0]..rows[1]).map(|row| row_parts(&spans, &self.edge, cols, row)).collect();
-        let width = self.width;
-        band_lanes(rows[0], &parts, |lanes| {
-            let (x, y) = lanes.centres();
-            let mut lane_clear = [0f32; LANES];
-            for l in 0..LANES {
-                lane_clear[l] = 1.0 - self.edge.step(ev.sd(x[l], y[l])).0.min(MAX_COVERAGE);
-            }
-            for ((&col, &row), &lane_clear) in lanes.col.iter().zip(&lanes.row).zip(&lane_clear).take(lanes.len) {
-                self.clear[row * width + col] *= lane_clear;
-                clear[(row - rows[0]) * n + col - cols[0]] = lane_clear;
-            }
-        });
-        for (k, (row, parts)) in (rows[0]..rows[1]).zip(&parts).enumerate() {
-            let line = &mut self.clear[row * self.width..(row + 1) * self.width];
-            let own = &mut clear[k * n..(k + 1) * n];
-            let core = parts.inside.clone();
-            let own = &mut own[core.start - cols[0]..core.end - cols[0]];
-            for (c, o) in line[core].iter_mut().zip(own) {
+        let mut own = 0;
+        for row in rows[0]..rows[1] {
+            let mut parts = row_parts(&spans, &self.edge, cols, row);
+            parts.own = own;
+            own += parts.covered().len();
+            p.parts.push(parts);
+        }
+        // The core's clear fraction everywhere; the band's is written below.
+        p.clear.resize(own, 1.0 - MAX_COVERAGE);
+        let (clear, own) = (&mut self.clear, &mut p.clear);
+        band_lanes(
+            rows[0],
+            self.width,
+            &p.parts,
+            #[inline(always)]
+            |lanes| {
+                let (x, y) = lanes.centres();
+                let mut lane_clear = [0f32; LANES];
+                for l in 0..LANES {
+                    lane_clear[l] = 1.0 - self.edge.step(ev.sd(x[l], y[l])).0.min(MAX_COVERAGE);
+                }
+                for l in 0..lanes.len {
+                    clear[lanes.pixel[l]] *= lane_clear[l];
+                    own[lanes.own[l]] = lane_clear[l];
+                }
+            },
+        );
+        for (row, parts) in (rows[0]..rows[1]).zip(&p.parts) {
+            for c in &mut clear[row * self.width..][parts.inside.clone()] {
                 *c *= 1.0 - MAX_COVERAGE;
-                *o = 1.0 - MAX_COVERAGE;
             }
         }
-        Placed { shape, cols, rows, clear, parts }
     }
 
     /// Takes a placed rod out of the scene again.
     pub fn remove(&mut self, p: &Placed) {
-        let n = p.cols[1] - p.cols[0];
-        for (k, (row, parts)) in (p.rows[0]..p.rows[1]).zip(&p.parts).enumerate() {
+        simd(
+            #[inline(always)]
+            || self.take_out(p),
+        )
+    }
+
+    #[inline(always)]
+    fn take_out(&mut self, p: &Placed) {
+        for (row, parts) in (p.rows[0]..p.rows[1]).zip(&p.parts) {
             let span = parts.covered();
-            let line = &mut self.clear[row * self.width + span.start..row * self.width + span.end];
-            let own = &p.clear[k * n + span.start - p.cols[0]..k * n + span.end - p.cols[0]];
-            for (c, own) in line.iter_mut().zip(own) {
+            let own = &p.clear[parts.own..parts.own + span.len()];
+            for (c, own) in self.clear[row * self.width..][span].iter_mut().zip(own) {
                 *c = (*c / own).min(1.0);
             }
         }
@@ -242,6 +299,14 @@ impl<'a> Scene<'a> {
     /// weakly tied to `half_length_prior`. Returns the residual variance and normal matrix
     /// of the last step, for [`Scene::quality`].
     pub fn fit(&mut self, p: &mut Placed, max_half_length: f64, half_length_prior: f64, iterations: usize) -> Normal {
+        simd(
+            #[inline(always)]
+            || self.fit_steps(p, max_half_length, half_length_prior, iterations),
+        )
+    }
+
+    #[inline(always)]
+    fn fit_steps(&mut self, p: &mut Placed, max_half_length: f64, half_length_prior: f64, iterations: usize) -> Normal {
         let inf = f64::INFINITY;
         let mut normal = Normal { a: [[0.0; 4]; 4], b: [0.0; 4], ssr: 0.0, count: 0, last_step: inf, first_step: inf };
         for _ in 0..iterations {
@@ -262,8 +327,8 @@ impl<'a> Scene<'a> {
                 half_length: (s.half_length + d[3].clamp(-4.0, 4.0)).clamp(0.0, max_half_length),
             };
             let moved = dc * scale + d[2].abs() * s.half_length.max(self.edge.radius) + d[3].abs();
-            self.remove(p);
-            *p = self.place(next);
+            self.take_out(p);
+            self.draw(p, next);
             normal.last_step = moved;
             if normal.first_step.is_infinite() {
                 normal.first_step = moved;
@@ -277,17 +342,19 @@ impl<'a> Scene<'a> {
 
     /// Normal equations JᵀJ, Jᵀe of rod `p` over its edge band, with the half-length prior.
     #[allow(clippy::needless_range_loop)] // the upper triangle of a 4 x 4 matrix
+    #[inline(always)]
     fn normal_equations(&self, p: &Placed, half_length_prior: f64) -> Normal {
         let ev = Evaluator::new(&p.shape, &self.edge);
         let w = self.edge.half_width as f32;
-        let n = p.cols[1] - p.cols[0];
         let mut a = [[0f64; 4]; 4];
         let mut b = [0f64; 4];
         let (mut ssr, mut count) = (0f64, 0usize);
-        // Each row's sums are kept in f32 and added to the f64 totals at the end of the row.
-        let mut acc = [0f32; 14];
+        // Each row's sums are kept in f32 and added to the f64 totals at the end of the row:
+        // the upper triangle of JᵀJ row by row, then Jᵀe (two lanes unused).
+        let mut acc = [0f32; 16];
         let mut acc_row = p.rows[0];
-        let flush = |acc: &mut [f32; 14], a: &mut [[f64; 4]; 4], b: &mut [f64; 4]| {
+        #[inline(always)]
+        fn flush(acc: &mut [f32; 16], a: &mut [[f64; 4]; 4], b: &mut [f64; 4]) {
             let mut q = 0;
             for r in 0..4 {
                 for c in r..4 {
@@ -296,56 +363,57 @@ impl<'a> Scene<'a> {
                 }
                 b[r] += acc[10 + r] as f64;
             }
-            *acc = [0f32; 14];
-        };
-        band_lanes(p.rows[0], &p.parts, |lanes| {
-            let (x, y) = lanes.centres();
-            let (mut inside, mut dark, mut clear, mut own) =
-                ([false; LANES], [0f32; LANES], [0f32; LANES], [0f32; LANES]);
-            for l in 0..LANES {
-                let i = lanes.row[l] * self.width + lanes.col[l];
-                (inside[l], dark[l], clear[l]) = (self.inside(i), self.dark[i], self.clear[i]);
-                own[l] = p.clear[(lanes.row[l] - p.rows[0]) * n + lanes.col[l] - p.cols[0]];
-            }
-            // Per lane: whether the pixel counts, its residual and Jacobian row.
-            let mut valid = [false; LANES];
-            let mut e = [0f32; LANES];
-            let mut jv = [[0f32; 4]; LANES];
-            for l in 0..LANES {
-                let d = ev.sd_grad(x[l], y[l]);
-                // The negation of the skip test `|sd| >= w`, which a NaN distance does not pass.
-                #[allow(clippy::neg_cmp_op_on_partial_ord)]
-                let on_edge = !(d.sd.abs() >= w);
-                valid[l] = on_edge && inside[l];
-                let others = clear[l] / own[l];
-                let (m, slope) = self.edge.step(d.sd);
-                e[l] = dark[l] - (1.0 - others * (1.0 - m));
-                let g = others * slope;
-                jv[l] = d.grad.map(|dg| g * dg);
-            }
-            for l in 0..lanes.len {
-                if lanes.row[l] != acc_row {
-                    flush(&mut acc, &mut a, &mut b);
-                    acc_row = lanes.row[l];
+            *acc = [0f32; 16];
+        }
+        band_lanes(
+            p.rows[0],
+            self.width,
+            &p.parts,
+            #[inline(always)]
+            |lanes| {
+                let (x, y) = lanes.centres();
+                let (mut inside, mut dark, mut clear, mut own) =
+                    ([false; LANES], [0f32; LANES], [0f32; LANES], [0f32; LANES]);
+                for l in 0..LANES {
+                    let i = lanes.pixel[l];
+                    (inside[l], dark[l], clear[l], own[l]) =
+                        (self.inside(i), self.dark[i], self.clear[i], p.clear[lanes.own[l]]);
                 }
-                if !valid[l] {
-                    continue;
+                // Per lane: whether the pixel counts, its residual and Jacobian row.
+                let mut valid = [false; LANES];
+                let mut e = [0f32; LANES];
+                let mut jv = [[0f32; 4]; LANES];
+                for l in 0..LANES {
+                    let d = ev.sd_grad(x[l], y[l]);
+                    // The negation of the skip test `|sd| >= w`, which a NaN distance does not pass.
+                    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+                    let on_edge = !(d.sd.abs() >= w);
+                    valid[l] = on_edge && inside[l];
+                    let others = clear[l] / own[l];
+                    let (m, slope) = self.edge.step(d.sd);
+                    e[l] = dark[l] - (1.0 - others * (1.0 - m));
+                    let g = others * slope;
+                    jv[l] = d.grad.map(|dg| g * dg);
                 }
-                let (jv, e) = (jv[l], e[l]);
-                let mut q = 0;
-                for r in 0..4 {
-                    for c in r..4 {
-                        acc[q] += jv[r] * jv[c];
-                        q += 1;
+                for l in 0..lanes.len {
+                    if lanes.row[l] != acc_row {
+                        flush(&mut acc, &mut a, &mut b);
+                        acc_row = lanes.row[l];
                     }
+                    if !valid[l] {
+                        continue;
+                    }
+                    let ([j0, j1, j2, j3], e) = (jv[l], e[l]);
+                    let left = [j0, j0, j0, j0, j1, j1, j1, j2, j2, j3, j0, j1, j2, j3, 0.0, 0.0];
+                    let right = [j0, j1, j2, j3, j1, j2, j3, j2, j3, j3, e, e, e, e, 0.0, 0.0];
+                    for q in 0..16 {
+                        acc[q] += left[q] * right[q];
+                    }
+                    ssr += (e * e) as f64;
+                    count += 1;
                 }
-                for r in 0..4 {
-                    acc[10 + r] += jv[r] * e;
-                }
-                ssr += (e * e) as f64;
-                count += 1;
-            }
-        });
+            },
+        );
         flush(&mut acc, &mut a, &mut b);
         for r in 0..4 {
             for c in 0..r {
@@ -360,27 +428,10 @@ impl<'a> Scene<'a> {
     /// How well `p` is determined: position uncertainty from `normal` (the last fit's
     /// normal equations), its visible share, false shadow and share outside.
     pub fn quality(&self, p: &Placed, normal: &Normal) -> FitQuality {
-        let n = p.cols[1] - p.cols[0];
-        let (mut area, mut visible, mut core, mut false_core) = (0f64, 0f64, 0f64, 0f64);
-        for (k, (row, parts)) in (p.rows[0]..p.rows[1]).zip(&p.parts).enumerate() {
-            for col in parts.covered() {
-                let (i, j) = (row * self.width + col, col - p.cols[0]);
-                if !self.inside(i) {
-                    continue;
-                }
-                let own = p.clear[k * n + j];
-                let m = (1.0 - own) as f64;
-                let vis = m * (self.clear[i] / own) as f64;
-                area += m;
-                visible += vis;
-                if m > 0.75 {
-                    core += vis;
-                    if self.dark[i] < 0.3 {
-                        false_core += vis;
-                    }
-                }
-            }
-        }
+        let [area, visible, core, false_core] = simd(
+            #[inline(always)]
+            || self.shadow_sums(p),
+        );
         let r = self.edge.radius;
         let full = std::f64::consts::PI * r * r + 4.0 * r * p.shape.half_length;
         FitQuality {
@@ -392,6 +443,37 @@ impl<'a> Scene<'a> {
             false_shadow: if core > 0.0 { false_core / core } else { 1.0 },
             outside: (1.0 - area / full).clamp(0.0, 1.0),
         }
+    }
+
+    /// Over the pixels of `p`'s shadow inside the mask: Σ m_i (its area), Σ m_i Π/(1 − m_i)
+    /// (the part no other rod covers), and the latter over its core (m_i > 0.75) and over
+    /// the core pixels that show back-light (darkness below 0.3).
+    #[inline(always)]
+    fn shadow_sums(&self, p: &Placed) -> [f64; 4] {
+        let (mut area, mut visible, mut core, mut false_core) = (0f64, 0f64, 0f64, 0f64);
+        for (row, parts) in (p.rows[0]..p.rows[1]).zip(&p.parts) {
+            let span = parts.covered();
+            let line = row * self.width + span.start..row * self.width + span.end;
+            let own = &p.clear[parts.own..parts.own + span.len()];
+            for (i, (&own, (&clear, &dark))) in
+                line.clone().zip(own.iter().zip(self.clear[line.clone()].iter().zip(&self.dark[line])))
+            {
+                if !self.inside(i) {
+                    continue;
+                }
+                let m = (1.0 - own) as f64;
+                let vis = m * (clear / own) as f64;
+                area += m;
+                visible += vis;
+                if m > 0.75 {
+                    core += vis;
+                    if dark < 0.3 {
+                        false_core += vis;
+                    }
+                }
+            }
+        }
+        [area, visible, core, false_core]
     }
 
     /// Pixels inside the mask whose darkness the placed rods do not explain by more than
