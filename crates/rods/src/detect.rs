@@ -6,51 +6,70 @@
 use crate::capsule_model::RodShape;
 
 /// Chamfer distance to the nearest zero pixel of `mask` (3-4 weights, in px), two passes.
+/// Zero pixels keep distance 0, so the passes visit only the set pixels of each row, in
+/// order (runs of eight zero pixels are skipped at once): the same minima in the same order
+/// as visiting every pixel.
 pub fn chamfer_distance(mask: &[u8], width: usize, height: usize) -> Vec<f32> {
     const BIG: f32 = 1e9;
     let mut d: Vec<f32> = mask.iter().map(|&m| if m != 0 { BIG } else { 0.0 }).collect();
     let (a, b) = (1.0f32, 4.0 / 3.0);
-    // Row by row with the finished neighbour row as a slice; the same minima in the same order.
+    let zeros = |line: &[u8], at: usize| {
+        line.get(at..at + 8).is_some_and(|w| u64::from_ne_bytes(w.try_into().expect("eight bytes")) == 0)
+    };
+    // Row by row with the finished neighbour row as a slice.
     for row in 0..height {
         let (done, rest) = d.split_at_mut(row * width);
         let up = if row > 0 { Some(&done[(row - 1) * width..]) } else { None };
         let cur = &mut rest[..width];
-        for col in 0..width {
-            if cur[col] == 0.0 {
+        let line = &mask[row * width..(row + 1) * width];
+        let mut col = 0;
+        while col < width {
+            if zeros(line, col) {
+                col += 8;
                 continue;
             }
-            let mut v = cur[col];
-            v = v.min(if col > 0 { cur[col - 1] + a } else { a });
-            match up {
-                Some(up) => {
-                    v = v.min(up[col] + a);
-                    v = v.min(if col > 0 { up[col - 1] + b } else { b });
-                    v = v.min(if col + 1 < width { up[col + 1] + b } else { b });
+            if line[col] != 0 {
+                let mut v = cur[col];
+                v = v.min(if col > 0 { cur[col - 1] + a } else { a });
+                match up {
+                    Some(up) => {
+                        v = v.min(up[col] + a);
+                        v = v.min(if col > 0 { up[col - 1] + b } else { b });
+                        v = v.min(if col + 1 < width { up[col + 1] + b } else { b });
+                    }
+                    None => v = v.min(a),
                 }
-                None => v = v.min(a),
+                cur[col] = v;
             }
-            cur[col] = v;
+            col += 1;
         }
     }
     for row in (0..height).rev() {
         let (rest, done) = d.split_at_mut((row + 1) * width);
         let down = if row + 1 < height { Some(&done[..width]) } else { None };
         let cur = &mut rest[row * width..];
-        for col in (0..width).rev() {
-            if cur[col] == 0.0 {
+        let line = &mask[row * width..(row + 1) * width];
+        let mut end = width;
+        while end > 0 {
+            if end >= 8 && zeros(line, end - 8) {
+                end -= 8;
                 continue;
             }
-            let mut v = cur[col];
-            v = v.min(if col + 1 < width { cur[col + 1] + a } else { a });
-            match down {
-                Some(down) => {
-                    v = v.min(down[col] + a);
-                    v = v.min(if col + 1 < width { down[col + 1] + b } else { b });
-                    v = v.min(if col > 0 { down[col - 1] + b } else { b });
+            let col = end - 1;
+            if line[col] != 0 {
+                let mut v = cur[col];
+                v = v.min(if col + 1 < width { cur[col + 1] + a } else { a });
+                match down {
+                    Some(down) => {
+                        v = v.min(down[col] + a);
+                        v = v.min(if col + 1 < width { down[col + 1] + b } else { b });
+                        v = v.min(if col > 0 { down[col - 1] + b } else { b });
+                    }
+                    None => v = v.min(a),
                 }
-                None => v = v.min(a),
+                cur[col] = v;
             }
-            cur[col] = v;
+            end -= 1;
         }
     }
     d
@@ -61,16 +80,24 @@ pub fn chamfer_distance(mask: &[u8], width: usize, height: usize) -> Vec<f32> {
 pub fn seeds(distance: &[f32], width: usize, height: usize, min_distance: f32, spacing: f64) -> Vec<[usize; 2]> {
     let mut cand: Vec<(f32, usize, usize)> = Vec::new();
     for row in 1..height.saturating_sub(1) {
-        for col in 1..width.saturating_sub(1) {
-            let v = distance[row * width + col];
+        let line = &distance[row * width..(row + 1) * width];
+        let mut col = 1;
+        while col < width.saturating_sub(1) {
+            // Eight pixels below the minimum at once.
+            if line.get(col..col + 8).is_some_and(|w| w.iter().all(|&v| v < min_distance)) {
+                col += 8;
+                continue;
+            }
+            let (c, v) = (col, line[col]);
+            col += 1;
             if v < min_distance {
                 continue;
             }
             let peak = (-1i64..=1).all(|dy| {
-                (-1i64..=1).all(|dx| distance[((row as i64 + dy) as usize) * width + (col as i64 + dx) as usize] <= v)
+                (-1i64..=1).all(|dx| distance[((row as i64 + dy) as usize) * width + (c as i64 + dx) as usize] <= v)
             });
             if peak {
-                cand.push((v, col, row));
+                cand.push((v, c, row));
             }
         }
     }
