@@ -549,3 +549,44 @@ impl Normal {
         (self.ssr / (self.count - 4) as f64).max(1e-6).sqrt() * self.leverage()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fit's steps dispatched to AVX2 (where the CPU has it) and compiled for baseline
+    /// x86-64 give bitwise the same rods, normal equations, quality and scene, over a mask and
+    /// with two overlapping rods.
+    #[test]
+    fn dispatched_and_baseline_fits_are_the_same() {
+        let (w, h) = (160, 120);
+        let edge = EdgeModel::for_blur(10.0, 1.0);
+        let truth = [
+            RodShape { centre: [70.3, 58.6], theta: 0.4, half_length: 18.0 },
+            RodShape { centre: [88.1, 64.2], theta: 2.2, half_length: 15.0 },
+        ];
+        let mut drawn = Scene::new(&[], w, h, None, edge);
+        for s in truth {
+            drawn.place(s);
+        }
+        let dark: Vec<f32> = (0..w * h).map(|i| drawn.model(i) + 0.01 * ((i * 7919 % 13) as f32 - 6.0)).collect();
+        let mask: Vec<u8> = (0..w * h).map(|i| u8::from(i % w < 140)).collect();
+        let start =
+            truth.map(|s| RodShape { centre: [s.centre[0] + 2.5, s.centre[1] - 1.5], theta: s.theta + 0.1, ..s });
+        let run = |dispatched: bool| {
+            let mut scene = Scene::new(&dark, w, h, Some(&mask), edge);
+            let mut placed: Vec<Placed> = start.iter().map(|&s| scene.place(s)).collect();
+            let mut out = Vec::new();
+            for q in &mut placed {
+                let n = if dispatched { scene.fit(q, 20.0, 16.0, 8) } else { scene.fit_steps(q, 20.0, 16.0, 8) };
+                out.push((q.shape, n.a, n.b, n.ssr, n.count, scene.quality(q, &n)));
+            }
+            (out, scene.clear)
+        };
+        let (a, b) = (run(true), run(false));
+        let c = a.0[0].0.centre;
+        assert!((c[0] - 70.3).hypot(c[1] - 58.6) < 1.0, "fitted centre {c:?}, started 2.9 px off");
+        assert_eq!(format!("{:?}", a.0), format!("{:?}", b.0));
+        assert!(a.1.iter().zip(&b.1).all(|(x, y)| x.to_bits() == y.to_bits()));
+    }
+}
