@@ -28,6 +28,7 @@ impl Default for CornerParams {
 }
 
 /// The largest value, or 0 for an all-negative slice (8 lanes so that it vectorises).
+#[inline(always)]
 fn max_f32(v: &[f32]) -> f32 {
     let mut m = [0f32; 8];
     let chunks = v.chunks_exact(8);
@@ -41,6 +42,7 @@ fn max_f32(v: &[f32]) -> f32 {
 }
 
 /// [`max_f32`] of the values where `mask` is not 0.
+#[inline(always)]
 fn max_masked(v: &[f32], mask: &[u8]) -> f32 {
     let mut m = [0f32; 8];
     let (chunks, masks) = (v.chunks_exact(8), mask.chunks_exact(8));
@@ -53,13 +55,8 @@ fn max_masked(v: &[f32], mask: &[u8]) -> f32 {
     rest.filter(|(_, &k)| k != 0).map(|(&v, _)| v).chain(m).fold(0f32, |a, b| if b > a { b } else { a })
 }
 
-/// Whether some `v[i] > t`: the cheap test (compares or-ed together) that lets [`above`]
-/// skip most of the response.
-fn any_above(v: &[f32; 16], t: f32) -> bool {
-    v.iter().fold(false, |any, &x| any | (x > t))
-}
-
 /// Bit `i` set where `v[i] > t` (16 lanes so that it vectorises to compares and a mask).
+#[inline(always)]
 fn above(v: &[f32; 16], t: f32) -> u32 {
     v.iter().enumerate().fold(0, |bits, (i, &x)| bits | (((x > t) as u32) << i))
 }
@@ -77,6 +74,9 @@ struct Candidates<'a> {
     mask: Option<&'a [u8]>,
     /// Maximum of the response so far (over the mask), at least 0.
     max: f32,
+    /// The same maximum over the last row handed over alone: that of row `y - 1` over the
+    /// same columns when row `y` comes (the rows of a strip come in order).
+    row_max: f32,
     /// `(response, y * w + x)` of the local maxima above the threshold of the maximum so far.
     cand: Vec<(f32, u32)>,
 }
@@ -91,6 +91,7 @@ impl Candidates<'_> {
     /// the columns left of them in every row), `rows` the rows `y - 2 ..= y`: takes them into
     /// the maximum, then tests the pixels of row `y - 1` whose neighbours are all final,
     /// columns `cols` moved one to the left.
+    #[inline(always)]
     fn row(&mut self, rows: [&[f32]; 3], y: usize, cols: Range<usize>) {
         let w = self.w;
         let r = &rows[2][cols.clone()];
@@ -99,17 +100,22 @@ impl Candidates<'_> {
             Some(m) => max_masked(r, &m[y * w..][cols.clone()]),
         };
         self.max = if m > self.max { m } else { self.max };
+        let before = std::mem::replace(&mut self.row_max, m);
         if y < 2 {
             return;
         }
         let (y, thresh) = (y - 1, self.thresh());
         let [up, row, down] = rows;
         let (a, b) = (cols.start.saturating_sub(1).max(1), cols.end - 1);
+        // Most rows have no pixel above the threshold (the scan covers the row's columns of
+        // the last call and the one left of them).
+        if before <= thresh && row[cols.start.saturating_sub(1)] <= thresh {
+            return;
+        }
         // Most of the response is below the threshold: the pixels above it, 16 at a time.
         for x0 in (a..b).step_by(16) {
             let mut bits = match row[x0..b].first_chunk::<16>() {
-                Some(c) if any_above(c, thresh) => above(c, thresh),
-                Some(_) => 0,
+                Some(c) => above(c, thresh),
                 None => row[x0..b].iter().enumerate().fold(0, |bits, (i, &v)| bits | (((v > thresh) as u32) << i)),
             };
             while bits != 0 {
@@ -155,8 +161,14 @@ pub fn good_features(
     }
     let (w, h) = (img.width(), img.height());
     let mask = mask.map(|m| m.data());
-    let mut scan = Candidates { w, quality: params.quality, mask, max: 0.0, cand: Vec::new() };
-    min_eigen_val_rows(img, params.block_size, |rows, y, cols| scan.row(rows, y, cols));
+    let mut scan = Candidates { w, quality: params.quality, mask, max: 0.0, row_max: 0.0, cand: Vec::new() };
+    // Inlined (with `Candidates::row`) into the corner kernel, so compiled with its AVX2.
+    min_eigen_val_rows(
+        img,
+        params.block_size,
+        #[inline(always)]
+        |rows, y, cols| scan.row(rows, y, cols),
+    );
     let thresh = scan.thresh();
     let mut cand = scan.cand;
     cand.retain(|c| c.0 > thresh);

@@ -77,7 +77,9 @@ impl EigRows {
 
     /// The columns `cols` of row `y` are written: `on_row([row y - 2, row y - 1, row y], y,
     /// cols)`, each row holding its columns `cols.start - 2 .. cols.end` (those of the rows
-    /// above from `y = 2` on).
+    /// above from `y = 2` on). Inlined, so that `on_row` is compiled with the caller's
+    /// target features (the AVX2 kernel's).
+    #[inline(always)]
     pub(crate) fn done(
         &mut self,
         y: usize,
