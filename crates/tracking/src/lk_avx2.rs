@@ -4,7 +4,10 @@
 //! the float sums in the same order (lane `k` of a group: pixels `k` and `k + 4`, groups in
 //! turn; the tail pixels one after the other). Template rows are padded to
 //! [`Template::stride`], a multiple of 16, so a row is whole steps; the pixels past the
-//! window in the last step are computed and left out of every sum.
+//! window in the last step are computed and left out of every sum. The bilinear sums take
+//! the 16 i16 values at x and at x + 1 as they are loaded: as i32 pairs, the first holds the
+//! neighbour pairs `(p[x], p[x + 1])` of the even pixels, the second those of the odd ones,
+//! so the even and the odd pixels come out of `_mm256_madd_epi16` without unpacking.
 
 use std::arch::x86_64::*;
 
@@ -33,19 +36,22 @@ impl Shape {
     }
 }
 
-/// Byte shuffle of packed i16 putting each 128-bit half of 8 pixels in
-/// [`crate::lk::LANE_ORDER`] (0 4 1 5 2 6 3 7); `low_only`: only the low half, the high
-/// half left in pixel order.
+/// Byte shuffle of the even and odd pixels packed to i16 (each 128-bit half: pixels 0 2 4 6
+/// 1 3 5 7 of its group of 8) putting each half in [`crate::lk::LANE_ORDER`] (0 4 1 5 2 6 3
+/// 7); `low_only`: only the low half, the high half in pixel order.
 #[target_feature(enable = "avx2")]
 #[inline]
 fn lane_order(low_only: bool) -> __m256i {
-    let lane = [0, 1, 8, 9, 2, 3, 10, 11, 4, 5, 12, 13, 6, 7, 14, 15];
-    let pixel = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15];
+    let lane = [0, 1, 4, 5, 8, 9, 12, 13, 2, 3, 6, 7, 10, 11, 14, 15];
+    let pixel = PIXEL_ORDER;
     let high = if low_only { pixel } else { lane };
     let b: [i8; 32] = std::array::from_fn(|i| if i < 16 { lane[i] } else { high[i - 16] });
     // SAFETY: an unaligned load of 32 bytes from a local array.
     unsafe { _mm256_loadu_si256(b.as_ptr() as *const __m256i) }
 }
+
+/// The bytes of a 128-bit half of packed even and odd pixels in pixel order.
+const PIXEL_ORDER: [i8; 16] = [0, 1, 8, 9, 2, 3, 10, 11, 4, 5, 12, 13, 6, 7, 14, 15];
 
 /// The shuffle of the last step: its low group in lane order when full, else pixel order.
 #[target_feature(enable = "avx2")]
@@ -54,13 +60,13 @@ fn last_order(s: Shape) -> __m256i {
     if s.low_full {
         lane_order(true)
     } else {
-        _mm256_setr_epi8(
-            0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15,
-        )
+        let b: [i8; 32] = std::array::from_fn(|i| PIXEL_ORDER[i % 16]);
+        // SAFETY: an unaligned load of 32 bytes from a local array.
+        unsafe { _mm256_loadu_si256(b.as_ptr() as *const __m256i) }
     }
 }
 
-/// Weight pairs `(w00, w01)` and `(w10, w11)` for `_mm256_madd_epi16` on zipped neighbours.
+/// Weight pairs `(w00, w01)` and `(w10, w11)` for `_mm256_madd_epi16` on neighbour pairs.
 #[target_feature(enable = "avx2")]
 #[inline]
 fn weight_pairs(w: [i32; 4]) -> (__m256i, __m256i) {
@@ -92,21 +98,13 @@ fn dot_add<const VNNI: bool>(acc: __m256i, a: __m256i, b: __m256i) -> __m256i {
     }
 }
 
-/// Bilinear interpolation of 16 pixels from the i16 rows `v[0]`/`v[1]` (row 0 at x and
-/// x + 1) and `v[2]`/`v[3]` (row 1), descaled by `n` bits: pixels `[0..4 | 8..12]` and
-/// `[4..8 | 12..16]` as i32.
+/// Bilinear interpolation of 16 pixels from the i16 values of row 0 at x and x + 1 (`r0`)
+/// and of row 1 (`r1`), descaled by `n` bits: the even pixels `[0 2 4 6 | 8 10 12 14]` and
+/// the odd ones `[1 3 5 7 | 9 11 13 15]` as i32. The rounding term is added first (integer
+/// sums: the same result in any order).
 #[target_feature(enable = "avx2")]
 #[inline]
-fn interp<const VNNI: bool>(v: [__m256i; 4], q: (__m256i, __m256i), n: i32) -> (__m256i, __m256i) {
-    let zip = |a, b| (_mm256_unpacklo_epi16(a, b), _mm256_unpackhi_epi16(a, b));
-    interp_zipped::<VNNI>(zip(v[0], v[1]), zip(v[2], v[3]), q, n)
-}
-
-/// [`interp`] on rows already zipped into neighbour pairs (as [`zip_u8`] gives them). The
-/// rounding term is added first (integer sums: the same result in any order).
-#[target_feature(enable = "avx2")]
-#[inline]
-fn interp_zipped<const VNNI: bool>(
+fn interp<const VNNI: bool>(
     r0: (__m256i, __m256i),
     r1: (__m256i, __m256i),
     q: (__m256i, __m256i),
@@ -119,17 +117,15 @@ fn interp_zipped<const VNNI: bool>(
     (_mm256_sra_epi32(lo, c), _mm256_sra_epi32(hi, c))
 }
 
-/// The neighbour pairs `(p[x], p[x + 1])` of the 16 u8 pixels at `p`, widened to i16 and
-/// zipped for [`interp_zipped`]: pixels `[0..4 | 8..12]` and `[4..8 | 12..16]`.
+/// The 16 u8 pixels at `p` and at `p + 1`, widened to i16, for [`interp`].
 ///
 /// # Safety
 /// `p .. p + 17` must be readable.
 #[target_feature(enable = "avx2")]
 #[inline]
-unsafe fn zip_u8(p: *const u8) -> (__m256i, __m256i) {
+unsafe fn pairs_u8(p: *const u8) -> (__m256i, __m256i) {
     // SAFETY: the caller's guarantee.
-    let (a, b) = unsafe { (load_u8(p), load_u8(p.add(1))) };
-    (_mm256_unpacklo_epi16(a, b), _mm256_unpackhi_epi16(a, b))
+    unsafe { (load_u8(p), load_u8(p.add(1))) }
 }
 
 /// 16 u8 pixels at `p`, widened to i16.
@@ -169,25 +165,25 @@ unsafe fn diff16<const VNNI: bool>(
     order: __m256i,
 ) -> __m256i {
     // SAFETY: the caller's guarantee.
-    unsafe { diff16_zipped::<VNNI>(zip_u8(r0), zip_u8(r1), ti, q, order) }
+    unsafe { diff16_pairs::<VNNI>(pairs_u8(r0), pairs_u8(r1), ti, q, order) }
 }
 
-/// [`diff16`] on rows already zipped by [`zip_u8`].
+/// [`diff16`] on rows already loaded by [`pairs_u8`].
 ///
 /// # Safety
 /// 16 values of `ti` must be readable.
 #[target_feature(enable = "avx2")]
 #[inline]
-unsafe fn diff16_zipped<const VNNI: bool>(
+unsafe fn diff16_pairs<const VNNI: bool>(
     r0: (__m256i, __m256i),
     r1: (__m256i, __m256i),
     ti: *const i16,
     q: (__m256i, __m256i),
     order: __m256i,
 ) -> __m256i {
-    let (lo, hi) = interp_zipped::<VNNI>(r0, r1, q, W_BITS - 5);
+    let (even, odd) = interp::<VNNI>(r0, r1, q, W_BITS - 5);
     // SAFETY: the caller's guarantee.
-    _mm256_subs_epi16(_mm256_shuffle_epi8(_mm256_packs_epi32(lo, hi), order), unsafe { load_i16(ti) })
+    _mm256_subs_epi16(_mm256_shuffle_epi8(_mm256_packs_epi32(even, odd), order), unsafe { load_i16(ti) })
 }
 
 /// The low or high 128-bit half of `v` as 8 i32 (sign-extended i16).
@@ -345,20 +341,19 @@ unsafe fn template_shape<const LOW_FULL: bool, const TAIL: usize, const VNNI: bo
             // One step at x: stores the template, returns the gradient products
             // [Ix², IxIy, Iy²] of pixels [0..4 | 8..12] and [4..8 | 12..16].
             let step = |x: usize, order: __m256i| {
-                let pack = |lo, hi| _mm256_shuffle_epi8(_mm256_packs_epi32(lo, hi), order);
-                let u8s = [load_u8(r0.add(x)), load_u8(r0.add(x + 1)), load_u8(r1.add(x)), load_u8(r1.add(x + 1))];
-                let (il, ih) = interp::<VNNI>(u8s, q, W_BITS - 5);
+                let pack = |even, odd| _mm256_shuffle_epi8(_mm256_packs_epi32(even, odd), order);
+                let (ie, io) = interp::<VNNI>(pairs_u8(r0.add(x)), pairs_u8(r1.add(x)), q, W_BITS - 5);
                 let i16s = |a: *const i16, b: *const i16| {
-                    interp::<VNNI>(
-                        [load_i16(a.add(x)), load_i16(a.add(x + 1)), load_i16(b.add(x)), load_i16(b.add(x + 1))],
-                        q,
-                        W_BITS,
-                    )
+                    let pairs = |p: *const i16| (load_i16(p.add(x)), load_i16(p.add(x + 1)));
+                    interp::<VNNI>(pairs(a), pairs(b), q, W_BITS)
                 };
-                let ((xl, xh), (yl, yh)) = (i16s(x0, x1), i16s(y0, y1));
-                _mm256_storeu_si256(ti.add(x) as *mut __m256i, pack(il, ih));
-                _mm256_storeu_si256(tx.add(x) as *mut __m256i, pack(xl, xh));
-                _mm256_storeu_si256(ty.add(x) as *mut __m256i, pack(yl, yh));
+                let ((xe, xo), (ye, yo)) = (i16s(x0, x1), i16s(y0, y1));
+                _mm256_storeu_si256(ti.add(x) as *mut __m256i, pack(ie, io));
+                _mm256_storeu_si256(tx.add(x) as *mut __m256i, pack(xe, xo));
+                _mm256_storeu_si256(ty.add(x) as *mut __m256i, pack(ye, yo));
+                // Pixels [0..4 | 8..12] and [4..8 | 12..16] of the even and the odd ones.
+                let (xl, xh) = (_mm256_unpacklo_epi32(xe, xo), _mm256_unpackhi_epi32(xe, xo));
+                let (yl, yh) = (_mm256_unpacklo_epi32(ye, yo), _mm256_unpackhi_epi32(ye, yo));
                 let products = |a: __m256i, b: __m256i| {
                     let (a, b) = (_mm256_cvtepi32_ps(a), _mm256_cvtepi32_ps(b));
                     [_mm256_mul_ps(a, a), _mm256_mul_ps(a, b), _mm256_mul_ps(b, b)]
@@ -457,13 +452,13 @@ unsafe fn mismatch_shape<const LOW_FULL: bool, const TAIL: usize, const VNNI: bo
     // SAFETY: inside the ranges asserted by `mismatch`.
     let mut r0 = unsafe { next.img.as_ptr().add(base) };
     let (mut ti, mut tx, mut ty) = (t.ival.as_ptr(), t.ix.as_ptr(), t.iy.as_ptr());
-    // The upper source rows of the first and the last step, zipped: the lower ones of the
-    // row before.
+    // The upper source rows of the first and the last step (as `pairs_u8` loads them): the
+    // lower ones of the row before.
     let xl = s.pairs * 16;
     let zeros = (_mm256_setzero_si256(), _mm256_setzero_si256());
     // SAFETY: row 0 of the window, inside the ranges asserted by `mismatch`.
     let (mut upper_first, mut upper) =
-        unsafe { (if s.pairs > 0 { zip_u8(r0) } else { zeros }, if s.last { zip_u8(r0.add(xl)) } else { zeros }) };
+        unsafe { (if s.pairs > 0 { pairs_u8(r0) } else { zeros }, if s.last { pairs_u8(r0.add(xl)) } else { zeros }) };
     for _ in 0..win {
         // SAFETY: every pointer below stays inside the ranges asserted above.
         unsafe {
@@ -474,16 +469,16 @@ unsafe fn mismatch_shape<const LOW_FULL: bool, const TAIL: usize, const VNNI: bo
                 l = add_groups(l, pair(it, load_i16(tx.add(x))), pair(it, load_i16(ty.add(x))), true);
             };
             if s.pairs > 0 {
-                let lower = zip_u8(r1);
-                pair_sums(diff16_zipped::<VNNI>(upper_first, lower, ti, q, full), 0);
+                let lower = pairs_u8(r1);
+                pair_sums(diff16_pairs::<VNNI>(upper_first, lower, ti, q, full), 0);
                 upper_first = lower;
             }
             for x in (16..xl).step_by(16) {
                 pair_sums(diff16::<VNNI>(r0.add(x), r1.add(x), ti.add(x), q, full), x);
             }
             if s.last {
-                let lower = zip_u8(r1.add(xl));
-                let it = diff16_zipped::<VNNI>(upper, lower, ti.add(xl), q, last);
+                let lower = pairs_u8(r1.add(xl));
+                let it = diff16_pairs::<VNNI>(upper, lower, ti.add(xl), q, last);
                 upper = lower;
                 let (gx, gy) = (load_i16(tx.add(xl)), load_i16(ty.add(xl)));
                 if s.low_full {
