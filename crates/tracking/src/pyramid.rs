@@ -50,13 +50,19 @@ impl Level {
     fn reflect_padding(&mut self) {
         let (w, h, pad, stride) = (self.width, self.height, self.pad, self.stride());
         // Where the left and right padding columns come from, the same in every row.
-        let left: Vec<usize> = (0..pad).map(|x| pad + reflect101(x as isize - pad as isize, w)).collect();
-        let right: Vec<usize> = (0..pad).map(|x| pad + reflect101((w + x) as isize, w)).collect();
+        let left: Vec<usize> = (0..pad).map(|x| reflect101(x as isize - pad as isize, w)).collect();
+        let right: Vec<usize> = (0..pad).map(|x| reflect101((w + x) as isize, w)).collect();
         for y in pad..pad + h {
-            let row = &mut self.img[y * stride..(y + 1) * stride];
-            for (x, (&l, &r)) in left.iter().zip(&right).enumerate() {
-                row[x] = row[l];
-                row[pad + w + x] = row[r];
+            let (l, rest) = self.img[y * stride..(y + 1) * stride].split_at_mut(pad);
+            let (inside, r) = rest.split_at_mut(w);
+            if w > pad {
+                // Every padding column within one reflection: the mirror image of the columns
+                // next to the edge (what the tables say, as plain reversed copies).
+                l.iter_mut().zip(inside[1..=pad].iter().rev()).for_each(|(d, &v)| *d = v);
+                r.iter_mut().zip(inside[w - 1 - pad..w - 1].iter().rev()).for_each(|(d, &v)| *d = v);
+            } else {
+                l.iter_mut().zip(&left).for_each(|(d, &x)| *d = inside[x]);
+                r.iter_mut().zip(&right).for_each(|(d, &x)| *d = inside[x]);
             }
         }
         for y in (0..pad).chain(pad + h..h + 2 * pad) {
