@@ -37,21 +37,28 @@ pub(crate) fn sobel_weights(block_size: usize) -> (f32, f32) {
     (scale as f32, (2.0 * scale) as f32)
 }
 
-/// Rows computed in increasing order into a ring of `slots` buffers of `len` values each,
-/// as far as the rows asked for need.
+/// Rows computed in increasing order into a ring of buffers of `len` values each, as far as
+/// the rows asked for need: at least `slots` of them, a power of two, so that finding a
+/// row's buffer is a mask (a division per row and ring was a good part of the kernel's time
+/// per row).
 pub(crate) struct RowRing<T> {
-    pub(crate) rows: Vec<Vec<T>>,
+    rows: Vec<Vec<T>>,
     /// Rows computed so far.
     pub(crate) done: usize,
 }
 
 impl<T: Copy + Default> RowRing<T> {
     pub(crate) fn new(slots: usize, len: usize) -> Self {
-        RowRing { rows: vec![vec![T::default(); len]; slots], done: 0 }
+        RowRing { rows: vec![vec![T::default(); len]; slots.next_power_of_two()], done: 0 }
     }
 
     pub(crate) fn row(&self, r: usize) -> &[T] {
-        &self.rows[r % self.rows.len()]
+        &self.rows[r & (self.rows.len() - 1)]
+    }
+
+    pub(crate) fn row_mut(&mut self, r: usize) -> &mut [T] {
+        let mask = self.rows.len() - 1;
+        &mut self.rows[r & mask]
     }
 }
 
@@ -168,8 +175,7 @@ pub(crate) fn min_eigen_val_scalar(
             let (up, down) = (reflect101(r as isize - 1, h), reflect101(r as isize + 1, h));
             while diff.done <= up.max(down).max(r) {
                 let q = diff.done;
-                let slot = q % 4;
-                row_pass(img.row(q), k, &mut padded, &mut diff.rows[slot], &mut smooth.rows[slot]);
+                row_pass(img.row(q), k, &mut padded, diff.row_mut(q), smooth.row_mut(q));
                 diff.done += 1;
             }
             let (du, dm, dd) = (diff.row(up), diff.row(r), diff.row(down));
@@ -195,8 +201,7 @@ pub(crate) fn min_eigen_val_scalar(
                 }
             }
             for (c, ring) in cov.iter().zip(hsum.iter_mut()) {
-                let slots = ring.rows.len();
-                let dst = &mut ring.rows[r % slots];
+                let dst = ring.row_mut(r);
                 dst.copy_from_slice(&c[..w]);
                 for o in 1..block_size {
                     for (d, &v) in dst.iter_mut().zip(&c[o..o + w]) {

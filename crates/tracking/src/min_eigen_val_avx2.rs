@@ -183,7 +183,9 @@ fn block<const B: usize>(img: GrayImage, mut on_row: impl FnMut([&[f32]; 3], usi
     let gv = (sv + B - 1).div_ceil(8) * 8;
     let mut padded = vec![0f32; gv + 2];
     let (mut diff, mut smooth) = (RowRing::<f32>::new(4, gv), RowRing::<f32>::new(4, gv));
-    let mut hsum = RowRing::<f64>::new(B + 2, 3 * sv);
+    // An output row sums B consecutive row sums (reflected at the ends into the same span),
+    // the last of them the newest: with B slots a new row overwrites one no output row needs.
+    let mut hsum = RowRing::<f64>::new(B, 3 * sv);
     let mut cov = [vec![0f64; gv + B + lo], vec![0f64; gv + B + lo], vec![0f64; gv + B + lo]];
     // The rows summed into each output row, in order (reflect-101).
     let blocks: Vec<[usize; B]> =
@@ -204,7 +206,7 @@ fn block<const B: usize>(img: GrayImage, mut on_row: impl FnMut([&[f32]; 3], usi
                 let (up, down) = (reflect101(r as isize - 1, h), reflect101(r as isize + 1, h));
                 while diff.done <= up.max(down).max(r) {
                     let q = diff.done;
-                    let (d, s) = (&mut diff.rows[q % 4][..mv], &mut smooth.rows[q % 4][..mv]);
+                    let (d, s) = (&mut diff.row_mut(q)[..mv], &mut smooth.row_mut(q)[..mv]);
                     row_pass(img.row(q), g0..g1, k, &mut padded[..mv + 2], d, s);
                     diff.done += 1;
                 }
@@ -216,8 +218,7 @@ fn block<const B: usize>(img: GrayImage, mut on_row: impl FnMut([&[f32]; 3], usi
                         c[i] = c[x];
                     }
                 }
-                let slots = hsum.rows.len();
-                for (c, dst) in cov.iter().zip(hsum.rows[r % slots].chunks_exact_mut(sv)) {
+                for (c, dst) in cov.iter().zip(hsum.row_mut(r).chunks_exact_mut(sv)) {
                     row_sums::<B>(c, &mut dst[..nv]);
                 }
                 hsum.done += 1;
