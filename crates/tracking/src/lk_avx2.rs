@@ -417,6 +417,18 @@ pub(crate) unsafe fn mismatch<const VNNI: bool>(
     unsafe { by_shape!(s, VNNI, mismatch_shape(t, next, base, w, win)) }
 }
 
+/// `rows(first, middle)` with constants for windows of `pairs` steps of two full groups:
+/// whether a row has its first step and steps between the first and the last, so that each
+/// of the three versions of the row loop has no test of them per row.
+#[inline(always)]
+fn by_pairs(pairs: usize, mut rows: impl FnMut(bool, bool)) {
+    match pairs {
+        0 => rows(false, false),
+        1 => rows(true, false),
+        _ => rows(true, true),
+    }
+}
+
 /// [`mismatch`] for a window of [`Shape`] `LOW_FULL`, `TAIL`.
 ///
 /// # Safety
@@ -459,40 +471,48 @@ unsafe fn mismatch_shape<const LOW_FULL: bool, const TAIL: usize, const VNNI: bo
     // SAFETY: row 0 of the window, inside the ranges asserted by `mismatch`.
     let (mut upper_first, mut upper) =
         unsafe { (if s.pairs > 0 { pairs_u8(r0) } else { zeros }, if s.last { pairs_u8(r0.add(xl)) } else { zeros }) };
-    for _ in 0..win {
-        // SAFETY: every pointer below stays inside the ranges asserted above.
-        unsafe {
-            let r1 = r0.add(stride);
-            // Lane k: It_k * Ix_k + It_{k+4} * Ix_{k+4}, exact in int32.
-            let pair = |it, g| _mm256_cvtepi32_ps(_mm256_madd_epi16(it, g));
-            let mut pair_sums = |it, x: usize| {
-                l = add_groups(l, pair(it, load_i16(tx.add(x))), pair(it, load_i16(ty.add(x))), true);
-            };
-            if s.pairs > 0 {
-                let lower = pairs_u8(r1);
-                pair_sums(diff16_pairs::<VNNI>(upper_first, lower, ti, q, full), 0);
-                upper_first = lower;
-            }
-            for x in (16..xl).step_by(16) {
-                pair_sums(diff16::<VNNI>(r0.add(x), r1.add(x), ti.add(x), q, full), x);
-            }
-            if s.last {
-                let lower = pairs_u8(r1.add(xl));
-                let it = diff16_pairs::<VNNI>(upper, lower, ti.add(xl), q, last);
-                upper = lower;
-                let (gx, gy) = (load_i16(tx.add(xl)), load_i16(ty.add(xl)));
-                if s.low_full {
-                    l = add_groups(l, pair(it, gx), pair(it, gy), false);
+    // The rows, with the first step (`first`, when a pair of groups is full) and the steps
+    // between the first and the last (`middle`) or without.
+    by_pairs(
+        s.pairs,
+        #[inline(always)]
+        |first: bool, middle: bool| {
+            for _ in 0..win {
+                // SAFETY: every pointer below stays inside the ranges asserted above.
+                unsafe {
+                    let r1 = r0.add(stride);
+                    // Lane k: It_k * Ix_k + It_{k+4} * Ix_{k+4}, exact in int32.
+                    let pair = |it, g| _mm256_cvtepi32_ps(_mm256_madd_epi16(it, g));
+                    let mut pair_sums = |it, x: usize| {
+                        l = add_groups(l, pair(it, load_i16(tx.add(x))), pair(it, load_i16(ty.add(x))), true);
+                    };
+                    if first {
+                        let lower = pairs_u8(r1);
+                        pair_sums(diff16_pairs::<VNNI>(upper_first, lower, ti, q, full), 0);
+                        upper_first = lower;
+                    }
+                    for x in (16..if middle { xl } else { 16 }).step_by(16) {
+                        pair_sums(diff16::<VNNI>(r0.add(x), r1.add(x), ti.add(x), q, full), x);
+                    }
+                    if s.last {
+                        let lower = pairs_u8(r1.add(xl));
+                        let it = diff16_pairs::<VNNI>(upper, lower, ti.add(xl), q, last);
+                        upper = lower;
+                        let (gx, gy) = (load_i16(tx.add(xl)), load_i16(ty.add(xl)));
+                        if s.low_full {
+                            l = add_groups(l, pair(it, gx), pair(it, gy), false);
+                        }
+                        if s.tail > 0 {
+                            let it = half_i32(it, s.low_full);
+                            let product = |g| _mm256_cvtepi32_ps(_mm256_mullo_epi32(it, half_i32(g, s.low_full)));
+                            tail = add_pairs_in_order::<TAIL>(tail, product(gx), product(gy));
+                        }
+                    }
+                    (r0, ti, tx, ty) = (r1, ti.add(ts), tx.add(ts), ty.add(ts));
                 }
-                if s.tail > 0 {
-                    let it = half_i32(it, s.low_full);
-                    let product = |g| _mm256_cvtepi32_ps(_mm256_mullo_epi32(it, half_i32(g, s.low_full)));
-                    tail = add_pairs_in_order::<TAIL>(tail, product(gx), product(gy));
-                }
             }
-            (r0, ti, tx, ty) = (r1, ti.add(ts), tx.add(ts), ty.add(ts));
-        }
-    }
+        },
+    );
     let tail = lanes(tail);
     ([lanes(_mm256_castps256_ps128(l)), lanes(_mm256_extractf128_ps::<1>(l))], [tail[0], tail[1]])
 }
