@@ -235,6 +235,23 @@ mod tests {
         assert_ne!((l.dx[3 * s + 3 + 2], l.dy[3 * s + 3 + 2]), (0, 0));
     }
 
+    /// Every padded pixel is the image's pixel at the reflect-101 position, for images wider
+    /// than the padding (mirrored copies) and narrower (reflected more than once).
+    #[test]
+    fn every_padded_pixel_reflects_101() {
+        for (w, h, window) in [(5, 4, 3), (9, 7, 4), (2, 3, 5), (3, 2, 7), (1, 4, 3)] {
+            let data: Vec<u8> = (0..w * h).map(|i| (i * 37 % 251) as u8).collect();
+            let l = &Pyramid::new(GrayImage::new(&data, w, h).unwrap(), window, 0, false).levels[0];
+            let (s, pad) = (l.stride(), l.pad as isize);
+            for y in 0..h + 2 * window {
+                for x in 0..s {
+                    let (ix, iy) = (reflect101(x as isize - pad, w), reflect101(y as isize - pad, h));
+                    assert_eq!(l.img[y * s + x], data[iy * w + ix], "{w} x {h}, window {window}, at ({x}, {y})");
+                }
+            }
+        }
+    }
+
     #[test]
     fn is_of_tells_the_image_and_the_layout() {
         let mut data: Vec<u8> = (0..40 * 30).map(|i| (i * 13 % 251) as u8).collect();
