@@ -50,13 +50,19 @@ impl Level {
     fn reflect_padding(&mut self) {
         let (w, h, pad, stride) = (self.width, self.height, self.pad, self.stride());
         // Where the left and right padding columns come from, the same in every row.
-        let left: Vec<usize> = (0..pad).map(|x| pad + reflect101(x as isize - pad as isize, w)).collect();
-        let right: Vec<usize> = (0..pad).map(|x| pad + reflect101((w + x) as isize, w)).collect();
+        let left: Vec<usize> = (0..pad).map(|x| reflect101(x as isize - pad as isize, w)).collect();
+        let right: Vec<usize> = (0..pad).map(|x| reflect101((w + x) as isize, w)).collect();
         for y in pad..pad + h {
-            let row = &mut self.img[y * stride..(y + 1) * stride];
-            for (x, (&l, &r)) in left.iter().zip(&right).enumerate() {
-                row[x] = row[l];
-                row[pad + w + x] = row[r];
+            let (l, rest) = self.img[y * stride..(y + 1) * stride].split_at_mut(pad);
+            let (inside, r) = rest.split_at_mut(w);
+            if w > pad {
+                // Every padding column within one reflection: the mirror image of the columns
+                // next to the edge (what the tables say, as plain reversed copies).
+                l.iter_mut().zip(inside[1..=pad].iter().rev()).for_each(|(d, &v)| *d = v);
+                r.iter_mut().zip(inside[w - 1 - pad..w - 1].iter().rev()).for_each(|(d, &v)| *d = v);
+            } else {
+                l.iter_mut().zip(&left).for_each(|(d, &x)| *d = inside[x]);
+                r.iter_mut().zip(&right).for_each(|(d, &x)| *d = inside[x]);
             }
         }
         for y in (0..pad).chain(pad + h..h + 2 * pad) {
@@ -227,6 +233,23 @@ mod tests {
         assert_eq!(&l.img[3 * s..3 * s + 4], &[3, 2, 1, 0]);
         assert_eq!((l.dx[0], l.dy[0]), (0, 0));
         assert_ne!((l.dx[3 * s + 3 + 2], l.dy[3 * s + 3 + 2]), (0, 0));
+    }
+
+    /// Every padded pixel is the image's pixel at the reflect-101 position, for images wider
+    /// than the padding (mirrored copies) and narrower (reflected more than once).
+    #[test]
+    fn every_padded_pixel_reflects_101() {
+        for (w, h, window) in [(5, 4, 3), (9, 7, 4), (2, 3, 5), (3, 2, 7), (1, 4, 3)] {
+            let data: Vec<u8> = (0..w * h).map(|i| (i * 37 % 251) as u8).collect();
+            let l = &Pyramid::new(GrayImage::new(&data, w, h).unwrap(), window, 0, false).levels[0];
+            let (s, pad) = (l.stride(), l.pad as isize);
+            for y in 0..h + 2 * window {
+                for x in 0..s {
+                    let (ix, iy) = (reflect101(x as isize - pad, w), reflect101(y as isize - pad, h));
+                    assert_eq!(l.img[y * s + x], data[iy * w + ix], "{w} x {h}, window {window}, at ({x}, {y})");
+                }
+            }
+        }
     }
 
     #[test]
