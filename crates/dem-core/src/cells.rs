@@ -221,12 +221,6 @@ impl NeighbourList {
         }
     }
 
-    /// Listed pairs of the rods before rod i (the list's prefix sums), to split its pairs
-    /// evenly.
-    pub fn pairs_before(&self, i: usize) -> usize {
-        self.start[i]
-    }
-
     /// The cell edge: the cutoff, or longer when the rods spread so far (a run blowing up)
     /// that cells of the cutoff would exceed [`MAX_CELLS_PER_ROD`] per rod. Longer cells find
     /// the same pairs, so the list (sorted) does not depend on it.

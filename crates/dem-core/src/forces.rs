@@ -8,7 +8,7 @@ use crate::inertia::{Rod, Vec3};
 use crate::segment_contact::{certainly_apart, closest_axis_points};
 use crate::tangential::{Contact, Friction, Frictionless, Tangential, WithHistory};
 use crate::tangential_history::{Mindlin, TangentialHistory};
-use crate::walls::{self, wall_contact, Damping};
+use crate::walls::{self, wall_contact, Damping, Plane};
 
 /// Everything the force law needs that does not change during a run.
 #[derive(Debug, Clone)]
@@ -133,7 +133,7 @@ impl Model {
                 energy += self.rod_rod.energy(c.delta);
             }
         }
-        self.wall_forces(tangential, 0, t, x, u, v, l, f, tau, energy)
+        self.wall_forces(tangential, 0, &walls::planes(&self.geometry, t), x, u, v, l, f, tau, energy)
     }
 
     /// The squared centre distances beyond which two rods cannot touch and below which
@@ -195,16 +195,17 @@ impl Model {
         Some(PairContact { i: i as u32, j: j as u32, n, v_rel, delta, f_n, fj: n * f_n, ai, aj })
     }
 
-    /// Adds the walls' forces and torques on the rods `first..first + x.len()`, whose rows
-    /// `x`, `u`, …, `tau` are, to `f` and `tau` (after their pairs, in `WALL_NAMES` order)
-    /// at time `t`; returns `energy` plus the walls' elastic energy, added in that order.
+    /// Adds the forces and torques of the walls `planes` ([`walls::planes`] at the time of
+    /// the forces) on the rods `first..first + x.len()`, whose rows `x`, `u`, …, `tau` are,
+    /// to `f` and `tau` (after their pairs, in `WALL_NAMES` order); returns `energy` plus
+    /// the walls' elastic energy, added in that order.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub(crate) fn wall_forces<T: Tangential>(
         &self,
         tangential: &mut T,
         first: usize,
-        t: f64,
+        planes: &[Plane; 6],
         x: &[Vec3],
         u: &[Vec3],
         v: &[Vec3],
@@ -215,8 +216,7 @@ impl Model {
     ) -> f64 {
         let rod = &self.rod;
         let (r, h) = (rod.radius, rod.half_length);
-        let planes = walls::planes(&self.geometry, t);
-        let (xw, _) = self.geometry.pistons(t);
+        let xw = [planes[0].offset, -planes[1].offset];
         let (hy, hz) = (self.geometry.half_y_m, self.geometry.half_z_m);
         for k in 0..x.len() {
             let i = first + k;

@@ -5,19 +5,25 @@
 //! At every rebuild of the neighbour list the rods are renumbered cell by cell (LAMMPS
 //! `atom_modify sort`), so that each thread's block of rods is a slab of the box and the
 //! rods a thread reads are mostly its own and in its cache. Each thread owns a block of rods
-//! for everything done per rod (kicks, drift, staleness, walls) and a block of the list,
-//! balanced by pairs, for the pair contacts. A contact is computed for the pair ordered by
-//! the rods' own indices, and each thread adds the contacts of its rods sorted by that pair,
-//! so every rod's force is the same sum in the same order as in the one-thread loop, whatever
-//! the number of threads and the storage order. The touching pairs do not depend on when the
-//! list is rebuilt (the skin holds them all), so neither do the bits. The threads meet at spin
-//! barriers: two per step, five more at a rebuild.
+//! and computes the contacts of every listed pair with a rod in it (a pair across two blocks
+//! is computed by both threads: the same numbers). A contact is computed for the pair
+//! ordered by the rods' own indices, and each rod adds its contacts in the order of its
+//! partners' own indices, which is the order of those pairs: every rod's force is the same
+//! sum in the same order as in the one-thread loop, whatever the number of threads and the
+//! storage order. The touching pairs do not depend on when the list is rebuilt (the skin
+//! holds them all), so neither do the bits.
+//!
+//! A step reads the rods from one of two stores and writes its threads' blocks into the
+//! other (on one thread it works in place), so a thread may start the next step's contacts
+//! while another still reads the rods of this one: the threads meet at one spin barrier per
+//! step, and five more at a rebuild.
 
 use crate::cells::NeighbourList;
-use crate::forces::{Model, PairContact};
+use crate::forces::{Model, PairContact, Reach};
 use crate::inertia::Vec3;
 use crate::integrator::{drift, kick};
 use crate::tangential::Frictionless;
+use crate::walls::planes;
 use std::cell::UnsafeCell;
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -44,24 +50,19 @@ pub(crate) fn steps(model: &Model, s: State, start: f64, h: f64, n: u64, threads
     let shared = Shared {
         list: Cell::new(s.list),
         sets: [a.rows(), b.rows()],
-        current: Cell::new(0),
-        contacts: (0..threads).map(|_| Cell::new(Vec::new())).collect(),
         lists: (0..threads).map(|_| Cell::new((Vec::new(), Vec::new()))).collect(),
-        stale: (0..threads).map(|_| AtomicBool::new(false)).collect(),
-        pair_blocks: Cell::new(Vec::new()),
+        stale: [(); 2].map(|_| (0..threads).map(|_| AtomicBool::new(false)).collect()),
         barrier: SpinBarrier::new(threads),
     };
     let rod_block = |t: usize| t * rods / threads..(t + 1) * rods / threads;
-    std::thread::scope(|scope| {
+    let last = std::thread::scope(|scope| {
         for t in 1..threads {
             let (shared, block) = (&shared, rod_block(t));
             scope.spawn(move || shared.run(model, t, block, start, h, n));
         }
-        shared.run(model, 0, rod_block(0), start, h, n);
+        shared.run(model, 0, rod_block(0), start, h, n)
     });
-    // SAFETY: the threads have ended.
-    let current = unsafe { *shared.current.get() };
-    let store = &stores[current];
+    let store = &stores[last];
     for (k, &i) in store.id.iter().enumerate() {
         let i = i as usize;
         (s.x[i], s.u[i], s.v[i], s.l[i]) = (store.x[k], store.u[k], store.v[k], store.l[k]);
@@ -168,32 +169,29 @@ impl<T> Rows<T> {
     }
 }
 
-/// A contact with its pair of own indices (i << 32 | j), by which it is added.
-type Keyed = (u64, PairContact);
-
 struct Shared<'a> {
     list: Cell<&'a mut NeighbourList>,
-    /// Two stores: the rods in the current order, and room for the next.
+    /// Two stores: the rods at the start of a step and at its end (or in the order of a
+    /// rebuild), taking turns.
     sets: [Set; 2],
-    current: Cell<usize>,
-    /// Each thread's contacts of the step, and its part of a rebuilt list.
-    contacts: Vec<Cell<Vec<Keyed>>>,
+    /// Each thread's part of a rebuilt list.
     lists: Vec<Cell<(Vec<u32>, Vec<usize>)>>,
-    /// Whether each thread's rods have moved far enough for a rebuild of the list.
-    stale: Vec<AtomicBool>,
-    /// The first rod of each thread's block of the list, and the rod count at the end.
-    pair_blocks: Cell<Vec<usize>>,
+    /// Whether each thread's rods have moved far enough for a rebuild of the list, for the
+    /// even and the odd steps (a thread may set the next step's before another has read
+    /// this one's).
+    stale: [Vec<AtomicBool>; 2],
     barrier: SpinBarrier,
 }
 
 impl Shared<'_> {
-    /// Thread `t`'s steps, its rods being `rods` (in storage order).
-    fn run(&self, model: &Model, t: usize, rods: Range<usize>, start: f64, h: f64, n: u64) {
+    /// Thread `t`'s steps, its rods being `rods` (in storage order); returns the store that
+    /// holds the rods at the end.
+    fn run(&self, model: &Model, t: usize, rods: Range<usize>, start: f64, h: f64, n: u64) -> usize {
         let _poison = Poison(&self.barrier);
         let (inv_m, inv_i, g, half_len) =
             (1.0 / model.rod.mass, 1.0 / model.rod.i_perp, model.gravity, model.rod.half_length);
         let reach = model.reach();
-        let mut own: Vec<Keyed> = Vec::new();
+        let (mut pairs, mut contacts, mut ends) = (Vec::new(), Vec::new(), Vec::new());
         // A chunk's forces and torques between the two half kicks they give (the rows `f`,
         // `tau` of the store hold those at the start and, after the last step, at the end).
         let (mut chunk_f, mut chunk_tau) = (vec![Vec3::zeros(); CHUNK], vec![Vec3::zeros(); CHUNK]);
@@ -211,91 +209,76 @@ impl Shared<'_> {
         };
         // SAFETY: every phase below touches what its comment says, between barriers.
         unsafe {
-            self.rebuild(t, &rods);
-            // Phase 1 of step 1; then each step's phase 3 is fused with the next one's phase
-            // 1, chunk by chunk.
-            let set = self.set();
+            let mut now = self.rebuild(t, &rods, 0, &mut pairs);
+            // Phase 1 of step 1, in place; then each step's phase 2 ends with the next one's
+            // phase 1, chunk by chunk.
+            let set = &self.sets[now];
             let mut moved = false;
             for c in chunks(&rods) {
                 moved = begin_step(set, &c, set.f.block(&c), set.tau.block(&c), moved);
             }
             for k in 1..=n {
-                self.stale[t].store(moved, Ordering::Relaxed);
+                let stale = &self.stale[k as usize % 2];
+                stale[t].store(moved, Ordering::Relaxed);
                 self.barrier.wait();
-                // Phase 2: the rows are only read, each thread writes its contacts.
-                if self.stale.iter().any(|s| s.load(Ordering::Relaxed)) {
-                    self.rebuild(t, &rods);
+                if stale.iter().any(|s| s.load(Ordering::Relaxed)) {
+                    now = self.rebuild(t, &rods, now, &mut pairs);
                 }
-                let set = self.set();
-                let (x, u, v, l, id) = (set.x.all(), set.u.all(), set.v.all(), set.l.all(), set.id.all());
-                let (list, blocks) = (self.list.get(), self.pair_blocks.get());
-                let contacts = self.contacts[t].get_mut();
-                contacts.clear();
-                for a in blocks[t]..blocks[t + 1] {
-                    for &b in list.partners(a) {
-                        let b = b as usize;
-                        let (i, j) = if id[a] < id[b] { (a, b) } else { (b, a) };
-                        if let Some(c) = model.pair_contact(&reach, i, j, x, u, v, l) {
-                            contacts.push(((id[i] as u64) << 32 | id[j] as u64, c));
-                        }
-                    }
-                }
-                self.barrier.wait();
-                // Phase 3 and the next step's phase 1, chunk by chunk: each thread writes only
-                // its rods' rows and reads every thread's contacts, which no thread writes
-                // before the next phase 2. A rod's contacts are added in the order of their
-                // pairs, then its walls'.
-                own.clear();
-                for c in &self.contacts {
-                    let touches = |c: &&Keyed| rods.contains(&(c.1.i as usize)) || rods.contains(&(c.1.j as usize));
-                    own.extend(c.get().iter().filter(touches));
-                }
-                own.sort_unstable_by_key(|c| c.0);
-                let time = start + k as f64 * h;
+                // Phase 2: each thread reads every rod from the store `now` and writes its own
+                // rods' rows into `next`, which no thread reads before the next barrier. A
+                // rod's contacts are added in the order of their pairs, then its walls'.
+                let next = if self.lists.len() > 1 { 1 - now } else { now };
+                let (set, to) = (&self.sets[now], &self.sets[next]);
+                contacts_of(model, &reach, set, &rods, &pairs, &mut contacts, &mut ends);
+                let walls = planes(&model.geometry, start + k as f64 * h);
+                let mut pending = ends.iter().peekable();
                 moved = false;
                 for c in chunks(&rods) {
-                    let (x, u, v, l) = (set.x.block(&c), set.u.block(&c), set.v.block(&c), set.l.block(&c));
+                    if next != now {
+                        for (from, into) in [(&set.x, &to.x), (&set.u, &to.u), (&set.v, &to.v), (&set.l, &to.l)] {
+                            into.block(&c).copy_from_slice(&from.all()[c.clone()]);
+                        }
+                    }
+                    let (x, u, v, l) = (to.x.block(&c), to.u.block(&c), to.v.block(&c), to.l.block(&c));
                     let (f, tau) = (&mut chunk_f[..c.len()], &mut chunk_tau[..c.len()]);
                     f.fill(Vec3::zeros());
                     tau.fill(Vec3::zeros());
-                    for (_, contact) in &own {
-                        add_own(contact, &c, f, tau, half_len);
+                    let end = ((c.end - rods.start) as u64) << 32;
+                    while let Some(&(key, m)) = pending.next_if(|e| e.0 < end) {
+                        let row = (key >> 32) as usize - (c.start - rods.start);
+                        add_end(&contacts[m as usize], c.start + row, &mut f[row], &mut tau[row], half_len);
                     }
-                    model.wall_forces(&mut Frictionless, c.start, time, x, u, v, l, f, tau, 0.0);
+                    model.wall_forces(&mut Frictionless, c.start, &walls, x, u, v, l, f, tau, 0.0);
                     kick(v, l, f, tau, inv_m, &g, h / 2.0);
                     if k < n {
-                        moved = begin_step(set, &c, f, tau, moved);
+                        moved = begin_step(to, &c, f, tau, moved);
                     } else {
-                        set.f.block(&c).copy_from_slice(f);
-                        set.tau.block(&c).copy_from_slice(tau);
+                        to.f.block(&c).copy_from_slice(f);
+                        to.tau.block(&c).copy_from_slice(tau);
                     }
                 }
+                now = next;
             }
+            now
         }
     }
 
-    /// The current store's rows.
-    ///
-    /// SAFETY: not while thread 0 switches stores in [`Shared::rebuild`].
-    unsafe fn set(&self) -> &Set {
-        &self.sets[*self.current.get()]
-    }
-
-    /// Thread `t`'s part of a rebuild of the list, all threads at once: thread 0 bins the
-    /// rods, each thread copies its block of the new (cell) order into the other store,
-    /// thread 0 switches to it, each thread finds its block's pairs, and thread 0 joins them
-    /// and splits the list by pairs.
+    /// Thread `t`'s part of a rebuild of the list from the store `from`, all threads at once:
+    /// thread 0 bins the rods, each thread copies its block of the new (cell) order into the
+    /// other store, which it returns, thread 0 records the new order, each thread finds its
+    /// block's pairs, thread 0 joins them, and each thread keeps in `pairs` the listed pairs
+    /// with a rod in its block `rods`, each as (i, j) with i's own index below j's. Both
+    /// stores then hold the new own indices.
     ///
     /// SAFETY: called by every thread at the same point, when no thread writes the rows.
-    unsafe fn rebuild(&self, t: usize, rods: &Range<usize>) {
-        let (from, to) = (*self.current.get(), 1 - *self.current.get());
+    unsafe fn rebuild(&self, t: usize, rods: &Range<usize>, from: usize, pairs: &mut Vec<(u32, u32)>) -> usize {
+        let to = 1 - from;
+        let (a, b) = (&self.sets[from], &self.sets[to]);
         if t == 0 {
-            let set = &self.sets[from];
-            self.list.get_mut().bin(set.x.all());
+            self.list.get_mut().bin(a.x.all());
         }
         self.barrier.wait();
         let order = &self.list.get().cell_order()[rods.clone()];
-        let (a, b) = (&self.sets[from], &self.sets[to]);
         for (rows_from, rows_to) in
             [(&a.x, &b.x), (&a.u, &b.u), (&a.v, &b.v), (&a.l, &b.l), (&a.f, &b.f), (&a.tau, &b.tau)]
         {
@@ -310,44 +293,63 @@ impl Shared<'_> {
         }
         self.barrier.wait();
         if t == 0 {
-            *self.current.get_mut() = to;
             self.list.get_mut().renumbered(b.x.all(), b.u.all());
         }
+        a.id.block(rods).copy_from_slice(&b.id.all()[rods.clone()]);
         self.barrier.wait();
         let (partners, ends) = self.lists[t].get_mut();
         partners.clear();
         ends.clear();
-        let (x, u) = (self.sets[to].x.all(), self.sets[to].u.all());
-        self.list.get().bins().search(rods.clone(), x, u, partners, ends);
+        self.list.get().bins().search(rods.clone(), b.x.all(), b.u.all(), partners, ends);
         self.barrier.wait();
         if t == 0 {
             let parts = self.lists.iter().map(|p| (&p.get().0[..], &p.get().1[..]));
             self.list.get_mut().assemble(parts);
-            self.split_pairs();
         }
         self.barrier.wait();
-    }
-
-    /// Splits the list into one block of consecutive rods per thread with about as many
-    /// pairs each.
-    ///
-    /// SAFETY: only while no other thread reads the list or the blocks.
-    unsafe fn split_pairs(&self) {
-        let (list, threads) = (self.list.get(), self.lists.len());
-        let rods = self.sets[0].x.len;
-        let total = list.pairs_before(rods);
-        let blocks = self.pair_blocks.get_mut();
-        blocks.clear();
-        let mut i = 0;
-        for t in 0..threads {
-            let target = t * total / threads;
-            while i < rods && list.pairs_before(i) < target {
-                i += 1;
+        let (list, id) = (self.list.get(), b.id.all());
+        pairs.clear();
+        for a in 0..rods.end {
+            for &b in list.partners(a) {
+                if rods.contains(&a) || rods.contains(&(b as usize)) {
+                    pairs.push(if id[a] < id[b as usize] { (a as u32, b) } else { (b, a as u32) });
+                }
             }
-            blocks.push(i);
         }
-        blocks.push(rods);
+        to
     }
+}
+
+/// The contacts of `pairs` (i, j) (storage indices, own indices ascending) for the rods in
+/// `set`, and each end of them in `rods` as (its row in `rods` << 32 | the other rod's own
+/// index, the contact), sorted: each rod's contacts in the order of their partners' own
+/// indices, which is the order of their pairs, as the one-thread loop adds them.
+///
+/// SAFETY: no thread may write `set` until the next barrier.
+unsafe fn contacts_of(
+    model: &Model,
+    reach: &Reach,
+    set: &Set,
+    rods: &Range<usize>,
+    pairs: &[(u32, u32)],
+    contacts: &mut Vec<PairContact>,
+    ends: &mut Vec<(u64, u32)>,
+) {
+    let (x, u, v, l, id) = (set.x.all(), set.u.all(), set.v.all(), set.l.all(), set.id.all());
+    contacts.clear();
+    ends.clear();
+    for &(i, j) in pairs {
+        let (i, j) = (i as usize, j as usize);
+        if let Some(c) = model.pair_contact(reach, i, j, x, u, v, l) {
+            for (end, other) in [(i, j), (j, i)] {
+                if rods.contains(&end) {
+                    ends.push((((end - rods.start) as u64) << 32 | id[other] as u64, contacts.len() as u32));
+                }
+            }
+            contacts.push(c);
+        }
+    }
+    ends.sort_unstable_by_key(|e| e.0);
 }
 
 /// Rods per chunk of the per-rod passes (a step's contacts, walls and half kick, and the next
@@ -360,21 +362,19 @@ fn chunks(rods: &Range<usize>) -> impl Iterator<Item = Range<usize>> + '_ {
     rods.clone().step_by(CHUNK).map(|c| c..(c + CHUNK).min(rods.end))
 }
 
-/// Adds contact `c`'s normal force and torques to whichever of its two rods lie in `rods`
-/// (`f`, `tau` being their rows), as [`PairContact::apply`] does for both.
+/// Adds contact `c`'s normal force and torque on its rod `rod` (storage index) to that
+/// rod's `f` and `tau`, as [`PairContact::apply`] does.
 #[inline(always)]
-fn add_own(c: &PairContact, rods: &Range<usize>, f: &mut [Vec3], tau: &mut [Vec3], h: f64) {
-    let (i, j) = (c.i as usize, c.j as usize);
-    if rods.contains(&i) {
-        f[i - rods.start] -= c.fj;
+fn add_end(c: &PairContact, rod: usize, f: &mut Vec3, tau: &mut Vec3, h: f64) {
+    if c.i as usize == rod {
+        *f -= c.fj;
         if h > 0.0 {
-            tau[i - rods.start] -= c.ai.cross(&c.fj);
+            *tau -= c.ai.cross(&c.fj);
         }
-    }
-    if rods.contains(&j) {
-        f[j - rods.start] += c.fj;
+    } else {
+        *f += c.fj;
         if h > 0.0 {
-            tau[j - rods.start] += c.aj.cross(&c.fj);
+            *tau += c.aj.cross(&c.fj);
         }
     }
 }
