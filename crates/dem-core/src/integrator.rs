@@ -15,9 +15,34 @@ use crate::inertia::Vec3;
 #[inline]
 pub fn kick(v: &mut [Vec3], l: &mut [Vec3], f: &[Vec3], tau: &[Vec3], inv_mass: f64, g: &Vec3, half_h: f64) {
     for ((v, l), (f, tau)) in v.iter_mut().zip(l.iter_mut()).zip(f.iter().zip(tau)) {
-        *v += (f * inv_mass + g) * half_h;
-        *l += tau * half_h;
+        (*v, *l) = kicked(v, l, f, tau, inv_mass, g, half_h);
     }
+}
+
+/// [`kick`] from `v`, `l` into `v_out`, `l_out`.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn kick_into(
+    v: &[Vec3],
+    l: &[Vec3],
+    f: &[Vec3],
+    tau: &[Vec3],
+    inv_mass: f64,
+    g: &Vec3,
+    half_h: f64,
+    v_out: &mut [Vec3],
+    l_out: &mut [Vec3],
+) {
+    for (((v, l), (f, tau)), (v_out, l_out)) in v.iter().zip(l).zip(f.iter().zip(tau)).zip(v_out.iter_mut().zip(l_out))
+    {
+        (*v_out, *l_out) = kicked(v, l, f, tau, inv_mass, g, half_h);
+    }
+}
+
+/// One rod's half kick.
+#[inline(always)]
+fn kicked(v: &Vec3, l: &Vec3, f: &Vec3, tau: &Vec3, inv_mass: f64, g: &Vec3, half_h: f64) -> (Vec3, Vec3) {
+    (v + (f * inv_mass + g) * half_h, l + tau * half_h)
 }
 
 /// A drift over h: x += h·v, and u rotated about L by |L|·h/I⊥ (the exact free precession).
@@ -26,14 +51,39 @@ pub fn kick(v: &mut [Vec3], l: &mut [Vec3], f: &[Vec3], tau: &[Vec3], inv_mass: 
 #[inline]
 pub fn drift(x: &mut [Vec3], u: &mut [Vec3], v: &[Vec3], l: &[Vec3], inv_i_perp: f64, h: f64) {
     for ((x, u), (v, l)) in x.iter_mut().zip(u.iter_mut()).zip(v.iter().zip(l)) {
-        *x += v * h;
-        let l2 = l.norm_squared();
-        if l2 > 0.0 {
-            let norm = l2.sqrt();
-            let (s, c1) = sin_and_versine(norm * inv_i_perp * h);
-            let inv = 1.0 / norm;
-            *u += l.cross(u) * (s * inv) + (l * (l.dot(u) * inv * inv) - *u) * c1;
-        }
+        (*x, *u) = drifted(x, u, v, l, inv_i_perp, h);
+    }
+}
+
+/// [`drift`] from `x`, `u` into `x_out`, `u_out`.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn drift_into(
+    x: &[Vec3],
+    u: &[Vec3],
+    v: &[Vec3],
+    l: &[Vec3],
+    inv_i_perp: f64,
+    h: f64,
+    x_out: &mut [Vec3],
+    u_out: &mut [Vec3],
+) {
+    for (((x, u), (v, l)), (x_out, u_out)) in x.iter().zip(u).zip(v.iter().zip(l)).zip(x_out.iter_mut().zip(u_out)) {
+        (*x_out, *u_out) = drifted(x, u, v, l, inv_i_perp, h);
+    }
+}
+
+/// One rod's drift.
+#[inline(always)]
+fn drifted(x: &Vec3, u: &Vec3, v: &Vec3, l: &Vec3, inv_i_perp: f64, h: f64) -> (Vec3, Vec3) {
+    let l2 = l.norm_squared();
+    if l2 > 0.0 {
+        let norm = l2.sqrt();
+        let (s, c1) = sin_and_versine(norm * inv_i_perp * h);
+        let inv = 1.0 / norm;
+        (x + v * h, u + (l.cross(u) * (s * inv) + (l * (l.dot(u) * inv * inv) - u) * c1))
+    } else {
+        (x + v * h, *u)
     }
 }
 

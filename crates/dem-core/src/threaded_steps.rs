@@ -21,7 +21,7 @@
 use crate::cells::NeighbourList;
 use crate::forces::{Model, PairContact, Reach};
 use crate::inertia::Vec3;
-use crate::integrator::{drift, kick};
+use crate::integrator::{drift, drift_into, kick, kick_into};
 use crate::tangential::Frictionless;
 use crate::walls::planes;
 use std::cell::UnsafeCell;
@@ -234,12 +234,6 @@ impl Shared<'_> {
                 let mut pending = ends.iter().peekable();
                 moved = false;
                 for c in chunks(&rods) {
-                    if next != now {
-                        for (from, into) in [(&set.x, &to.x), (&set.u, &to.u), (&set.v, &to.v), (&set.l, &to.l)] {
-                            into.block(&c).copy_from_slice(&from.all()[c.clone()]);
-                        }
-                    }
-                    let (x, u, v, l) = (to.x.block(&c), to.u.block(&c), to.v.block(&c), to.l.block(&c));
                     let (f, tau) = (&mut chunk_f[..c.len()], &mut chunk_tau[..c.len()]);
                     f.fill(Vec3::zeros());
                     tau.fill(Vec3::zeros());
@@ -248,11 +242,33 @@ impl Shared<'_> {
                         let row = (key >> 32) as usize - (c.start - rods.start);
                         add_end(&contacts[m as usize], c.start + row, &mut f[row], &mut tau[row], half_len);
                     }
-                    model.wall_forces(&mut Frictionless, c.start, &walls, x, u, v, l, f, tau, 0.0);
-                    kick(v, l, f, tau, inv_m, &g, h / 2.0);
-                    if k < n {
-                        moved = begin_step(to, &c, f, tau, moved);
+                    if next == now {
+                        let (x, u, v, l) = (to.x.block(&c), to.u.block(&c), to.v.block(&c), to.l.block(&c));
+                        model.wall_forces(&mut Frictionless, c.start, &walls, x, u, v, l, f, tau, 0.0);
+                        kick(v, l, f, tau, inv_m, &g, h / 2.0);
+                        if k < n {
+                            moved = begin_step(to, &c, f, tau, moved);
+                        }
                     } else {
+                        let (x, u, v, l) = (
+                            &set.x.all()[c.clone()],
+                            &set.u.all()[c.clone()],
+                            &set.v.all()[c.clone()],
+                            &set.l.all()[c.clone()],
+                        );
+                        model.wall_forces(&mut Frictionless, c.start, &walls, x, u, v, l, f, tau, 0.0);
+                        let (x1, u1, v1, l1) = (to.x.block(&c), to.u.block(&c), to.v.block(&c), to.l.block(&c));
+                        kick_into(v, l, f, tau, inv_m, &g, h / 2.0, v1, l1);
+                        if k < n {
+                            kick(v1, l1, f, tau, inv_m, &g, h / 2.0);
+                            drift_into(x, u, v1, l1, inv_i, h, x1, u1);
+                            moved = moved || self.list.get().moved(c.start, x1, u1, half_len);
+                        } else {
+                            x1.copy_from_slice(x);
+                            u1.copy_from_slice(u);
+                        }
+                    }
+                    if k == n {
                         to.f.block(&c).copy_from_slice(f);
                         to.tau.block(&c).copy_from_slice(tau);
                     }
