@@ -73,18 +73,18 @@ impl Bins {
         for i in rods {
             let q = self.cell(&x[i]);
             let from = partners.len();
+            // The (up to) three cells of a row along x are consecutive in `order`.
+            let (x0, x1) = (q[0].saturating_sub(1), (q[0] + 2).min(dims[0]));
             for dz in q[2].saturating_sub(1)..(q[2] + 2).min(dims[2]) {
                 for dy in q[1].saturating_sub(1)..(q[1] + 2).min(dims[1]) {
-                    for dx in q[0].saturating_sub(1)..(q[0] + 2).min(dims[0]) {
-                        let k = self.index([dx, dy, dz]);
-                        for &j in &self.order[self.cell_start[k]..self.cell_start[k + 1]] {
-                            let j = j as usize;
-                            if j > i
-                                && (x[j] - x[i]).norm_squared() < self.cutoff2
-                                && !certainly_apart(&x[i], &u[i], &x[j], &u[j], self.half_len, self.gap2)
-                            {
-                                partners.push(j as u32);
-                            }
+                    let (first, last) = (self.index([x0, dy, dz]), self.index([x1 - 1, dy, dz]));
+                    for &j in &self.order[self.cell_start[first]..self.cell_start[last + 1]] {
+                        let j = j as usize;
+                        if j > i
+                            && (x[j] - x[i]).norm_squared() < self.cutoff2
+                            && !certainly_apart(&x[i], &u[i], &x[j], &u[j], self.half_len, self.gap2)
+                        {
+                            partners.push(j as u32);
                         }
                     }
                 }
