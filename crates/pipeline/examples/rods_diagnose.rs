@@ -139,17 +139,13 @@ fn main() -> Result<()> {
                 if f.rods.iter().any(|r| r.measured && near(r.shape.centre, truth[i].0)) {
                     sb[2] += 1.0;
                 }
-                let b = &mut bins[(pt[i].0[0].max(0.0) as usize / 80).min(cam.width_px / 80)];
-                b[2] += (truth[i].0[0] - pt[i].0[0]).powi(2) + (truth[i].0[1] - pt[i].0[1]).powi(2);
+                let b = &mut bins[bin_of(i)];
+                b[2] += d2(i);
                 b[3] += 1.0;
             }
-            sq[3] += (0..truth.len())
-                .map(|i| (truth[i].0[0] - pt[i].0[0]).powi(2) + (truth[i].0[1] - pt[i].0[1]).powi(2))
-                .sum::<f64>();
-            all2 = (0..truth.len())
-                .map(|i| (truth[i].0[0] - pt[i].0[0]).powi(2) + (truth[i].0[1] - pt[i].0[1]).powi(2))
-                .sum::<f64>()
-                / truth.len() as f64;
+            all2 = (0..truth.len()).map(d2).sum::<f64>();
+            sq[3] += all2;
+            all2 /= truth.len() as f64;
             for l in &f.links {
                 let i = pt.iter().position(|(tc, ..)| (tc[0] - l.from.centre[0]).hypot(tc[1] - l.from.centre[1]) < 2.0);
                 match i {
@@ -162,7 +158,7 @@ fn main() -> Result<()> {
                         let fb = frame_bins[bin_of(i)];
                         within[bin_of(i)][0] += d2(i) / (fb[0] / fb[1]);
                         within[bin_of(i)][1] += 1.0;
-                        let b = &mut bins[(pt[i].0[0].max(0.0) as usize / 80).min(cam.width_px / 80)];
+                        let b = &mut bins[bin_of(i)];
                         b[0] += td[0] * td[0] + td[1] * td[1];
                         b[1] += 1.0;
                         sq[0] += td[0] * td[0] + td[1] * td[1];
