@@ -33,13 +33,15 @@ fn incomplete_trajectory_is_refused_unless_allowed() {
     s.ok(&["simulate", "c.toml", "-o", "t.h5"]);
     s.ok(&["render", "t.h5", "-o", "frames.h5", "--views", "bottom"]);
     // the first 20 frames and a checkpoint, as a simulation killed at frame 20 leaves them
-    let full = TrajectoryReader::open(&s.path("t.h5")).unwrap();
-    let mut w = TrajectoryWriter::create(&s.path("part.h5"), full.info()).unwrap();
-    for k in 0..20 {
-        w.append(&full.snapshot(k).unwrap()).unwrap();
+    {
+        let _no_command_starts = e2e::no_command_starts(); // the commands below read part.h5
+        let full = TrajectoryReader::open(&s.path("t.h5")).unwrap();
+        let mut w = TrajectoryWriter::create(&s.path("part.h5"), full.info()).unwrap();
+        for k in 0..20 {
+            w.append(&full.snapshot(k).unwrap()).unwrap();
+        }
+        w.checkpoint(&Checkpoint { frames_done: 20, ..full.checkpoint().unwrap() }).unwrap();
     }
-    w.checkpoint(&Checkpoint { frames_done: 20, ..full.checkpoint().unwrap() }).unwrap();
-    drop(w);
     let cases: [&[&str]; 4] = [
         &["truth", "part.h5", "-o", "truth.h5"],
         &["render", "part.h5", "-o", "part/frames.h5", "--views", "bottom"],

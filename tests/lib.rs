@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
+use std::sync::{Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
 /// A tiny simulation: 30 rods, one warm-up period, 61 frames (a second of it takes well under
@@ -24,6 +25,27 @@ pub fn bin() -> PathBuf {
     bin
 }
 
+static STARTING: Mutex<()> = Mutex::new(());
+
+/// Keeps this test process from starting commands while held. Hold it while a test has open
+/// an HDF5 file that a later command writes, or writes one that a later command reads: HDF5
+/// opens files inheritably (vipgran marks them close-on-exec only once open), and a command
+/// another test starts in that moment would hold the file's lock until it exits.
+pub fn no_command_starts() -> MutexGuard<'static, ()> {
+    STARTING.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// Starts `cmd` while no HDF5 file is being opened by this process (see [`no_command_starts`]).
+pub fn start(cmd: &mut Command) -> Child {
+    let _one_at_a_time = no_command_starts();
+    cmd.spawn().unwrap_or_else(|e| panic!("cannot start {cmd:?}: {e}"))
+}
+
+/// Runs `cmd` to its end as [`start`] starts it, with its output captured.
+pub fn output(cmd: &mut Command) -> Output {
+    start(cmd.stdout(Stdio::piped()).stderr(Stdio::piped())).wait_with_output().expect("wait for the command")
+}
+
 /// A scratch folder holding `c.toml` = `config`.
 pub struct Scratch {
     dir: tempfile::TempDir,
@@ -42,7 +64,7 @@ impl Scratch {
 
     /// Runs `vipgran ARGS -q` in the folder.
     pub fn vipgran(&self, args: &[&str]) -> Output {
-        Command::new(bin()).args(args).arg("-q").current_dir(self.dir.path()).output().expect("run vipgran")
+        output(Command::new(bin()).args(args).arg("-q").current_dir(self.dir.path()))
     }
 
     /// Runs `vipgran ARGS -q` and asserts it succeeded.
@@ -61,14 +83,14 @@ impl Scratch {
 
     /// Starts `vipgran ARGS -q` in the background.
     pub fn spawn(&self, args: &[&str]) -> Running {
-        let child = Command::new(bin())
-            .args(args)
-            .arg("-q")
-            .current_dir(self.dir.path())
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("start vipgran");
+        let child = start(
+            Command::new(bin())
+                .args(args)
+                .arg("-q")
+                .current_dir(self.dir.path())
+                .stdout(Stdio::null())
+                .stderr(Stdio::null()),
+        );
         Running { child }
     }
 }

@@ -6,7 +6,7 @@ use crate::error::{open_error, Context};
 use crate::h5util::*;
 use crate::{CameraFile, FormatError, FrameSource, GrayFrame, RenderedFrom, Result, ViewCamera, SOFTWARE};
 use config::View;
-use hdf5::{Dataset, File};
+use hdf5::{Dataset, File, OpenMode};
 use std::path::{Path, PathBuf};
 
 fn write_camera_attrs(ds: &Dataset, c: &CameraFile, v: &ViewCamera) -> hdf5::Result<()> {
@@ -89,7 +89,7 @@ impl FramesWriter {
         crate::create_parent(path)?;
         let tmp = crate::partial_path(path);
         crate::ensure_room(&tmp, 0, "creating the frames")?;
-        let file = File::create(&tmp).at(&tmp, "cannot create")?;
+        let file = open_h5(&tmp, OpenMode::Create).at(&tmp, "cannot create")?;
         let build = || -> hdf5::Result<FramesWriter> {
             set_attr_str(&file, "format", "vipgran.frames")?;
             set_attr_str(&file, "software", SOFTWARE)?;
@@ -197,7 +197,7 @@ impl FramesH5 {
     /// Opens frames.h5 with `camera`, or the camera stored in its attributes when `None`;
     /// each view's dataset must be `[frames, height_px, width_px]`.
     pub fn open(path: &Path, camera: Option<CameraFile>) -> Result<FramesH5> {
-        let file = File::open(path).map_err(|e| open_error(path, e, "cannot open as HDF5"))?;
+        let file = open_h5(path, OpenMode::Read).map_err(|e| open_error(path, e, "cannot open as HDF5"))?;
         let present: Vec<View> = View::ALL.into_iter().filter(|v| file.link_exists(v.name())).collect();
         if present.is_empty() {
             return Err(FormatError::new(path, "holds neither /bottom nor /front"));

@@ -1,9 +1,32 @@
-//! Small HDF5 helpers: attributes by name, and frame-extendable datasets (one chunk per frame).
+//! Small HDF5 helpers: files kept from child processes, attributes by name, and
+//! frame-extendable datasets (one chunk per frame).
 
 use hdf5::types::VarLenUnicode;
-use hdf5::{Dataset, H5Type, Location};
+use hdf5::{Dataset, File, H5Type, Location, OpenMode};
 use hdf5::{Hyperslab, SliceOrIndex};
 use ndarray::{ArrayViewD, IxDyn};
+
+/// Opens or creates an HDF5 file whose descriptor child processes do not inherit. HDF5 opens
+/// without `O_CLOEXEC`, so a process started while the file is open (a sweep's runs, a
+/// script's next command) would hold the file's lock until it exits, and a later writer of the
+/// same path would be refused as if another run were still writing it.
+pub fn open_h5(path: &std::path::Path, mode: OpenMode) -> hdf5::Result<File> {
+    let file = File::open_as(path, mode)?;
+    hdf5::sync::sync(|| {
+        let mut handle: *mut std::ffi::c_void = std::ptr::null_mut();
+        // SAFETY: the default (sec2) driver's handle is a pointer to the file's descriptor,
+        // valid while `file` is open; another driver gives no handle and is left as it is.
+        unsafe {
+            if hdf5_sys::h5f::H5Fget_vfd_handle(file.id(), hdf5_sys::h5p::H5P_DEFAULT, &mut handle) >= 0
+                && !handle.is_null()
+            {
+                let fd = *(handle as *const libc::c_int);
+                libc::fcntl(fd, libc::F_SETFD, libc::fcntl(fd, libc::F_GETFD) | libc::FD_CLOEXEC);
+            }
+        }
+    });
+    Ok(file)
+}
 
 pub fn set_attr_f64(loc: &Location, name: &str, v: f64) -> hdf5::Result<()> {
     if loc.attr(name).is_err() {

@@ -5,7 +5,7 @@
 use crate::error::Context;
 use crate::h5util::*;
 use crate::{Attr, FormatError, Result, SOFTWARE};
-use hdf5::File;
+use hdf5::{File, OpenMode};
 use std::path::{Path, PathBuf};
 
 /// Writes a profiles file.
@@ -22,7 +22,7 @@ impl ProfilesWriter {
         crate::create_parent(path)?;
         let tmp = crate::partial_path(path);
         crate::ensure_room(&tmp, 0, "creating the profiles")?;
-        let file = File::create(&tmp).at(&tmp, "cannot create")?;
+        let file = open_h5(&tmp, OpenMode::Create).at(&tmp, "cannot create")?;
         set_attr_str(&file, "format", format).at(&tmp, "attribute")?;
         set_attr_str(&file, "software", SOFTWARE).at(&tmp, "attribute")?;
         Ok(ProfilesWriter { path: path.to_path_buf(), tmp, file })

@@ -4,7 +4,7 @@
 use crate::error::{open_error, Context};
 use crate::h5util::*;
 use crate::{FormatError, Result};
-use hdf5::File;
+use hdf5::OpenMode;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -104,7 +104,7 @@ impl Profiles {
 
 /// Reads every numeric dataset and root attribute of a profiles file.
 pub fn read_profiles(path: &Path) -> Result<Profiles> {
-    let file = File::open(path).map_err(|e| open_error(path, e, "cannot open as HDF5"))?;
+    let file = open_h5(path, OpenMode::Read).map_err(|e| open_error(path, e, "cannot open as HDF5"))?;
     let mut out = Profiles { path: path.to_path_buf(), ..Profiles::default() };
     fn walk(g: &hdf5::Group, out: &mut Profiles) -> hdf5::Result<()> {
         for ds in g.datasets()? {

@@ -8,7 +8,7 @@ use crate::error::{open_error, Context};
 use crate::h5util::*;
 use crate::{FormatError, Result, SOFTWARE};
 use config::{Checkpoint, Config, Snapshot};
-use hdf5::{Dataset, File};
+use hdf5::{Dataset, File, OpenMode};
 use std::path::{Path, PathBuf};
 
 pub const FORMAT: &str = "vipgran.trajectory";
@@ -93,7 +93,7 @@ impl TrajectoryWriter {
         crate::create_parent(path)?;
         crate::ensure_room(path, info.config_toml.len() as u64, "creating the trajectory")?;
         let tmp = crate::partial_path(path);
-        let file = File::create(&tmp).at(&tmp, "cannot create")?;
+        let file = open_h5(&tmp, OpenMode::Create).at(&tmp, "cannot create")?;
         let n = info.n_particles;
         let build = || -> hdf5::Result<Datasets> {
             set_attr_str(&file, "format", FORMAT)?;
@@ -129,7 +129,7 @@ impl TrajectoryWriter {
 
     /// Opens an interrupted file to continue it: frames after its last checkpoint are dropped.
     pub fn resume(path: &Path) -> Result<(TrajectoryWriter, TrajectoryInfo, Checkpoint)> {
-        let file = File::open_rw(path).map_err(|e| open_error(path, e, "cannot open to resume"))?;
+        let file = open_h5(path, OpenMode::ReadWrite).map_err(|e| open_error(path, e, "cannot open to resume"))?;
         let info = read_info(&file, path)?;
         let ds = Datasets::open(&file).at(path, "not a vipgran trajectory")?;
         let (cp, slot) = read_checkpoint(&file).map_err(|_| {
@@ -346,7 +346,7 @@ impl TrajectoryReader {
     /// Opens trajectory.h5 for reading, complete or not (a killed run's file holds the
     /// frames up to its last checkpoint; see [`TrajectoryReader::is_complete`]).
     pub fn open(path: &Path) -> Result<TrajectoryReader> {
-        let file = File::open(path).map_err(|e| open_error(path, e, "cannot open as HDF5"))?;
+        let file = open_h5(path, OpenMode::Read).map_err(|e| open_error(path, e, "cannot open as HDF5"))?;
         let info = read_info(&file, path)?;
         let ds = Datasets::open(&file).at(path, "not a vipgran trajectory")?;
         let frames = ds.complete_rows();

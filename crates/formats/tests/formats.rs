@@ -72,6 +72,26 @@ fn resume_drops_frames_after_the_checkpoint() {
     assert_eq!(r.snapshot(3).unwrap(), snap(3, 3));
 }
 
+/// A process started while a reader has the file open (a sweep's next run, a script's next
+/// command) must not inherit the file and its lock: the run that resumes the file after the
+/// reader closed it would be refused as if another run were still writing it.
+#[test]
+fn a_child_started_while_a_trajectory_is_open_does_not_keep_its_lock() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("t.h5");
+    let mut w = TrajectoryWriter::create(&path, &info(3)).unwrap();
+    w.append(&snap(0, 3)).unwrap();
+    w.checkpoint(&Checkpoint { time: 0.1, steps: 10, frames_done: 1, state: vec![] }).unwrap();
+    drop(w);
+    let r = TrajectoryReader::open(&path).unwrap();
+    let mut child = std::process::Command::new("sleep").arg("30").spawn().unwrap();
+    drop(r);
+    let resumed = TrajectoryWriter::resume(&path).map(|(w, _, cp)| (w.frames(), cp.frames_done));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(resumed.unwrap(), (1, 1));
+}
+
 /// A kill while a checkpoint is written (here: its record torn, as a partly written dataset
 /// leaves it) must leave the previous checkpoint to resume from, never a mix of the two.
 #[test]

@@ -10,7 +10,7 @@ const BIN: &str = env!("CARGO_BIN_EXE_vipgran");
 const SMALL: &str = "seed = 4\n[particles]\ncount = 60\n[run]\nwarmup_periods = 1\nframes = 121\nflush_interval_s = 0.05\n[velocity]\nwindow_px = 40\ncompare_modes = true\n";
 
 fn vipgran(dir: &Path, args: &[&str]) -> Output {
-    Command::new(BIN).args(args).arg("-q").current_dir(dir).output().unwrap()
+    e2e::output(Command::new(BIN).args(args).arg("-q").current_dir(dir))
 }
 
 fn ok(o: &Output) {
@@ -27,12 +27,8 @@ fn run_writes_everything_reuses_stages_and_resumes_after_kill() {
     let d = dir.path();
     std::fs::write(d.join("c.toml"), SMALL).unwrap();
     // kill -9 during the simulation, then run again: it resumes and completes
-    let mut child = Command::new(BIN)
-        .args(["run", "c.toml", "-o", "out", "-q"])
-        .current_dir(d)
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child =
+        e2e::start(Command::new(BIN).args(["run", "c.toml", "-o", "out", "-q"]).current_dir(d).stderr(Stdio::null()));
     let t = Instant::now();
     while std::fs::metadata(d.join("out/trajectory.h5")).map_or(0, |m| m.len()) < 200_000
         && t.elapsed() < Duration::from_secs(60)
@@ -41,9 +37,11 @@ fn run_writes_everything_reuses_stages_and_resumes_after_kill() {
     }
     child.kill().unwrap();
     child.wait().unwrap();
-    let killed = formats::TrajectoryReader::open(&d.join("out/trajectory.h5")).expect("readable after kill -9");
-    assert!(!killed.is_complete() && !killed.is_empty() && killed.len() < 121, "killed at {} frames", killed.len());
-    drop(killed);
+    {
+        let _no_command_starts = e2e::no_command_starts();
+        let killed = formats::TrajectoryReader::open(&d.join("out/trajectory.h5")).expect("readable after kill -9");
+        assert!(!killed.is_complete() && !killed.is_empty() && killed.len() < 121, "killed at {} frames", killed.len());
+    }
     let o = vipgran(d, &["run", "c.toml", "-o", "out"]);
     ok(&o);
     assert!(!stderr(&o).contains("simulating again"), "resumed rather than restarted: {}", stderr(&o));
@@ -301,6 +299,7 @@ fn a_reused_profiles_file_without_its_attributes_is_named() {
     std::fs::write(d.join("c.toml"), SMALL.replace("frames = 121", "frames = 31")).unwrap();
     ok(&vipgran(d, &["run", "c.toml", "-o", "out"]));
     {
+        let _no_command_starts = e2e::no_command_starts();
         let f = hdf5::File::open_rw(d.join("out/profiles.h5")).unwrap();
         f.delete_attr("frames_per_period").unwrap();
     }

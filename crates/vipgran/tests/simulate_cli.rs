@@ -11,7 +11,7 @@ const CFG: &str =
     "seed = 7\n[particles]\ncount = 100\n[run]\nwarmup_periods = 1\nframes = 600\nflush_interval_s = 0.1\n";
 
 fn simulate(dir: &Path, out: &str, extra: &[&str]) -> std::process::Output {
-    Command::new(BIN).args(["simulate", "c.toml", "-o", out, "-q"]).args(extra).current_dir(dir).output().unwrap()
+    e2e::output(Command::new(BIN).args(["simulate", "c.toml", "-o", out, "-q"]).args(extra).current_dir(dir))
 }
 
 fn file_size(path: &Path) -> u64 {
@@ -35,12 +35,12 @@ fn killed_run_resumes(cfg: &str) {
     assert!(simulate(dir.path(), "full.h5", &[]).status.success());
 
     let part = dir.path().join("part.h5");
-    let mut child = Command::new(BIN)
-        .args(["simulate", "c.toml", "-o", "part.h5", "-q"])
-        .current_dir(dir.path())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = e2e::start(
+        Command::new(BIN)
+            .args(["simulate", "c.toml", "-o", "part.h5", "-q"])
+            .current_dir(dir.path())
+            .stderr(Stdio::null()),
+    );
     let start = Instant::now();
     // HDF5 locks a file being written, so watch its size: ~10 kB a frame, ~6 MB when done.
     while file_size(&part) < 1_500_000 && start.elapsed() < Duration::from_secs(120) {
@@ -48,11 +48,13 @@ fn killed_run_resumes(cfg: &str) {
     }
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
-    let killed = TrajectoryReader::open(&part).expect("a killed run leaves a readable file");
-    assert!(!killed.is_complete());
-    let at = killed.checkpoint().unwrap().frames_done;
+    let at = {
+        let _no_command_starts = e2e::no_command_starts(); // it is resumed below
+        let killed = TrajectoryReader::open(&part).expect("a killed run leaves a readable file");
+        assert!(!killed.is_complete());
+        killed.checkpoint().unwrap().frames_done
+    };
     assert!(at >= 50 && (at as usize) < 600, "killed at frame {at}");
-    drop(killed);
 
     assert!(!simulate(dir.path(), "part.h5", &[]).status.success(), "must not overwrite without --resume");
     let out = simulate(dir.path(), "part.h5", &["--resume"]);
