@@ -394,6 +394,15 @@ mod tests {
     use super::*;
     use crate::noise::mix64;
 
+    /// Uniform numbers in [0, 1), a splitmix64 sequence from `seed`.
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            (mix64(state) >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     /// [`Edge::coverage`] as first written, with a division in each branch.
     #[allow(clippy::manual_clamp)]
     fn coverage_two_divisions(e: &Edge, qx: f32, along0: f32, across0: f32) -> f32 {
@@ -418,11 +427,8 @@ mod tests {
     /// capsules of every orientation (axis-aligned ones included).
     #[test]
     fn coverage_matches_the_two_division_form() {
-        let mut state = 1u64;
-        let mut unit = || {
-            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            (mix64(state) >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut uniform = uniform(1);
+        let mut unit = || uniform() as f32;
         let mut partial = 0;
         for i in 0..2000 {
             let angle = if i % 10 == 0 { (i / 10 % 4) as f32 * std::f32::consts::FRAC_PI_2 } else { 6.3 * unit() };
@@ -483,11 +489,7 @@ mod tests {
     /// and drawn in bands.
     #[test]
     fn sure_sections_give_the_pixels_of_whole_runs() {
-        let mut state = 11u64;
-        let mut unit = || {
-            state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            (mix64(state) >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut unit = uniform(11);
         let (width, height) = (96, 80);
         for i in 0..3000 {
             let angle = if i % 7 == 0 { (i / 7 % 4) as f64 * std::f64::consts::FRAC_PI_2 } else { 6.3 * unit() };
