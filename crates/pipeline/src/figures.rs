@@ -84,7 +84,7 @@ fn accuracy(p: &Profiles, fpp: usize) -> Result<Value> {
 
 /// What the report's velocity section says about its methods.
 fn velocity_text(cfg: &Config) -> String {
-    let measures = "Relative L2 error of E_T against truth, mean ratio of each component to its truth, in-plane ⟨ω²⟩ against its truth (rods), and the share of the rods measured per slice (coverage).";
+    let measures = "Relative L2 error of E_T against truth and the part of it that sampling noise alone gives (et_sampling_l2_*: each component's spread across periods over √periods; the rest is bias), mean ratio of each component to its truth, in-plane ⟨ω²⟩ against its truth (rods), and the share of the rods measured per slice (coverage).";
     if cfg.velocity.compare_modes {
         format!("Two methods on the same frames: the paper's sparse feature tracking (Shi-Tomasi corners, pyramidal Lucas-Kanade, forward-backward check; `sparse.*`) and rod-level tracking (capsules fitted to the shadows, velocities of the rods' centres; `rods.*`). Unprefixed rows are the configured `[velocity] mode`. {measures}")
     } else {
@@ -152,6 +152,32 @@ fn sample_rods(path: &Path, radius: f32) -> Result<(Segments, Vec<report::Outlin
     ))
 }
 
+/// E_T's sampling variance per (phase, slice): each component's spread across periods of
+/// its per-period means, squared over the periods observed, summed as E_T sums the
+/// components (⟨Vx²⟩ the mean of the views). None when the profiles lack the spreads.
+fn et_sampling_variance(p: &Profiles, prefix: &str) -> Option<Vec<Vec<f64>>> {
+    let variance = |view: View, name: &str| -> Option<Vec<Vec<f64>>> {
+        let std = p.matrix(&format!("{prefix}{view}/{name}_std")).ok()?;
+        let periods = p.matrix(&format!("{prefix}{view}/periods_observed")).ok()?;
+        Some(std.iter().zip(&periods).map(|(s, n)| s.iter().zip(n).map(|(s, n)| s * s / n).collect()).collect())
+    };
+    let x: Vec<Vec<Vec<f64>>> = View::ALL.iter().map(|&view| variance(view, "v2_x")).collect::<Option<_>>()?;
+    let perp: Vec<Vec<Vec<f64>>> = View::ALL.iter().map(|&view| variance(view, "v2_perp")).collect::<Option<_>>()?;
+    let views = x.len() as f64;
+    Some(
+        (0..x[0].len())
+            .map(|k| {
+                (0..x[0][k].len())
+                    .map(|j| {
+                        x.iter().map(|v| v[k][j]).sum::<f64>() / (views * views)
+                            + perp.iter().map(|v| v[k][j]).sum::<f64>()
+                    })
+                    .collect()
+            })
+            .collect(),
+    )
+}
+
 /// Mean over bins of `a / truth` where both are finite and the truth exceeds 1% of its mean
 /// over the bins (a bin where the truth is nearly zero says nothing about a ratio).
 fn mean_ratio(a: &[Vec<f64>], truth: &[Vec<f64>]) -> f64 {
@@ -174,6 +200,19 @@ fn velocity_accuracy(p: &Profiles, prefix: &str, fpp: usize) -> Result<serde_jso
         "et_relative_l2_mean_over_phases".into(),
         rounded(mean_finite(et.iter().zip(&et_truth).map(|(a, t)| relative_l2(a, t))), 4),
     );
+    if let Some(var) = et_sampling_variance(p, prefix) {
+        // the error a measurement off the truth by one standard error in every slice would have
+        let sampling = |k: usize| {
+            let off: Vec<f64> = (var[k].iter().zip(&et[k]).zip(&et_truth[k]))
+                .map(|((v, a), t)| if a.is_finite() { t + v.sqrt() } else { f64::NAN })
+                .collect();
+            relative_l2(&off, &et_truth[k])
+        };
+        for n in [15, 35, 55] {
+            v.insert(format!("et_sampling_l2_frame{n}"), rounded(sampling(paper_phase(n, fpp)), 4));
+        }
+        v.insert("et_sampling_l2_mean_over_phases".into(), rounded(mean_finite((0..et.len()).map(sampling)), 4));
+    }
     if prefix.is_empty() {
         return Ok(v);
     }
@@ -520,4 +559,37 @@ fn et_methods_figure(path: &Path, p: &Profiles, x: &[f64], fpp: usize) -> Result
 fn capitalised(s: &str) -> String {
     let mut c = s.chars();
     c.next().map(|f| f.to_uppercase().chain(c).collect()).unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One phase, three slices: E_T 11 against a true 10, each view's ⟨Vx²⟩ spread 2 and
+    /// ⟨V⊥²⟩ spread 4 over 4 periods; the third slice was not measured.
+    fn profiles() -> Profiles {
+        let row = |v: [f64; 3]| (vec![1, 3], v.to_vec());
+        let mut arrays = std::collections::BTreeMap::new();
+        arrays.insert("et".into(), row([11.0, 11.0, f64::NAN]));
+        for (axis, t) in [("x", 2.0), ("y", 4.0), ("z", 4.0)] {
+            arrays.insert(format!("truth/v2_{axis}"), row([t; 3]));
+        }
+        for view in View::ALL {
+            arrays.insert(format!("{view}/v2_x_std"), row([2.0, 2.0, 1e6]));
+            arrays.insert(format!("{view}/v2_perp_std"), row([4.0, 4.0, 1e6]));
+            arrays.insert(format!("{view}/periods_observed"), row([4.0; 3]));
+        }
+        Profiles { path: "p.h5".into(), arrays, attrs: Default::default() }
+    }
+
+    #[test]
+    fn the_sampling_error_sums_the_components_variances_as_e_t_sums_them() {
+        let v = velocity_accuracy(&profiles(), "", 1).unwrap();
+        assert_eq!(v["et_relative_l2_frame15"], json!(0.1));
+        // per slice (1 + 1) / 4 + 4 + 4 = 8.5 against a true E_T of 10
+        let expected = (8.5f64).sqrt() / 10.0;
+        let got = v["et_sampling_l2_frame15"].as_f64().unwrap();
+        assert!((got - expected).abs() < 1e-4, "{got} against {expected}");
+        assert_eq!(v["et_sampling_l2_mean_over_phases"], v["et_sampling_l2_frame15"]);
+    }
 }
