@@ -340,10 +340,36 @@ fn window_error<const K: u8>(t: &Template, next: &Level, pt: [f32; 2], win: usiz
     Some(err as f32 / (32 * win * win) as f32)
 }
 
-/// Asks the cache for the windows a point at `p0` (level-0 pixels) will read on the pyramid
-/// levels `levels`: its template in `prev` (image and derivatives) and, where small motions
-/// keep it, its window in `next`. The levels are megabytes and the points far apart, so
-/// these rows are otherwise fetched from memory while the tracker waits.
+/// How many rows ahead of the ones they read the AVX2 kernels ask the cache for the rows of
+/// their window (a row of a template takes ~25 ns, a row from memory ~100 ns), so that each
+/// row is on its way while the rows before it are computed.
+pub(crate) const AHEAD: usize = 4;
+
+/// Asks the cache for the lines holding `len` values from `p` (a hint: the address need not
+/// be inside any buffer).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(crate) fn prefetch<T>(p: *const T, len: usize) {
+    use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+    // Where the last value starts (an aligned value lies within one line).
+    let (p, last) = (p as *const i8, (len - 1) * std::mem::size_of::<T>());
+    // SAFETY: prefetching never faults, whatever the address.
+    let line = |o: usize| unsafe { _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(o)) };
+    // The first and the last value's lines and one address every 64 bytes between them.
+    line(0);
+    let mut o = 64;
+    while o < last {
+        line(o);
+        o += 64;
+    }
+    line(last);
+}
+
+/// Asks the cache for the first [`AHEAD`] rows of the windows a point at `p0` (level-0
+/// pixels) will read on the pyramid levels `levels`: its template in `prev` (image and
+/// derivatives) and, where small motions keep it, its window in `next`; the kernels ask for
+/// the later rows themselves as they go. The levels are megabytes and the points far apart,
+/// so these rows are otherwise fetched from memory while the tracker waits.
 #[inline(always)]
 fn prefetch_windows(prev: &Pyramid, next: &Pyramid, levels: std::ops::RangeInclusive<usize>, p0: [f32; 2]) {
     let win = prev.window;
@@ -357,20 +383,13 @@ fn prefetch_windows(prev: &Pyramid, next: &Pyramid, levels: std::ops::RangeInclu
         }
         #[cfg(target_arch = "x86_64")]
         {
-            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
             let (base, stride) = (offset(prev, ix, iy), prev.stride());
-            for y in 0..=win {
+            for y in 0..AHEAD {
                 let o = base + y * stride;
-                // SAFETY: prefetching never faults; the addresses are inside the levels anyway.
-                unsafe {
-                    for p in [prev.img.as_ptr().add(o), prev.img.as_ptr().add(o + win), next.img.as_ptr().add(o)] {
-                        _mm_prefetch::<_MM_HINT_T0>(p as *const i8);
-                    }
-                    for plane in [&prev.dx, &prev.dy] {
-                        _mm_prefetch::<_MM_HINT_T0>(plane.as_ptr().add(o) as *const i8);
-                        _mm_prefetch::<_MM_HINT_T0>(plane.as_ptr().add(o + win) as *const i8);
-                    }
-                }
+                prefetch(prev.img.as_ptr().wrapping_add(o), win + 1);
+                prefetch(next.img.as_ptr().wrapping_add(o), win + 1);
+                prefetch(prev.dx.as_ptr().wrapping_add(o), win + 1);
+                prefetch(prev.dy.as_ptr().wrapping_add(o), win + 1);
             }
         }
     }

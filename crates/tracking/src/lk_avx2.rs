@@ -11,7 +11,7 @@
 
 use std::arch::x86_64::*;
 
-use crate::lk::{Template, W_BITS};
+use crate::lk::{prefetch, Template, AHEAD, W_BITS};
 use crate::pyramid::Level;
 
 /// How the steps of 16 pixels cover a window row of `win` pixels.
@@ -335,6 +335,11 @@ unsafe fn template_shape<const LOW_FULL: bool, const TAIL: usize, const VNNI: bo
         unsafe { (prev.img.as_ptr().add(base), prev.dx.as_ptr().add(base), prev.dy.as_ptr().add(base)) };
     let (mut ti, mut tx, mut ty) = (t.ival.as_mut_ptr(), t.ix.as_mut_ptr(), t.iy.as_mut_ptr());
     for _ in 0..win {
+        // The row AHEAD rows down (one of the last ones or past the window at the end).
+        let ahead = AHEAD * stride;
+        prefetch(r0.wrapping_add(ahead), ts + 1);
+        prefetch(x0.wrapping_add(ahead), ts + 1);
+        prefetch(y0.wrapping_add(ahead), ts + 1);
         // SAFETY: every pointer below stays inside the ranges asserted above.
         unsafe {
             let (r1, x1, y1) = (r0.add(stride), x0.add(stride), y0.add(stride));
@@ -478,6 +483,8 @@ unsafe fn mismatch_shape<const LOW_FULL: bool, const TAIL: usize, const VNNI: bo
         #[inline(always)]
         |first: bool, middle: bool| {
             for _ in 0..win {
+                // The row AHEAD rows down, as in `template_shape`.
+                prefetch(r0.wrapping_add(AHEAD * stride), ts + 1);
                 // SAFETY: every pointer below stays inside the ranges asserted above.
                 unsafe {
                     let r1 = r0.add(stride);
