@@ -340,9 +340,10 @@ fn window_error<const K: u8>(t: &Template, next: &Level, pt: [f32; 2], win: usiz
     Some(err as f32 / (32 * win * win) as f32)
 }
 
-/// How many rows ahead of the ones they read the AVX2 kernels ask the cache for the rows of
-/// their window (a row of a template takes ~25 ns, a row from memory ~100 ns), so that each
-/// row is on its way while the rows before it are computed.
+/// How many rows ahead of the ones they read the SIMD kernels ask the cache for the rows of
+/// their window, so that each row is on its way while the rows before it are computed (on
+/// the rods pair 4 and 8 rows ahead in the template, 2 and 4 in the mismatch kernel timed
+/// the same; without, the first loads of each row took ~40% of the template's time).
 pub(crate) const AHEAD: usize = 4;
 
 /// Asks the cache for the lines holding `len` values from `p` (a hint: the address need not

@@ -5,7 +5,7 @@
 
 use std::arch::x86_64::*;
 
-use crate::lk::{Template, W_BITS};
+use crate::lk::{prefetch, Template, AHEAD, W_BITS};
 use crate::pyramid::Level;
 
 /// Weight pairs `(w00, w01)` and `(w10, w11)` for `_mm_madd_epi16` on zipped neighbours.
@@ -112,6 +112,11 @@ pub(crate) unsafe fn template(
         let (r0, r1) = (img.add(o0), img.add(o1));
         let (x0, x1) = (dxp.add(o0), dxp.add(o1));
         let (y0, y1) = (dyp.add(o0), dyp.add(o1));
+        // The row AHEAD rows down, as in the AVX2 kernels.
+        let ahead = o0 + AHEAD * stride;
+        prefetch(img.wrapping_add(ahead), win + 1);
+        prefetch(dxp.wrapping_add(ahead), win + 1);
+        prefetch(dyp.wrapping_add(ahead), win + 1);
         let row = y * ts;
         let (ti, tx, ty) = (t.ival.as_mut_ptr().add(row), t.ix.as_mut_ptr().add(row), t.iy.as_mut_ptr().add(row));
         if win >= 8 && simd < win {
@@ -204,6 +209,7 @@ pub(crate) unsafe fn mismatch(
     for y in 0..win {
         let (o0, o1) = (y * stride, (y + 1) * stride);
         let (r0, r1) = (img.add(o0), img.add(o1));
+        prefetch(img.wrapping_add(o0 + AHEAD * stride), win + 1);
         let row = y * ts;
         let (ti, tx, ty) = (t.ival.as_ptr().add(row), t.ix.as_ptr().add(row), t.iy.as_ptr().add(row));
         let mut x = 0;
