@@ -346,8 +346,11 @@ fn window_error<const K: u8>(t: &Template, next: &Level, pt: [f32; 2], win: usiz
 /// the same; without, the first loads of each row took ~40% of the template's time).
 pub(crate) const AHEAD: usize = 4;
 
-/// Asks the cache for the lines holding `len` values from `p` (a hint: the address need not
-/// be inside any buffer).
+/// Asks the cache for the lines of the first and the last of `len` values from `p`: all of
+/// their lines when the last starts at most 64 bytes after the first (the kernels' rows for
+/// windows up to 32 px), the ends of longer rows (a hint: the address need not be inside
+/// any buffer). A loop over the lines between kept the template kernel out of line and cost
+/// ~5% of the LK time.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 pub(crate) fn prefetch<T>(p: *const T, len: usize) {
@@ -355,15 +358,10 @@ pub(crate) fn prefetch<T>(p: *const T, len: usize) {
     // Where the last value starts (an aligned value lies within one line).
     let (p, last) = (p as *const i8, (len - 1) * std::mem::size_of::<T>());
     // SAFETY: prefetching never faults, whatever the address.
-    let line = |o: usize| unsafe { _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(o)) };
-    // The first and the last value's lines and one address every 64 bytes between them.
-    line(0);
-    let mut o = 64;
-    while o < last {
-        line(o);
-        o += 64;
+    unsafe {
+        _mm_prefetch::<_MM_HINT_T0>(p);
+        _mm_prefetch::<_MM_HINT_T0>(p.wrapping_add(last));
     }
-    line(last);
 }
 
 /// Asks the cache for the first [`AHEAD`] rows of the windows a point at `p0` (level-0
