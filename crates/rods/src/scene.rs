@@ -5,7 +5,7 @@
 //! other rods' part at a pixel is Π / (1 − m_i): where another shadow covers a rod's edge,
 //! that edge carries no weight, and a hidden end does not pull the fit.
 
-use crate::capsule_model::{EdgeModel, Evaluator, RodShape, RowSpans};
+use crate::capsule_model::{Distance, EdgeModel, Evaluator, RodShape, RowSpans};
 use std::ops::Range;
 
 /// Pixels per step of the band loops: the band pixels of a rod, row after row, are taken
@@ -231,14 +231,26 @@ impl<'a> Scene<'a> {
     /// Draws `shape` into the scene as `p`, reusing its buffers (`p` must not be drawn).
     #[inline(always)]
     fn draw(&mut self, p: &mut Placed, shape: RodShape) {
+        self.draw_then::<false>(p, shape, 0.0);
+    }
+
+    /// Draws `shape` as [`Scene::draw`] does and, when `NORMAL`, returns the normal equations
+    /// of the drawn rod (what [`Scene::normal_equations`] gives right after the drawing,
+    /// bitwise): both visit the same band pixels in the same order, and a band pixel's
+    /// normal-equation terms read only its own drawn value, so one pass over the band does
+    /// both and the signed distance is evaluated once.
+    #[inline(always)]
+    fn draw_then<const NORMAL: bool>(&mut self, p: &mut Placed, shape: RodShape, half_length_prior: f64) -> Normal {
         p.shape = shape;
         p.clear.clear();
         p.parts.clear();
+        let mut sums = NormalSums::new(0);
         let Some((cols, rows)) = shape.bounds(self.reach(), self.width, self.height) else {
             p.rows = [0, 0];
-            return;
+            return sums.finish(&shape, half_length_prior);
         };
         p.rows = rows;
+        sums.row = rows[0];
         let ev = Evaluator::new(&shape, &self.edge);
         let spans = RowSpans::new(&shape);
         let mut own = 0;
@@ -250,6 +262,7 @@ impl<'a> Scene<'a> {
         }
         // The core's clear fraction everywhere; the band's is written below.
         p.clear.resize(own, 1.0 - MAX_COVERAGE);
+        let (edge, mask, dark) = (self.edge, self.mask, self.dark);
         let (clear, own) = (&mut self.clear, &mut p.clear);
         band_lanes(
             rows[0],
@@ -258,13 +271,25 @@ impl<'a> Scene<'a> {
             #[inline(always)]
             |lanes| {
                 let (x, y) = lanes.centres();
+                let mut d = [Distance { sd: 0.0, grad: [0.0; 4] }; LANES];
+                for l in 0..LANES {
+                    d[l] = if NORMAL {
+                        ev.sd_grad(x[l], y[l])
+                    } else {
+                        Distance { sd: ev.sd(x[l], y[l]), grad: [0.0; 4] }
+                    };
+                }
                 let mut lane_clear = [0f32; LANES];
                 for l in 0..LANES {
-                    lane_clear[l] = 1.0 - self.edge.step(ev.sd(x[l], y[l])).0.min(MAX_COVERAGE);
+                    lane_clear[l] = 1.0 - edge.step(d[l].sd).0.min(MAX_COVERAGE);
                 }
                 for l in 0..lanes.len {
                     clear[lanes.pixel[l]] *= lane_clear[l];
                     own[lanes.own[l]] = lane_clear[l];
+                }
+                if NORMAL {
+                    let pixels = Pixels::gather(lanes, mask, dark, clear, |l| lane_clear[l]);
+                    sums.add(lanes, &d, &pixels, &edge);
                 }
             },
         );
@@ -273,6 +298,7 @@ impl<'a> Scene<'a> {
                 *c *= 1.0 - MAX_COVERAGE;
             }
         }
+        sums.finish(&shape, half_length_prior)
     }
 
     /// Takes a placed rod out of the scene again.
@@ -309,9 +335,11 @@ impl<'a> Scene<'a> {
     fn fit_steps(&mut self, p: &mut Placed, max_half_length: f64, half_length_prior: f64, iterations: usize) -> Normal {
         let inf = f64::INFINITY;
         let mut normal = Normal { a: [[0.0; 4]; 4], b: [0.0; 4], ssr: 0.0, count: 0, last_step: inf, first_step: inf };
-        for _ in 0..iterations {
+        // The normal equations at the rod as drawn by the previous step, when there was one.
+        let mut drawn: Option<Normal> = None;
+        for iteration in 0..iterations {
             let (last_step, first_step) = (normal.last_step, normal.first_step);
-            normal = self.normal_equations(p, half_length_prior);
+            normal = drawn.take().unwrap_or_else(|| self.normal_equations(p, half_length_prior));
             (normal.last_step, normal.first_step) = (last_step, first_step);
             let mut a = normal.a;
             for (k, row) in a.iter_mut().enumerate() {
@@ -328,7 +356,11 @@ impl<'a> Scene<'a> {
             };
             let moved = dc * scale + d[2].abs() * s.half_length.max(self.edge.radius) + d[3].abs();
             self.take_out(p);
-            self.draw(p, next);
+            if moved >= 0.02 && iteration + 1 < iterations {
+                drawn = Some(self.draw_then::<true>(p, next, half_length_prior));
+            } else {
+                self.draw(p, next);
+            }
             normal.last_step = moved;
             if normal.first_step.is_infinite() {
                 normal.first_step = moved;
@@ -341,30 +373,10 @@ impl<'a> Scene<'a> {
     }
 
     /// Normal equations JᵀJ, Jᵀe of rod `p` over its edge band, with the half-length prior.
-    #[allow(clippy::needless_range_loop)] // the upper triangle of a 4 x 4 matrix
     #[inline(always)]
     fn normal_equations(&self, p: &Placed, half_length_prior: f64) -> Normal {
         let ev = Evaluator::new(&p.shape, &self.edge);
-        let w = self.edge.half_width as f32;
-        let mut a = [[0f64; 4]; 4];
-        let mut b = [0f64; 4];
-        let (mut ssr, mut count) = (0f64, 0usize);
-        // Each row's sums are kept in f32 and added to the f64 totals at the end of the row:
-        // the upper triangle of JᵀJ row by row, then Jᵀe (two lanes unused).
-        let mut acc = [0f32; 16];
-        let mut acc_row = p.rows[0];
-        #[inline(always)]
-        fn flush(acc: &mut [f32; 16], a: &mut [[f64; 4]; 4], b: &mut [f64; 4]) {
-            let mut q = 0;
-            for r in 0..4 {
-                for c in r..4 {
-                    a[r][c] += acc[q] as f64;
-                    q += 1;
-                }
-                b[r] += acc[10 + r] as f64;
-            }
-            *acc = [0f32; 16];
-        }
+        let mut sums = NormalSums::new(p.rows[0]);
         band_lanes(
             p.rows[0],
             self.width,
@@ -372,57 +384,15 @@ impl<'a> Scene<'a> {
             #[inline(always)]
             |lanes| {
                 let (x, y) = lanes.centres();
-                let (mut inside, mut dark, mut clear, mut own) =
-                    ([false; LANES], [0f32; LANES], [0f32; LANES], [0f32; LANES]);
+                let pixels = Pixels::gather(lanes, self.mask, self.dark, &self.clear, |l| p.clear[lanes.own[l]]);
+                let mut d = [Distance { sd: 0.0, grad: [0.0; 4] }; LANES];
                 for l in 0..LANES {
-                    let i = lanes.pixel[l];
-                    (inside[l], dark[l], clear[l], own[l]) =
-                        (self.inside(i), self.dark[i], self.clear[i], p.clear[lanes.own[l]]);
+                    d[l] = ev.sd_grad(x[l], y[l]);
                 }
-                // Per lane: whether the pixel counts, its residual and Jacobian row.
-                let mut valid = [false; LANES];
-                let mut e = [0f32; LANES];
-                let mut jv = [[0f32; 4]; LANES];
-                for l in 0..LANES {
-                    let d = ev.sd_grad(x[l], y[l]);
-                    // The negation of the skip test `|sd| >= w`, which a NaN distance does not pass.
-                    #[allow(clippy::neg_cmp_op_on_partial_ord)]
-                    let on_edge = !(d.sd.abs() >= w);
-                    valid[l] = on_edge && inside[l];
-                    let others = clear[l] / own[l];
-                    let (m, slope) = self.edge.step(d.sd);
-                    e[l] = dark[l] - (1.0 - others * (1.0 - m));
-                    let g = others * slope;
-                    jv[l] = d.grad.map(|dg| g * dg);
-                }
-                for l in 0..lanes.len {
-                    if lanes.row[l] != acc_row {
-                        flush(&mut acc, &mut a, &mut b);
-                        acc_row = lanes.row[l];
-                    }
-                    if !valid[l] {
-                        continue;
-                    }
-                    let ([j0, j1, j2, j3], e) = (jv[l], e[l]);
-                    let left = [j0, j0, j0, j0, j1, j1, j1, j2, j2, j3, j0, j1, j2, j3, 0.0, 0.0];
-                    let right = [j0, j1, j2, j3, j1, j2, j3, j2, j3, j3, e, e, e, e, 0.0, 0.0];
-                    for q in 0..16 {
-                        acc[q] += left[q] * right[q];
-                    }
-                    ssr += (e * e) as f64;
-                    count += 1;
-                }
+                sums.add(lanes, &d, &pixels, &self.edge);
             },
         );
-        flush(&mut acc, &mut a, &mut b);
-        for r in 0..4 {
-            for c in 0..r {
-                a[r][c] = a[c][r];
-            }
-        }
-        a[3][3] += HALF_LENGTH_PRIOR;
-        b[3] += HALF_LENGTH_PRIOR * (half_length_prior - p.shape.half_length);
-        Normal { a, b, ssr, count, last_step: f64::INFINITY, first_step: f64::INFINITY }
+        sums.finish(&p.shape, half_length_prior)
     }
 
     /// How well `p` is determined: position uncertainty from `normal` (the last fit's
@@ -500,6 +470,114 @@ impl<'a> Scene<'a> {
     /// The radius and edge half-width every rod of the scene is drawn with.
     pub fn edge(&self) -> EdgeModel {
         self.edge
+    }
+}
+
+/// What the normal equations read at the pixels of one step: inside the mask, darkness,
+/// the scene's clear fraction and the rod's own.
+struct Pixels {
+    inside: [bool; LANES],
+    dark: [f32; LANES],
+    clear: [f32; LANES],
+    own: [f32; LANES],
+}
+
+impl Pixels {
+    /// The lanes' pixels; `own(l)` is the rod's clear fraction at lane `l`.
+    #[inline(always)]
+    fn gather(lanes: &Lanes, mask: Option<&[u8]>, dark: &[f32], clear: &[f32], own: impl Fn(usize) -> f32) -> Pixels {
+        let mut px = Pixels { inside: [false; LANES], dark: [0.0; LANES], clear: [0.0; LANES], own: [0.0; LANES] };
+        for l in 0..LANES {
+            let i = lanes.pixel[l];
+            (px.inside[l], px.dark[l], px.clear[l], px.own[l]) =
+                (mask.is_none_or(|m| m[i] != 0), dark[i], clear[i], own(l));
+        }
+        px
+    }
+}
+
+/// Running sums of one rod's normal equations over its band pixels. Each row's sums are kept
+/// in f32 and added to the f64 totals at the end of the row: the upper triangle of JᵀJ row by
+/// row, then Jᵀe (two lanes unused).
+struct NormalSums {
+    a: [[f64; 4]; 4],
+    b: [f64; 4],
+    ssr: f64,
+    count: usize,
+    acc: [f32; 16],
+    row: usize,
+}
+
+impl NormalSums {
+    fn new(row: usize) -> NormalSums {
+        NormalSums { a: [[0.0; 4]; 4], b: [0.0; 4], ssr: 0.0, count: 0, acc: [0.0; 16], row }
+    }
+
+    #[inline(always)]
+    fn flush(&mut self) {
+        let mut q = 0;
+        for r in 0..4 {
+            for c in r..4 {
+                self.a[r][c] += self.acc[q] as f64;
+                q += 1;
+            }
+            self.b[r] += self.acc[10 + r] as f64;
+        }
+        self.acc = [0f32; 16];
+    }
+
+    /// Adds the lanes' pixels, at signed distances and gradients `d`.
+    #[inline(always)]
+    fn add(&mut self, lanes: &Lanes, d: &[Distance; LANES], px: &Pixels, edge: &EdgeModel) {
+        let w = edge.half_width as f32;
+        // Per lane: whether the pixel counts, its residual and Jacobian row.
+        let mut valid = [false; LANES];
+        let mut e = [0f32; LANES];
+        let mut jv = [[0f32; 4]; LANES];
+        for l in 0..LANES {
+            // The negation of the skip test `|sd| >= w`, which a NaN distance does not pass.
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            let on_edge = !(d[l].sd.abs() >= w);
+            valid[l] = on_edge && px.inside[l];
+            let others = px.clear[l] / px.own[l];
+            let (m, slope) = edge.step(d[l].sd);
+            e[l] = px.dark[l] - (1.0 - others * (1.0 - m));
+            let g = others * slope;
+            jv[l] = d[l].grad.map(|dg| g * dg);
+        }
+        for l in 0..lanes.len {
+            if lanes.row[l] != self.row {
+                self.flush();
+                self.row = lanes.row[l];
+            }
+            if !valid[l] {
+                continue;
+            }
+            let ([j0, j1, j2, j3], e) = (jv[l], e[l]);
+            let left = [j0, j0, j0, j0, j1, j1, j1, j2, j2, j3, j0, j1, j2, j3, 0.0, 0.0];
+            let right = [j0, j1, j2, j3, j1, j2, j3, j2, j3, j3, e, e, e, e, 0.0, 0.0];
+            for q in 0..16 {
+                self.acc[q] += left[q] * right[q];
+            }
+            self.ssr += (e * e) as f64;
+            self.count += 1;
+        }
+    }
+
+    /// The normal equations of a rod of shape `s`, with the half-length prior.
+    #[allow(clippy::needless_range_loop)] // the upper triangle of a 4 x 4 matrix
+    fn finish(mut self, s: &RodShape, half_length_prior: f64) -> Normal {
+        self.flush();
+        let mut a = self.a;
+        for r in 0..4 {
+            for c in 0..r {
+                a[r][c] = a[c][r];
+            }
+        }
+        a[3][3] += HALF_LENGTH_PRIOR;
+        let mut b = self.b;
+        b[3] += HALF_LENGTH_PRIOR * (half_length_prior - s.half_length);
+        Normal { a, b, ssr: self.ssr, count: self.count, last_step: f64::INFINITY, first_step: f64::INFINITY }
     }
 }
 
