@@ -161,8 +161,8 @@ fn et_sampling_variance(p: &Profiles, prefix: &str) -> Option<Vec<Vec<f64>>> {
         let periods = p.matrix(&format!("{prefix}{view}/periods_observed")).ok()?;
         Some(std.iter().zip(&periods).map(|(s, n)| s.iter().zip(n).map(|(s, n)| s * s / n).collect()).collect())
     };
-    let x: Vec<Vec<Vec<f64>>> = View::ALL.iter().map(|&view| variance(view, "v2_x")).collect::<Option<_>>()?;
-    let perp: Vec<Vec<Vec<f64>>> = View::ALL.iter().map(|&view| variance(view, "v2_perp")).collect::<Option<_>>()?;
+    let of_views = |name: &str| View::ALL.iter().map(|&view| variance(view, name)).collect::<Option<Vec<_>>>();
+    let (x, perp) = (of_views("v2_x")?, of_views("v2_perp")?);
     let views = x.len() as f64;
     Some(
         (0..x[0].len())
