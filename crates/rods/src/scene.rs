@@ -79,6 +79,12 @@ fn band_lanes(row0: usize, width: usize, parts: &[RowParts], mut step: impl FnMu
     }
 }
 
+/// Whether pixel index `i` is fitted: inside `mask` (everywhere when `None`).
+#[inline(always)]
+fn inside(mask: Option<&[u8]>, i: usize) -> bool {
+    mask.is_none_or(|m| m[i] != 0)
+}
+
 /// Coverage is clamped below 1 so that the product can be divided by (1 − m_i).
 const MAX_COVERAGE: f32 = 1.0 - 1e-3;
 
@@ -207,10 +213,6 @@ impl<'a> Scene<'a> {
 
     fn reach(&self) -> f64 {
         self.edge.radius + self.edge.half_width + 1.0
-    }
-
-    fn inside(&self, i: usize) -> bool {
-        self.mask.is_none_or(|m| m[i] != 0)
     }
 
     /// The modelled darkness 1 − Π(1 − m_i) at pixel index `i`.
@@ -428,7 +430,7 @@ impl<'a> Scene<'a> {
             for (i, (&own, (&clear, &dark))) in
                 line.clone().zip(own.iter().zip(self.clear[line.clone()].iter().zip(&self.dark[line])))
             {
-                if !self.inside(i) {
+                if !inside(self.mask, i) {
                     continue;
                 }
                 let m = (1.0 - own) as f64;
@@ -489,8 +491,7 @@ impl Pixels {
         let mut px = Pixels { inside: [false; LANES], dark: [0.0; LANES], clear: [0.0; LANES], own: [0.0; LANES] };
         for l in 0..LANES {
             let i = lanes.pixel[l];
-            (px.inside[l], px.dark[l], px.clear[l], px.own[l]) =
-                (mask.is_none_or(|m| m[i] != 0), dark[i], clear[i], own(l));
+            (px.inside[l], px.dark[l], px.clear[l], px.own[l]) = (inside(mask, i), dark[i], clear[i], own(l));
         }
         px
     }
