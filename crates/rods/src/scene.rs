@@ -240,7 +240,7 @@ impl<'a> Scene<'a> {
     /// of the drawn rod (what [`Scene::normal_equations`] gives right after the drawing,
     /// bitwise): both visit the same band pixels in the same order, and a band pixel's
     /// normal-equation terms read only its own drawn value, so one pass over the band does
-    /// both and the signed distance is evaluated once.
+    /// both and the signed distance and edge step are evaluated once.
     #[inline(always)]
     fn draw_then<const NORMAL: bool>(&mut self, p: &mut Placed, shape: RodShape, half_length_prior: f64) -> Normal {
         p.shape = shape;
@@ -281,9 +281,10 @@ impl<'a> Scene<'a> {
                         Distance { sd: ev.sd(x[l], y[l]), grad: [0.0; 4] }
                     };
                 }
+                let steps = Steps::at(&edge, &d);
                 let mut lane_clear = [0f32; LANES];
-                for l in 0..LANES {
-                    lane_clear[l] = 1.0 - edge.step(d[l].sd).0.min(MAX_COVERAGE);
+                for (c, m) in lane_clear.iter_mut().zip(steps.coverage) {
+                    *c = 1.0 - m.min(MAX_COVERAGE);
                 }
                 for l in 0..lanes.len {
                     clear[lanes.pixel[l]] *= lane_clear[l];
@@ -291,7 +292,7 @@ impl<'a> Scene<'a> {
                 }
                 if NORMAL {
                     let pixels = Pixels::gather(lanes, mask, dark, clear, |l| lane_clear[l]);
-                    sums.add(lanes, &d, &pixels, &edge);
+                    sums.add(lanes, &d, &steps, &pixels, &edge);
                 }
             },
         );
@@ -391,7 +392,7 @@ impl<'a> Scene<'a> {
                 for l in 0..LANES {
                     d[l] = ev.sd_grad(x[l], y[l]);
                 }
-                sums.add(lanes, &d, &pixels, &self.edge);
+                sums.add(lanes, &d, &Steps::at(&self.edge, &d), &pixels, &self.edge);
             },
         );
         sums.finish(&p.shape, half_length_prior)
@@ -475,6 +476,25 @@ impl<'a> Scene<'a> {
     }
 }
 
+/// The edge profile at the lanes' signed distances ([`EdgeModel::step`]): each lane's
+/// coverage and its slope d coverage / d sd.
+struct Steps {
+    coverage: [f32; LANES],
+    slope: [f32; LANES],
+}
+
+impl Steps {
+    /// The steps at signed distances `d`.
+    #[inline(always)]
+    fn at(edge: &EdgeModel, d: &[Distance; LANES]) -> Steps {
+        let mut steps = Steps { coverage: [0.0; LANES], slope: [0.0; LANES] };
+        for (l, d) in d.iter().enumerate() {
+            (steps.coverage[l], steps.slope[l]) = edge.step(d.sd);
+        }
+        steps
+    }
+}
+
 /// What the normal equations read at the pixels of one step: inside the mask, darkness,
 /// the scene's clear fraction and the rod's own.
 struct Pixels {
@@ -527,9 +547,10 @@ impl NormalSums {
         self.acc = [0f32; 16];
     }
 
-    /// Adds the lanes' pixels, at signed distances and gradients `d`.
+    /// Adds the lanes' pixels, at signed distances and gradients `d` and the edge profile
+    /// `steps` there.
     #[inline(always)]
-    fn add(&mut self, lanes: &Lanes, d: &[Distance; LANES], px: &Pixels, edge: &EdgeModel) {
+    fn add(&mut self, lanes: &Lanes, d: &[Distance; LANES], steps: &Steps, px: &Pixels, edge: &EdgeModel) {
         let w = edge.half_width as f32;
         // Per lane: whether the pixel counts, its residual and Jacobian row.
         let mut valid = [false; LANES];
@@ -541,7 +562,7 @@ impl NormalSums {
             let on_edge = !(d[l].sd.abs() >= w);
             valid[l] = on_edge && px.inside[l];
             let others = px.clear[l] / px.own[l];
-            let (m, slope) = edge.step(d[l].sd);
+            let (m, slope) = (steps.coverage[l], steps.slope[l]);
             e[l] = px.dark[l] - (1.0 - others * (1.0 - m));
             let g = others * slope;
             jv[l] = d[l].grad.map(|dg| g * dg);
