@@ -76,8 +76,8 @@ fn density_l1(a: &formats::Profiles, ra: &[f64], rb: &[f64]) -> f64 {
 }
 
 fn vipgran(dir: &Path, args: &[&str]) -> String {
-    let o = Command::new(BIN).args(args).arg("-q").current_dir(dir).output().unwrap();
-    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    let o = e2e::output(Command::new(BIN).args(args).arg("-q").current_dir(dir));
+    let err = e2e::stderr(&o);
     assert!(o.status.success(), "vipgran {args:?}: {err}");
     err
 }

@@ -7,7 +7,7 @@ use std::process::{Command, Output};
 const BIN: &str = env!("CARGO_BIN_EXE_vipgran");
 
 fn vipgran(dir: &Path, args: &[&str]) -> Output {
-    Command::new(BIN).args(args).arg("-q").current_dir(dir).output().unwrap()
+    e2e::output(Command::new(BIN).args(args).arg("-q").current_dir(dir))
 }
 
 #[test]
@@ -18,7 +18,7 @@ fn xyz_and_vtk_frames_read_back_and_are_replaced_only_with_force() {
         .unwrap();
     assert!(vipgran(d, &["simulate", "c.toml", "-o", "t.h5"]).status.success());
     let o = vipgran(d, &["export", "t.h5", "--format", "xyz", "--frames", "2:4", "-o", "x"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{}", e2e::stderr(&o));
     let names: Vec<String> = {
         let mut v: Vec<String> =
             std::fs::read_dir(d.join("x")).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
@@ -39,7 +39,7 @@ fn xyz_and_vtk_frames_read_back_and_are_replaced_only_with_force() {
         assert!((0..3).all(|k| (axis[k] - snap.axis[i][k]).abs() < 1e-12), "rod {i}: {axis:?} vs {:?}", snap.axis[i]);
     }
     let again = vipgran(d, &["export", "t.h5", "--format", "xyz", "--frames", "2:4", "-o", "x"]);
-    assert!(!again.status.success() && String::from_utf8_lossy(&again.stderr).contains("--force"));
+    assert!(!again.status.success() && e2e::stderr(&again).contains("--force"));
     assert!(vipgran(d, &["export", "t.h5", "--format", "xyz", "--frames", "2:4", "-o", "x", "--force"])
         .status
         .success());

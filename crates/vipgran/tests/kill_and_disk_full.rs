@@ -21,11 +21,11 @@ const TINY: &str = "seed = 5\n[particles]\ncount = 30\n[run]\nwarmup_periods = 1
     [velocity]\nwindow_px = 15\n";
 
 fn vipgran(dir: &Path, args: &[&str]) -> Output {
-    Command::new(BIN).args(args).arg("-q").current_dir(dir).output().unwrap()
+    e2e::output(Command::new(BIN).args(args).arg("-q").current_dir(dir))
 }
 
 fn ok(o: &Output) {
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{}", e2e::stderr(o));
 }
 
 /// Moments in [0, span) from a seed printed with the test's output (to replay a failure).
@@ -45,7 +45,7 @@ fn moments(span: Duration, n: usize) -> Vec<Duration> {
 
 /// Starts `args` in `dir` and sends SIGKILL after `after`.
 fn kill_after(dir: &Path, args: &[&str], after: Duration) {
-    let mut child = Command::new(BIN).args(args).arg("-q").current_dir(dir).stderr(Stdio::null()).spawn().unwrap();
+    let mut child = e2e::start(Command::new(BIN).args(args).arg("-q").current_dir(dir).stderr(Stdio::null()));
     std::thread::sleep(after);
     child.kill().unwrap();
     child.wait().unwrap();
@@ -142,7 +142,7 @@ impl Drop for SmallDisk {
 }
 
 fn assert_clear_disk_full_error(o: &Output) {
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = e2e::stderr(o);
     assert_eq!(o.status.code(), Some(1), "exit status {:?} (a signal is a crash): {err}", o.status);
     assert!(err.contains("disk full") || err.contains("No space left"), "{err}");
 }

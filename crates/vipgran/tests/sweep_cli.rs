@@ -3,6 +3,7 @@
 //! errors naming the bad key, and the same sweep as a job array on a real Slurm (started
 //! by scripts/slurm-local.sh in CI; skipped with a message where no Slurm answers).
 
+use e2e::stderr;
 use std::path::Path;
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
@@ -18,11 +19,7 @@ const TINY: &str = "seeds = [1, 2]\n\n[base.run]\nframes = 120\nwarmup_periods =
 const NAMES: [&str; 4] = ["count=10,seed=1", "count=10,seed=2", "count=20,seed=1", "count=20,seed=2"];
 
 fn vipgran(dir: &Path, args: &[&str]) -> Output {
-    Command::new(BIN).args(args).current_dir(dir).output().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
+    e2e::output(Command::new(BIN).args(args).current_dir(dir))
 }
 
 /// sweep.csv as rows of cells, without the columns that differ between runs (times, logs).
