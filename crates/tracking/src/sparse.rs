@@ -80,8 +80,9 @@ pub fn track_sparse(
     out
 }
 
-/// The big buffers of [`track_sparse`] (two pyramids, about 13 MB for 1024 x 900 frames), kept per thread so that consecutive pairs reuse the memory
-/// instead of faulting in fresh pages.
+/// The two pyramids (with derivatives, about 13 MB for 1024 x 900 frames) of the last pair
+/// that [`track_sparse`] tracked on this thread, which the next pair rebuilds in place
+/// ([`Pyramid::rebuild`]) instead of faulting in fresh pages.
 #[derive(Default)]
 struct Scratch {
     pyramids: Option<(Pyramid, Pyramid)>,
