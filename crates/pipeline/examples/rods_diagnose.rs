@@ -2,7 +2,10 @@
 //! them, and matches the rods found with the true projected rods (centre within 2 px, angle
 //! within 0.15 rad unless end-on). Prints, per frame, the rods the view should show, found,
 //! measured and linked, the centre error of the matched rods and the velocity error of the
-//! links, and the time per frame.
+//! links, and the time per frame; at the end, the selection of the linked rods (by true
+//! displacement, per 80 px bin of x, within each frame's bin) and how often a link continues
+//! a link of the same track, by its speed (the continuation of chains would select against
+//! fast rods if it fell with speed).
 //!
 //!     cargo run --release -p pipeline --example rods_diagnose -- out/trajectory.h5 [frames] [bottom|front]
 
@@ -45,6 +48,10 @@ fn main() -> Result<()> {
     // measurement those failing it and those failing only it.
     let (mut true_fits, mut true_err2) = (0.0, 0.0);
     let (mut failing, mut failing_alone) = ([0f64; 6], [0f64; 6]);
+    // Good links: (80-px bin, true d² over its frame's bin mean, measured |d| px, has a
+    // link of the same track in the frame before) — the continuation of link chains.
+    let mut chained: Vec<(usize, f64, f64, bool)> = Vec::new();
+    let mut prev_ids: std::collections::HashSet<u64> = Default::default();
     for k in 0..frames.min(reader.len()) {
         let snap = reader.snapshot(k)?;
         let img = renderer.render(&snap, k as u64);
@@ -157,6 +164,7 @@ fn main() -> Result<()> {
                         good_links += 1;
                         let fb = frame_bins[bin_of(i)];
                         within[bin_of(i)][0] += d2(i) / (fb[0] / fb[1]);
+                        chained.push((bin_of(i), d2(i) / (fb[0] / fb[1]), d[0].hypot(d[1]), prev_ids.contains(&l.id)));
                         within[bin_of(i)][1] += 1.0;
                         let b = &mut bins[bin_of(i)];
                         b[0] += td[0] * td[0] + td[1] * td[1];
@@ -202,6 +210,7 @@ fn main() -> Result<()> {
             }
         }
         prev_truth = Some(truth);
+        prev_ids = f.links.iter().map(|l| l.id).collect();
     }
     let n = frames.min(reader.len()) as f64;
     println!(
@@ -244,6 +253,38 @@ fn main() -> Result<()> {
         "the same within each frame (true d² over its frame's bin mean, averaged over the links): {:.3} overall; per bin {}",
         rel / links,
         per_bin_frame.join(", ")
+    );
+    // Links with a predecessor per 2-px class of measured |d|, and the within-frame selection
+    // with each link weighted by 1 / that share.
+    let mut cls = [[0f64; 2]; 8];
+    for &(_, _, d, p) in &chained {
+        let c = &mut cls[((d / 2.0) as usize).min(7)];
+        c[0] += 1.0;
+        c[1] += p as u8 as f64;
+    }
+    let q = |d: f64| {
+        let c = cls[((d / 2.0) as usize).min(7)];
+        c[1] / c[0]
+    };
+    println!(
+        "links with a link of the same track just before, per 2-px class of measured |d|: {}",
+        cls.iter().map(|c| format!("{:.2} ({})", c[1] / c[0], c[0])).collect::<Vec<_>>().join(", ")
+    );
+    let mut wb = vec![[0f64; 2]; bins.len()];
+    for &(b, r, d, _) in &chained {
+        wb[b][0] += r / q(d);
+        wb[b][1] += 1.0 / q(d);
+    }
+    let (wr, ww) = wb.iter().fold((0.0, 0.0), |(r, n), b| (r + b[0], n + b[1]));
+    println!(
+        "within each frame, links weighted by 1 / that share: {:.3} overall; per bin {}",
+        wr / ww,
+        wb.iter()
+            .zip(&within)
+            .filter(|(_, b)| b[1] >= 20.0)
+            .map(|(w, _)| format!("{:.2}", w[0] / w[1]))
+            .collect::<Vec<_>>()
+            .join(", ")
     );
     Ok(())
 }

@@ -73,11 +73,10 @@ fn accuracy(p: &Profiles, fpp: usize) -> Result<Value> {
             }),
         );
     }
-    let mut velocity = velocity_accuracy(p, "", fpp)?;
-    for method in ["sparse", "rods"] {
-        if p.has(&format!("{method}/et")) {
-            velocity.insert(method.into(), Value::Object(velocity_accuracy(p, &format!("{method}/"), fpp)?));
-        }
+    let compared: Vec<&str> = ["sparse", "rods"].into_iter().filter(|m| p.has(&format!("{m}/et"))).collect();
+    let mut velocity = velocity_accuracy(p, "", fpp, compared.is_empty())?;
+    for method in compared {
+        velocity.insert(method.into(), Value::Object(velocity_accuracy(p, &format!("{method}/"), fpp, true)?));
     }
     Ok(json!({ "density": density, "velocity": velocity }))
 }
@@ -185,10 +184,16 @@ fn mean_ratio(a: &[Vec<f64>], truth: &[Vec<f64>]) -> f64 {
     mean_finite(a.iter().flatten().zip(truth.iter().flatten()).map(|(a, t)| if *t > floor { a / t } else { f64::NAN }))
 }
 
-/// E_T errors at frames 15, 35, 55 and over all phases, and each component's mean ratio to
-/// the truth, of the profiles under `prefix` ("" for the configured mode); rods: ⟨ω²⟩ against
-/// its truth and the coverage.
-fn velocity_accuracy(p: &Profiles, prefix: &str, fpp: usize) -> Result<serde_json::Map<String, Value>> {
+/// E_T errors at frames 15, 35, 55 and over all phases of the profiles under `prefix` ("" for
+/// the configured mode), and with `components` each component's mean ratio to the truth and,
+/// for rods, ⟨ω²⟩ against its truth and the coverage (the unprefixed profiles get them unless
+/// both modes are compared, whose prefixed groups then carry them).
+fn velocity_accuracy(
+    p: &Profiles,
+    prefix: &str,
+    fpp: usize,
+    components: bool,
+) -> Result<serde_json::Map<String, Value>> {
     let et = p.matrix(&format!("{prefix}et"))?;
     let et_truth = crate::truth::truth_et(p)?;
     let mut v = serde_json::Map::new();
@@ -213,7 +218,7 @@ fn velocity_accuracy(p: &Profiles, prefix: &str, fpp: usize) -> Result<serde_jso
         }
         v.insert("et_sampling_l2_mean_over_phases".into(), rounded(mean_finite((0..et.len()).map(sampling)), 4));
     }
-    if prefix.is_empty() {
+    if !components {
         return Ok(v);
     }
     for (name, view, truth) in [
@@ -584,12 +589,45 @@ mod tests {
 
     #[test]
     fn the_sampling_error_sums_the_components_variances_as_e_t_sums_them() {
-        let v = velocity_accuracy(&profiles(), "", 1).unwrap();
+        let v = velocity_accuracy(&profiles(), "", 1, false).unwrap();
         assert_eq!(v["et_relative_l2_frame15"], json!(0.1));
         // per slice (1 + 1) / 4 + 4 + 4 = 8.5 against a true E_T of 10
         let expected = (8.5f64).sqrt() / 10.0;
         let got = v["et_sampling_l2_frame15"].as_f64().unwrap();
         assert!((got - expected).abs() < 1e-4, "{got} against {expected}");
         assert_eq!(v["et_sampling_l2_mean_over_phases"], v["et_sampling_l2_frame15"]);
+    }
+
+    #[test]
+    fn the_configured_mode_gets_its_component_ratios_unless_both_modes_are_compared() {
+        let mut p = profiles();
+        let row = |v: [f64; 3]| (vec![1, 3], v.to_vec());
+        // ⟨Vx²⟩ of the bottom view 0.9 of its truth in the two slices where the truth is known
+        p.arrays.insert("bottom/v2_x".into(), row([1.8, 1.8, f64::NAN]));
+        p.arrays.insert("bottom/coverage".into(), row([0.1, 0.3, f64::NAN]));
+        let v = velocity_accuracy(&p, "", 1, true).unwrap();
+        assert_eq!(v["v2_x_bottom_ratio"], json!(0.9));
+        assert_eq!(v["coverage_bottom_mean"], json!(0.2));
+        assert_eq!(v["coverage_bottom_min_slice"], json!(0.1));
+        assert!(!v.contains_key("v2_y_bottom_ratio"), "no ⟨Vy²⟩ profile, no ratio");
+        let edges = (vec![4], vec![0.0, 1.0, 2.0, 3.0]);
+        p.arrays.insert("edges_mm".into(), edges);
+        p.arrays.insert("truth/density".into(), row([1.0; 3]));
+        for name in [
+            "bottom/density_overlap",
+            "bottom/density_linear",
+            "front/density_overlap",
+            "front/density_linear",
+            "both/density",
+        ] {
+            p.arrays.insert(name.into(), row([1.0; 3]));
+        }
+        let alone = accuracy(&p, 1).unwrap();
+        assert_eq!(alone["velocity"]["v2_x_bottom_ratio"], json!(0.9));
+        p.arrays.insert("rods/et".into(), row([11.0, 11.0, f64::NAN]));
+        p.arrays.insert("rods/bottom/v2_x".into(), row([2.2, 2.2, f64::NAN]));
+        let compared = accuracy(&p, 1).unwrap();
+        assert!(compared["velocity"].get("v2_x_bottom_ratio").is_none(), "the prefixed groups carry the ratios");
+        assert_eq!(compared["velocity"]["rods"]["v2_x_bottom_ratio"], json!(1.1));
     }
 }
