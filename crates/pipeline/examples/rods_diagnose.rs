@@ -52,6 +52,14 @@ fn main() -> Result<()> {
     // link of the same track in the frame before) — the continuation of link chains.
     let mut chained: Vec<(usize, f64, f64, bool)> = Vec::new();
     let mut prev_ids: std::collections::HashSet<u64> = Default::default();
+    // [central 320-720 px, outer][class of d² over its frame's bin mean]: rods, measured in
+    // the frame before, measured in this frame, linked, measured in both.
+    let mut relative = [[[0f64; 5]; 6]; 2];
+    let mut prev_measured: Vec<[f64; 2]> = Vec::new();
+    let mut prev_measured_ids: Vec<(u64, [f64; 2])> = Vec::new();
+    // Rods measured in the frame before and not in this one, [slow (d² below its bin mean),
+    // fast]: the track's fit dropped, within 1 px of the true centre, 1-3 px, farther.
+    let mut unmeasured = [[0f64; 4]; 2];
     for k in 0..frames.min(reader.len()) {
         let snap = reader.snapshot(k)?;
         let img = renderer.render(&snap, k as u64);
@@ -149,6 +157,25 @@ fn main() -> Result<()> {
                 let b = &mut bins[bin_of(i)];
                 b[2] += d2(i);
                 b[3] += 1.0;
+                let fb = frame_bins[bin_of(i)];
+                let r = d2(i) / (fb[0] / fb[1]);
+                let class = [0.25, 0.5, 1.0, 2.0, 4.0].iter().filter(|&&e| r >= e).count();
+                let c = &mut relative[!(320.0..720.0).contains(&pt[i].0[0]) as usize][class];
+                c[0] += 1.0;
+                let before = prev_measured.iter().any(|&m| near(m, pt[i].0));
+                let now = f.rods.iter().any(|r| r.measured && near(r.shape.centre, truth[i].0));
+                let linked = f.links.iter().any(|l| near(l.from.centre, pt[i].0) && near(l.to.centre, truth[i].0));
+                for (n, v) in [before, now, linked, before && now].into_iter().enumerate() {
+                    c[n + 1] += v as u8 as f64;
+                }
+                if let (false, Some(&(id, _))) = (now, prev_measured_ids.iter().find(|(_, m)| near(*m, pt[i].0))) {
+                    let fit = f.rods.iter().find(|r| r.id == id);
+                    let e = fit.map_or(f64::INFINITY, |r| {
+                        (r.shape.centre[0] - truth[i].0[0]).hypot(r.shape.centre[1] - truth[i].0[1])
+                    });
+                    let k = if fit.is_none() { 0 } else { 1 + (e >= 1.0) as usize + (e >= 3.0) as usize };
+                    unmeasured[(r >= 1.0) as usize][k] += 1.0;
+                }
             }
             all2 = (0..truth.len()).map(d2).sum::<f64>();
             sq[3] += all2;
@@ -211,6 +238,8 @@ fn main() -> Result<()> {
         }
         prev_truth = Some(truth);
         prev_ids = f.links.iter().map(|l| l.id).collect();
+        prev_measured = f.rods.iter().filter(|r| r.measured).map(|r| r.shape.centre).collect();
+        prev_measured_ids = f.rods.iter().filter(|r| r.measured).map(|r| (r.id, r.shape.centre)).collect();
     }
     let n = frames.min(reader.len()) as f64;
     println!(
@@ -270,6 +299,27 @@ fn main() -> Result<()> {
         "links with a link of the same track just before, per 2-px class of measured |d|: {}",
         cls.iter().map(|c| format!("{:.2} ({})", c[1] / c[0], c[0])).collect::<Vec<_>>().join(", ")
     );
+    for (name, region) in ["central 320-720 px", "outer"].iter().zip(&relative) {
+        let classes = ["<0.25", "0.25-0.5", "0.5-1", "1-2", "2-4", ">=4"];
+        println!(
+            "{name}, by true d² over its frame's bin mean: share measured in the frame before / in this frame / linked; linked of those measured in both: {}",
+            classes
+                .iter()
+                .zip(region)
+                .map(|(n, c)| {
+                    format!("{n}: {:.3} / {:.3} / {:.3}; {:.2} ({})", c[1] / c[0], c[2] / c[0], c[3] / c[0], c[3] / c[4], c[0])
+                })
+                .collect::<Vec<_>>()
+                .join("; ")
+        );
+    }
+    for (name, u) in ["slower than their bin's mean", "faster"].iter().zip(&unmeasured) {
+        let n: f64 = u.iter().sum();
+        println!(
+            "rods measured in the frame before and not in this one, {name} ({n}): fit dropped {:.2}, within 1 px {:.2}, 1-3 px {:.2}, farther {:.2}",
+            u[0] / n, u[1] / n, u[2] / n, u[3] / n
+        );
+    }
     let mut wb = vec![[0f64; 2]; bins.len()];
     for &(b, r, d, _) in &chained {
         wb[b][0] += r / q(d);

@@ -279,6 +279,74 @@ impl RodTracker {
         Ok(())
     }
 
+    /// The last refit of a placed rod and its observation (identity not set).
+    fn judge(&self, scene: &mut Scene, q: &mut Placed, prior: f64, max_residual: f64) -> RodObservation {
+        let p = &self.params;
+        let normal = scene.fit(q, p.max_half_length_px, prior, FINAL_ITERATIONS);
+        let quality = scene.quality(q, &normal);
+        let measured = p.gates_passed(&quality, max_residual).iter().all(|&g| g);
+        let end_on = self.end_on(q.shape.half_length);
+        let resolved = quality.visible >= 0.97 && quality.outside <= 0.02;
+        RodObservation { id: 0, shape: q.shape, quality, measured, resolved, end_on }
+    }
+
+    /// A second chance for rods measured in the previous frame whose refit here is not
+    /// measured (a rod kicked by a collision is far from its constant-rate prediction): the
+    /// fit is started again from the previous measurement moved by Lucas-Kanade of the
+    /// rod's window, and from the previous measurement unmoved; the first start whose fit
+    /// is measured replaces the refit, else the refit stays.
+    fn retry_starts(
+        &self,
+        image: &[u8],
+        scene: &mut Scene,
+        judged: &mut [(Track, Option<RodObservation>)],
+        retry: Vec<(usize, Placed)>,
+        max_residual: f64,
+    ) -> Result<(), tracking::TrackingError> {
+        let Some(prev) = &self.previous else { return Ok(()) };
+        if retry.is_empty() {
+            return Ok(());
+        }
+        let before: Vec<RodShape> = retry
+            .iter()
+            .map(|(j, _)| judged[*j].0.measured_before.expect("retried rods were measured before").0)
+            .collect();
+        let points: Vec<[f32; 2]> = before.iter().map(|b| b.centre.map(|v| v as f32)).collect();
+        let side = (2.0 * (self.params.max_half_length_px + self.params.radius_px)).max(15.0) as usize | 1;
+        let params = tracking::LkParams { window_px: side, max_level: 2, ..Default::default() };
+        let (w, h) = (self.width, self.height);
+        let lk = tracking::lk(
+            tracking::GrayImage::new(prev, w, h)?,
+            tracking::GrayImage::new(image, w, h)?,
+            &points,
+            &params,
+        )?;
+        for (i, ((j, q), b)) in retry.into_iter().zip(before).enumerate() {
+            let mut starts = vec![b];
+            if lk.status[i] {
+                starts.insert(0, RodShape { centre: lk.points[i].map(|v| v as f64), ..b });
+            }
+            scene.remove(&q);
+            let mut found = None;
+            for start in starts {
+                let mut a = scene.place(start);
+                let obs = self.judge(scene, &mut a, b.half_length, max_residual);
+                if obs.measured {
+                    found = Some(obs);
+                    break;
+                }
+                scene.remove(&a);
+            }
+            match found {
+                Some(obs) => judged[j].1 = Some(obs),
+                None => {
+                    scene.place(q.shape);
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Gives a rod born in this frame the identity of a track that was measured in the
     /// previous frame and lost in this one (its fit failed, e.g. a fast rod far from its
     /// predicted place): within 2.5 radii of the track's predicted centre, with a similar
@@ -450,6 +518,8 @@ impl RodTracker {
         // other shadows leaves a larger one.
         let max_residual = (p.max_residual_noise * dark.noise as f64).max(0.03);
         let mut judged: Vec<(Track, Option<RodObservation>)> = Vec::with_capacity(tracks.len());
+        // Rods measured in the previous frame whose refit is not measured in this one.
+        let mut retry: Vec<(usize, Placed)> = Vec::new();
         for (k, (t, mut q)) in tracks.into_iter().zip(placed).enumerate() {
             if !keep[k] {
                 judged.push((t, None));
@@ -457,13 +527,13 @@ impl RodTracker {
             }
             // A longer run to converge: fast rods start far from their prediction.
             let prior = q.shape.half_length;
-            let normal = scene.fit(&mut q, p.max_half_length_px, prior, FINAL_ITERATIONS);
-            let quality = scene.quality(&q, &normal);
-            let measured = p.gates_passed(&quality, max_residual).iter().all(|&g| g);
-            let end_on = self.end_on(q.shape.half_length);
-            let resolved = quality.visible >= 0.97 && quality.outside <= 0.02;
-            judged.push((t, Some(RodObservation { id: 0, shape: q.shape, quality, measured, resolved, end_on })));
+            let obs = self.judge(&mut scene, &mut q, prior, max_residual);
+            if !obs.measured && t.measured_before.is_some() {
+                retry.push((judged.len(), q));
+            }
+            judged.push((t, Some(obs)));
         }
+        self.retry_starts(image, &mut scene, &mut judged, retry, max_residual)?;
         self.relink(&mut judged);
 
         let mut survivors = Vec::with_capacity(judged.len());
