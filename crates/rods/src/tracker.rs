@@ -260,15 +260,7 @@ impl RodTracker {
             return Ok(());
         }
         let points: Vec<[f32; 2]> = new.iter().map(|&k| self.tracks[k].shape.centre.map(|v| v as f32)).collect();
-        let side = (2.0 * (self.params.max_half_length_px + self.params.radius_px)).max(15.0) as usize | 1;
-        let params = tracking::LkParams { window_px: side, max_level: 2, ..Default::default() };
-        let (w, h) = (self.width, self.height);
-        let lk = tracking::lk(
-            tracking::GrayImage::new(prev, w, h)?,
-            tracking::GrayImage::new(image, w, h)?,
-            &points,
-            &params,
-        )?;
+        let lk = self.window_motion(prev, image, &points)?;
         for (i, &k) in new.iter().enumerate() {
             if lk.status[i] {
                 let t = &mut self.tracks[k];
@@ -277,6 +269,20 @@ impl RodTracker {
             }
         }
         Ok(())
+    }
+
+    /// Pyramidal Lucas-Kanade of a window twice the rod's length around each of `points`,
+    /// from `prev` to `image`: it follows a rod's shadow as a whole.
+    fn window_motion(
+        &self,
+        prev: &[u8],
+        image: &[u8],
+        points: &[[f32; 2]],
+    ) -> Result<tracking::LkResult, tracking::TrackingError> {
+        let side = (2.0 * (self.params.max_half_length_px + self.params.radius_px)).max(15.0) as usize | 1;
+        let params = tracking::LkParams { window_px: side, max_level: 2, ..Default::default() };
+        let (w, h) = (self.width, self.height);
+        tracking::lk(tracking::GrayImage::new(prev, w, h)?, tracking::GrayImage::new(image, w, h)?, points, &params)
     }
 
     /// The last refit of a placed rod and its observation (identity not set).
@@ -312,15 +318,7 @@ impl RodTracker {
             .map(|(j, _)| judged[*j].0.measured_before.expect("retried rods were measured before").0)
             .collect();
         let points: Vec<[f32; 2]> = before.iter().map(|b| b.centre.map(|v| v as f32)).collect();
-        let side = (2.0 * (self.params.max_half_length_px + self.params.radius_px)).max(15.0) as usize | 1;
-        let params = tracking::LkParams { window_px: side, max_level: 2, ..Default::default() };
-        let (w, h) = (self.width, self.height);
-        let lk = tracking::lk(
-            tracking::GrayImage::new(prev, w, h)?,
-            tracking::GrayImage::new(image, w, h)?,
-            &points,
-            &params,
-        )?;
+        let lk = self.window_motion(prev, image, &points)?;
         for (i, ((j, q), b)) in retry.into_iter().zip(before).enumerate() {
             let mut starts = vec![b];
             if lk.status[i] {

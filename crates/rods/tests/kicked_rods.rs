@@ -2,6 +2,7 @@
 //! anew at one frame, so each track's constant-rate prediction is off by the change; the
 //! links of that frame pair must not be lost, and they must be measured right.
 
+#[allow(dead_code)] // `Bench::track`: this test steps the tracker itself
 mod common;
 
 use common::{unit, Bench, Motion, FPS};
@@ -42,7 +43,7 @@ fn gas(seed: u64, kick: bool) -> Vec<[f64; 2]> {
         })
         .collect();
     let motion = |k: usize| if k < KICK || !kick { &before } else { &after };
-    let mut tracker = RodTracker::new(b.params(3.0), w, h).unwrap();
+    let mut tracker = RodTracker::new(b.params(3.0), b.width, b.height).unwrap();
     let c = b.centre();
     let mut out = Vec::new();
     for k in 0..frames {
