@@ -50,6 +50,15 @@ fn rounded(v: f64, digits: i32) -> Value {
     }
 }
 
+/// The density profiles that metrics.json scores against the truth.
+const DENSITY_PROFILES: [&str; 5] = [
+    "bottom/density_overlap",
+    "bottom/density_linear",
+    "front/density_overlap",
+    "front/density_linear",
+    "both/density",
+];
+
 /// Density and velocity errors against truth.
 fn accuracy(p: &Profiles, fpp: usize) -> Result<Value> {
     let edges = p.edges_mm()?;
@@ -57,13 +66,7 @@ fn accuracy(p: &Profiles, fpp: usize) -> Result<Value> {
     let truth = p.matrix("truth/density")?;
     let f45 = paper_phase(45, fpp);
     let mut density = serde_json::Map::new();
-    for name in [
-        "bottom/density_overlap",
-        "bottom/density_linear",
-        "front/density_overlap",
-        "front/density_linear",
-        "both/density",
-    ] {
+    for name in DENSITY_PROFILES {
         let m = p.matrix(name)?;
         density.insert(
             name.replace('/', "_"),
@@ -613,13 +616,7 @@ mod tests {
         let edges = (vec![4], vec![0.0, 1.0, 2.0, 3.0]);
         p.arrays.insert("edges_mm".into(), edges);
         p.arrays.insert("truth/density".into(), row([1.0; 3]));
-        for name in [
-            "bottom/density_overlap",
-            "bottom/density_linear",
-            "front/density_overlap",
-            "front/density_linear",
-            "both/density",
-        ] {
+        for name in DENSITY_PROFILES {
             p.arrays.insert(name.into(), row([1.0; 3]));
         }
         let alone = accuracy(&p, 1).unwrap();

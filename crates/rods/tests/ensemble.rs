@@ -7,10 +7,9 @@
 
 mod common;
 
-use common::{unit, Bench, Motion};
-use rand::{Rng, SeedableRng};
+use common::{random_gas, Bench, Motion};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
 use rods::{angle_difference, END_ON_FRACTION};
 
 /// Sums of squared true and measured displacements (x, y) and rotations, with counts.
@@ -27,15 +26,7 @@ fn scene(seed: u64, sums: &mut Sums) {
     let (w, h, frames) = (480, 360, 6);
     let b = Bench::new(w, h, 3.0);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let (v, omega) = (Normal::new(0.0, 0.15).unwrap(), Normal::new(0.0, 150.0).unwrap());
-    let rods: Vec<Motion> = (0..80)
-        .map(|_| Motion {
-            position: [rng.random_range(-11e-3..11e-3), rng.random_range(-8e-3..8e-3), 0.0],
-            velocity: [v.sample(&mut rng), v.sample(&mut rng), v.sample(&mut rng)],
-            axis: unit([v.sample(&mut rng), v.sample(&mut rng), v.sample(&mut rng)]),
-            omega: [omega.sample(&mut rng), omega.sample(&mut rng), omega.sample(&mut rng)],
-        })
-        .collect();
+    let rods = random_gas(&mut rng, 80, 0.15, 150.0);
     let tracked = b.track(&rods, frames, 3.0);
     let c = b.centre();
     let in_plane = |m: &Motion, k: usize| {

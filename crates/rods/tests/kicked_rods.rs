@@ -5,8 +5,8 @@
 #[allow(dead_code)] // `Bench::track`: this test steps the tracker itself
 mod common;
 
-use common::{unit, Bench, Motion, FPS};
-use rand::{Rng, SeedableRng};
+use common::{random_gas, Bench, Motion, FPS};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use rods::RodTracker;
@@ -20,15 +20,8 @@ fn gas(seed: u64, kick: bool) -> Vec<[f64; 2]> {
     let (w, h, frames) = (480, 360, KICK + 3);
     let b = Bench::new(w, h, 3.0);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let (v, omega) = (Normal::new(0.0, 0.25).unwrap(), Normal::new(0.0, 150.0).unwrap());
-    let before: Vec<Motion> = (0..80)
-        .map(|_| Motion {
-            position: [rng.random_range(-11e-3..11e-3), rng.random_range(-8e-3..8e-3), 0.0],
-            velocity: [v.sample(&mut rng), v.sample(&mut rng), v.sample(&mut rng)],
-            axis: unit([v.sample(&mut rng), v.sample(&mut rng), v.sample(&mut rng)]),
-            omega: [omega.sample(&mut rng), omega.sample(&mut rng), omega.sample(&mut rng)],
-        })
-        .collect();
+    let before = random_gas(&mut rng, 80, 0.25, 150.0);
+    let v = Normal::new(0.0, 0.25).unwrap();
     // The same rods from frame KICK on, with new velocities: continuous in position.
     let t = KICK as f64 / FPS;
     let after: Vec<Motion> = before

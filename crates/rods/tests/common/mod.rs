@@ -42,6 +42,22 @@ impl Motion {
     }
 }
 
+/// `n` rods spread over 22 x 16 mm around the view's centre in the image plane, with normal
+/// velocity components of σ `v_mps` (m/s), random axes and angular velocity components of σ
+/// `omega_rad_s` (rad/s).
+pub fn random_gas(rng: &mut impl rand::Rng, n: usize, v_mps: f64, omega_rad_s: f64) -> Vec<Motion> {
+    use rand_distr::{Distribution, Normal};
+    let (v, omega) = (Normal::new(0.0, v_mps).unwrap(), Normal::new(0.0, omega_rad_s).unwrap());
+    (0..n)
+        .map(|_| Motion {
+            position: [rng.random_range(-11e-3..11e-3), rng.random_range(-8e-3..8e-3), 0.0],
+            velocity: [v.sample(rng), v.sample(rng), v.sample(rng)],
+            axis: unit([v.sample(rng), v.sample(rng), v.sample(rng)]),
+            omega: [omega.sample(rng), omega.sample(rng), omega.sample(rng)],
+        })
+        .collect()
+}
+
 pub fn unit(v: [f64; 3]) -> [f64; 3] {
     let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
     [v[0] / n, v[1] / n, v[2] / n]
