@@ -45,6 +45,7 @@ impl Motion {
 /// `n` rods spread over 22 x 16 mm around the view's centre in the image plane, with normal
 /// velocity components of σ `v_mps` (m/s), random axes and angular velocity components of σ
 /// `omega_rad_s` (rad/s).
+#[allow(dead_code)] // the gas tests use it, known_motions does not
 pub fn random_gas(rng: &mut impl rand::Rng, n: usize, v_mps: f64, omega_rad_s: f64) -> Vec<Motion> {
     use rand_distr::{Distribution, Normal};
     let (v, omega) = (Normal::new(0.0, v_mps).unwrap(), Normal::new(0.0, omega_rad_s).unwrap());
