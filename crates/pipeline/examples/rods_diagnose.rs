@@ -60,6 +60,8 @@ fn main() -> Result<()> {
     // Rods measured in the frame before and not in this one, [slow (d² below its bin mean),
     // fast]: the track's fit dropped, within 1 px of the true centre, 1-3 px, farther.
     let mut unmeasured = [[0f64; 4]; 2];
+    // Of those whose fit stayed within 1 px, [slow, fast]: the gates each fails.
+    let mut near_failing = [[0f64; 6]; 2];
     for k in 0..frames.min(reader.len()) {
         let snap = reader.snapshot(k)?;
         let img = renderer.render(&snap, k as u64);
@@ -175,6 +177,12 @@ fn main() -> Result<()> {
                     });
                     let k = if fit.is_none() { 0 } else { 1 + (e >= 1.0) as usize + (e >= 3.0) as usize };
                     unmeasured[(r >= 1.0) as usize][k] += 1.0;
+                    if let (1, Some(fit)) = (k, fit) {
+                        let passed = params.gates_passed(&fit.quality, f.max_residual);
+                        for (n, c) in near_failing[(r >= 1.0) as usize].iter_mut().enumerate() {
+                            *c += !passed[n] as u8 as f64;
+                        }
+                    }
                 }
             }
             all2 = (0..truth.len()).map(d2).sum::<f64>();
@@ -319,6 +327,11 @@ fn main() -> Result<()> {
             "rods measured in the frame before and not in this one, {name} ({n}): fit dropped {:.2}, within 1 px {:.2}, 1-3 px {:.2}, farther {:.2}",
             u[0] / n, u[1] / n, u[2] / n, u[3] / n
         );
+    }
+    for (name, (g, u)) in ["slower", "faster"].iter().zip(near_failing.iter().zip(&unmeasured)) {
+        let fails: Vec<String> =
+            rods::MEASUREMENT_GATES.iter().zip(g).map(|(n, c)| format!("{n} {:.2}", c / u[1])).collect();
+        println!("  of those {name} whose fit stayed within 1 px, failing: {}", fails.join(", "));
     }
     let mut wb = vec![[0f64; 2]; bins.len()];
     for &(b, r, d, _) in &chained {
