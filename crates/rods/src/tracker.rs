@@ -177,6 +177,39 @@ pub struct RodFrame {
     pub max_residual: f64,
 }
 
+/// Pyramidal Lucas-Kanade of a window twice the rod's length, from the previous frame to
+/// this one: it follows a rod's shadow as a whole. The two frames' pyramids are built on
+/// first use and serve every call of the frame (new rods' first motion, the retry).
+struct WindowMotion<'a> {
+    /// The previous frame and this one; none on the first frame.
+    frames: Option<(&'a [u8], &'a [u8])>,
+    width: usize,
+    height: usize,
+    params: tracking::LkParams,
+    pyramids: Option<(tracking::Pyramid, tracking::Pyramid)>,
+}
+
+impl<'a> WindowMotion<'a> {
+    fn new(previous: Option<&'a [u8]>, image: &'a [u8], width: usize, height: usize, p: &RodParams) -> Self {
+        let side = (2.0 * (p.max_half_length_px + p.radius_px)).max(15.0) as usize | 1;
+        let params = tracking::LkParams { window_px: side, max_level: 2, ..Default::default() };
+        WindowMotion { frames: previous.map(|prev| (prev, image)), width, height, params, pyramids: None }
+    }
+
+    /// Where the shadows around `points` (col, row) went; none on the first frame.
+    fn track(&mut self, points: &[[f32; 2]]) -> Result<Option<tracking::LkResult>, tracking::TrackingError> {
+        let Some((prev, image)) = self.frames else { return Ok(None) };
+        if self.pyramids.is_none() {
+            let (w, h, n, levels) = (self.width, self.height, self.params.window_px, self.params.max_level);
+            let a = tracking::Pyramid::new(tracking::GrayImage::new(prev, w, h)?, n, levels, true);
+            let b = tracking::Pyramid::new(tracking::GrayImage::new(image, w, h)?, n, levels, false);
+            self.pyramids = Some((a, b));
+        }
+        let (a, b) = self.pyramids.as_ref().expect("built above");
+        tracking::lk_pyramids(a, b, points, &self.params).map(Some)
+    }
+}
+
 #[derive(Debug, Clone)]
 struct Track {
     id: u64,
@@ -253,36 +286,21 @@ impl RodTracker {
     /// Lucas-Kanade of a window twice the rod's length around its centre, from the previous
     /// frame to `image`; it follows the rod's shadow as a whole, so a fast new rod starts its
     /// fit near where it went instead of where it was.
-    fn first_motion(&mut self, image: &[u8]) -> Result<(), tracking::TrackingError> {
-        let Some(prev) = &self.previous else { return Ok(()) };
-        let new: Vec<usize> = (0..self.tracks.len()).filter(|&k| !self.tracks[k].has_rate).collect();
+    fn first_motion(tracks: &mut [Track], motion: &mut WindowMotion) -> Result<(), tracking::TrackingError> {
+        let new: Vec<usize> = (0..tracks.len()).filter(|&k| !tracks[k].has_rate).collect();
         if new.is_empty() {
             return Ok(());
         }
-        let points: Vec<[f32; 2]> = new.iter().map(|&k| self.tracks[k].shape.centre.map(|v| v as f32)).collect();
-        let lk = self.window_motion(prev, image, &points)?;
+        let points: Vec<[f32; 2]> = new.iter().map(|&k| tracks[k].shape.centre.map(|v| v as f32)).collect();
+        let Some(lk) = motion.track(&points)? else { return Ok(()) };
         for (i, &k) in new.iter().enumerate() {
             if lk.status[i] {
-                let t = &mut self.tracks[k];
+                let t = &mut tracks[k];
                 t.rate[0] = lk.points[i][0] as f64 - t.shape.centre[0];
                 t.rate[1] = lk.points[i][1] as f64 - t.shape.centre[1];
             }
         }
         Ok(())
-    }
-
-    /// Pyramidal Lucas-Kanade of a window twice the rod's length around each of `points`,
-    /// from `prev` to `image`: it follows a rod's shadow as a whole.
-    fn window_motion(
-        &self,
-        prev: &[u8],
-        image: &[u8],
-        points: &[[f32; 2]],
-    ) -> Result<tracking::LkResult, tracking::TrackingError> {
-        let side = (2.0 * (self.params.max_half_length_px + self.params.radius_px)).max(15.0) as usize | 1;
-        let params = tracking::LkParams { window_px: side, max_level: 2, ..Default::default() };
-        let (w, h) = (self.width, self.height);
-        tracking::lk(tracking::GrayImage::new(prev, w, h)?, tracking::GrayImage::new(image, w, h)?, points, &params)
     }
 
     /// The last refit of a placed rod and its observation (identity not set).
@@ -303,13 +321,12 @@ impl RodTracker {
     /// is measured replaces the refit, else the refit stays.
     fn retry_starts(
         &self,
-        image: &[u8],
+        motion: &mut WindowMotion,
         scene: &mut Scene,
         judged: &mut [(Track, Option<RodObservation>)],
         retry: Vec<(usize, Placed)>,
         max_residual: f64,
     ) -> Result<(), tracking::TrackingError> {
-        let Some(prev) = &self.previous else { return Ok(()) };
         if retry.is_empty() {
             return Ok(());
         }
@@ -318,7 +335,7 @@ impl RodTracker {
             .map(|(j, _)| judged[*j].0.measured_before.expect("retried rods were measured before").0)
             .collect();
         let points: Vec<[f32; 2]> = before.iter().map(|b| b.centre.map(|v| v as f32)).collect();
-        let lk = self.window_motion(prev, image, &points)?;
+        let Some(lk) = motion.track(&points)? else { return Ok(()) };
         for (i, ((j, q), b)) in retry.into_iter().zip(before).enumerate() {
             let mut starts = vec![b];
             if lk.status[i] {
@@ -399,7 +416,8 @@ impl RodTracker {
         let dark = darkness(image, w, h, mask);
         let mut scene = Scene::new(&dark.value, w, h, mask, self.edge);
 
-        self.first_motion(image)?;
+        let mut motion = WindowMotion::new(self.previous.as_deref(), image, w, h, &p);
+        Self::first_motion(&mut self.tracks, &mut motion)?;
         // Predict and refit the known rods.
         let mut placed: Vec<Placed> = self
             .tracks
@@ -531,7 +549,7 @@ impl RodTracker {
             }
             judged.push((t, Some(obs)));
         }
-        self.retry_starts(image, &mut scene, &mut judged, retry, max_residual)?;
+        self.retry_starts(&mut motion, &mut scene, &mut judged, retry, max_residual)?;
         self.relink(&mut judged);
 
         let mut survivors = Vec::with_capacity(judged.len());
