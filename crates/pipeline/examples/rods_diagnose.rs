@@ -55,8 +55,8 @@ fn main() -> Result<()> {
     // [central 320-720 px, outer][class of d² over its frame's bin mean]: rods, measured in
     // the frame before, measured in this frame, linked, measured in both.
     let mut relative = [[[0f64; 5]; 6]; 2];
-    let mut prev_measured: Vec<[f64; 2]> = Vec::new();
-    let mut prev_measured_ids: Vec<(u64, [f64; 2])> = Vec::new();
+    // The rods measured in the frame before: track and centre.
+    let mut prev_measured: Vec<(u64, [f64; 2])> = Vec::new();
     // Rods measured in the frame before and not in this one, [slow (d² below its bin mean),
     // fast]: the track's fit dropped, within 1 px of the true centre, 1-3 px, farther.
     let mut unmeasured = [[0f64; 4]; 2];
@@ -150,36 +150,34 @@ fn main() -> Result<()> {
                 let sb = &mut speed[((d / 2.0) as usize).min(7)];
                 sb[0] += 1.0;
                 let near = |c: [f64; 2], t: [f64; 2]| (c[0] - t[0]).hypot(c[1] - t[1]) < 2.0;
-                if f.links.iter().any(|l| near(l.from.centre, pt[i].0) && near(l.to.centre, truth[i].0)) {
-                    sb[1] += 1.0;
-                }
-                if f.rods.iter().any(|r| r.measured && near(r.shape.centre, truth[i].0)) {
-                    sb[2] += 1.0;
-                }
+                let linked = f.links.iter().any(|l| near(l.from.centre, pt[i].0) && near(l.to.centre, truth[i].0));
+                let now = f.rods.iter().any(|r| r.measured && near(r.shape.centre, truth[i].0));
+                sb[1] += linked as u8 as f64;
+                sb[2] += now as u8 as f64;
                 let b = &mut bins[bin_of(i)];
                 b[2] += d2(i);
                 b[3] += 1.0;
                 let fb = frame_bins[bin_of(i)];
-                let r = d2(i) / (fb[0] / fb[1]);
-                let class = [0.25, 0.5, 1.0, 2.0, 4.0].iter().filter(|&&e| r >= e).count();
+                let rel = d2(i) / (fb[0] / fb[1]);
+                let class = [0.25, 0.5, 1.0, 2.0, 4.0].iter().filter(|&&e| rel >= e).count();
                 let c = &mut relative[!(320.0..720.0).contains(&pt[i].0[0]) as usize][class];
                 c[0] += 1.0;
-                let before = prev_measured.iter().any(|&m| near(m, pt[i].0));
-                let now = f.rods.iter().any(|r| r.measured && near(r.shape.centre, truth[i].0));
-                let linked = f.links.iter().any(|l| near(l.from.centre, pt[i].0) && near(l.to.centre, truth[i].0));
-                for (n, v) in [before, now, linked, before && now].into_iter().enumerate() {
+                // the track measured near the rod in the frame before, if any
+                let before = prev_measured.iter().find(|(_, m)| near(*m, pt[i].0)).map(|&(id, _)| id);
+                for (n, v) in [before.is_some(), now, linked, before.is_some() && now].into_iter().enumerate() {
                     c[n + 1] += v as u8 as f64;
                 }
-                if let (false, Some(&(id, _))) = (now, prev_measured_ids.iter().find(|(_, m)| near(*m, pt[i].0))) {
+                let fast = (rel >= 1.0) as usize;
+                if let (false, Some(id)) = (now, before) {
                     let fit = f.rods.iter().find(|r| r.id == id);
                     let e = fit.map_or(f64::INFINITY, |r| {
                         (r.shape.centre[0] - truth[i].0[0]).hypot(r.shape.centre[1] - truth[i].0[1])
                     });
                     let k = if fit.is_none() { 0 } else { 1 + (e >= 1.0) as usize + (e >= 3.0) as usize };
-                    unmeasured[(r >= 1.0) as usize][k] += 1.0;
+                    unmeasured[fast][k] += 1.0;
                     if let (1, Some(fit)) = (k, fit) {
                         let passed = params.gates_passed(&fit.quality, f.max_residual);
-                        for (n, c) in near_failing[(r >= 1.0) as usize].iter_mut().enumerate() {
+                        for (n, c) in near_failing[fast].iter_mut().enumerate() {
                             *c += !passed[n] as u8 as f64;
                         }
                     }
@@ -246,8 +244,7 @@ fn main() -> Result<()> {
         }
         prev_truth = Some(truth);
         prev_ids = f.links.iter().map(|l| l.id).collect();
-        prev_measured = f.rods.iter().filter(|r| r.measured).map(|r| r.shape.centre).collect();
-        prev_measured_ids = f.rods.iter().filter(|r| r.measured).map(|r| (r.id, r.shape.centre)).collect();
+        prev_measured = f.rods.iter().filter(|r| r.measured).map(|r| (r.id, r.shape.centre)).collect();
     }
     let n = frames.min(reader.len()) as f64;
     println!(
